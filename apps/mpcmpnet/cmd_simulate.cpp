@@ -1,0 +1,58 @@
+// mpcmpnet simulate: batch replay of constant controls (SPEC §1), one output line per case.
+#include <cstdio>
+#include <string>
+
+#include "commands.hpp"
+#include "mpcmpnet/propagate/propagate.hpp"
+#include "mpcmpnet/systems/registry.hpp"
+
+namespace mpcmpnet::cli {
+
+namespace {
+
+template <System S>
+void simulate_cases(const World& w, const std::vector<Json>& cases, const std::string& path) {
+  std::string out;
+  for (std::size_t n = 0; n < cases.size(); ++n) {
+    const std::string where = path + ":" + std::to_string(n + 1);
+    const Json& c = cases[n];
+    auto x = array_from_json<S::kStateDim>(require_key(c, "start", where), "start", where);
+    auto u = array_from_json<S::kControlDim>(require_key(c, "control", where), "control", where);
+    const Json& steps_json = require_key(c, "steps", where);
+    if (!steps_json.is_number_integer() || steps_json.get<long long>() < 0 ||
+        steps_json.get<long long>() > 100000000LL)
+      fail(where, "\"steps\" must be an integer in [0, 1e8]");
+    const int steps = static_cast<int>(steps_json.get<long long>());
+    double dt = S::kDt;
+    if (auto it = c.find("dt"); it != c.end()) {
+      dt = require_finite_number(*it, "dt", where);
+      if (dt <= 0) fail(where, "\"dt\" must be positive");
+    }
+    Json r;
+    const bool start_valid = is_valid<S>(x, w);
+    r["start_valid"] = start_valid;
+    int k = 0;
+    if (start_valid) k = propagate<S>(x, u, steps, w, dt);
+    r["valid_steps"] = k;
+    r["state"] = array_to_json(x);
+    out += r.dump();
+    out += '\n';
+  }
+  std::fwrite(out.data(), 1, out.size(), stdout);
+}
+
+}  // namespace
+
+void register_simulate(CLI::App& app) {
+  auto* sim = app.add_subcommand("simulate", "Replay constant controls from start states (JSON lines in, JSON lines out)");
+  static std::string world_path, cases_path;
+  sim->add_option("--world", world_path, "world JSON")->required();
+  sim->add_option("--cases", cases_path, "cases .jsonl: {\"start\":[..],\"control\":[..],\"steps\":N[,\"dt\":h]}")->required();
+  sim->callback([] {
+    const World w = load_world(world_path);
+    const auto cases = read_jsonl_file(cases_path);
+    visit_system(w.system, [&](auto s) { simulate_cases<decltype(s)>(w, cases, cases_path); });
+  });
+}
+
+}  // namespace mpcmpnet::cli

@@ -1,0 +1,58 @@
+// mpcmpnet worlds generate | voxelize
+#include <cstdio>
+#include <filesystem>
+
+#include "commands.hpp"
+#include "mpcmpnet/core/npy.hpp"
+#include "mpcmpnet/systems/registry.hpp"
+#include "mpcmpnet/world/generate.hpp"
+#include "mpcmpnet/world/voxel.hpp"
+
+namespace mpcmpnet::cli {
+
+namespace {
+
+std::string world_file_name(int id) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "world_%02d", id);
+  return buf;
+}
+
+}  // namespace
+
+void register_worlds(CLI::App& app) {
+  auto* worlds = app.add_subcommand("worlds", "Generate and voxelise obstacle worlds");
+  worlds->require_subcommand(1);
+
+  auto* gen = worlds->add_subcommand(
+      "generate", "Write the 12 standard worlds of a system (ids 0-9 seen, 10-11 unseen) and their voxel grids");
+  static std::string system, out;
+  static std::uint64_t seed = kDefaultWorldSeed;
+  gen->add_option("--system", system, "acrobot | cartpole | car | quadrotor")->required();
+  gen->add_option("--out", out, "output folder")->required();
+  gen->add_option("--seed", seed, "generator seed")->capture_default_str();
+  gen->callback([] {
+    const auto worlds = generate_standard_worlds(system, seed);
+    const VoxelSpec spec = voxel_spec_for(system);
+    for (const World& w : worlds) {
+      const std::string base = (std::filesystem::path(out) / world_file_name(w.id)).string();
+      save_world(base + ".json", w);
+      write_npy(base + ".voxels.npy", voxel_shape(spec), voxelize(w, spec));
+    }
+    std::printf("wrote %zu %s worlds (+ voxel grids) to %s\n", worlds.size(), system.c_str(),
+                out.c_str());
+  });
+
+  auto* vox = worlds->add_subcommand("voxelize", "Rasterise one world file into a .npy coverage grid");
+  static std::string world_path, npy_out;
+  vox->add_option("--world", world_path, "world JSON")->required();
+  vox->add_option("--out", npy_out, "output .npy")->required();
+  vox->callback([] {
+    const World w = load_world(world_path);
+    const VoxelSpec spec = voxel_spec_for(w.system);
+    write_npy(npy_out, voxel_shape(spec), voxelize(w, spec));
+    std::printf("wrote %s\n", npy_out.c_str());
+  });
+}
+
+}  // namespace mpcmpnet::cli

@@ -1,0 +1,62 @@
+// mpcmpnet — kinodynamic motion planning with learned samplers (MPC-MPNet) from one command.
+#include <cstdio>
+#include <cmath>
+#include <sstream>
+
+#include "commands.hpp"
+#include "mpcmpnet/core/error.hpp"
+
+namespace mpcmpnet::cli {
+
+int exit_code = 0;
+
+std::vector<double> parse_numbers(const std::string& text, const std::string& what) {
+  std::string s = text;
+  for (char& c : s)
+    if (c == ',' || c == '[' || c == ']') c = ' ';
+  std::istringstream in(s);
+  std::vector<double> v;
+  std::string tok;
+  while (in >> tok) {
+    std::size_t used = 0;
+    double x;
+    try {
+      x = std::stod(tok, &used);
+    } catch (...) {
+      used = 0;
+    }
+    if (used != tok.size()) fail(what, "'" + tok + "' is not a number");
+    if (!std::isfinite(x)) fail(what, "'" + tok + "' is not finite");
+    v.push_back(x);
+  }
+  return v;
+}
+
+}  // namespace mpcmpnet::cli
+
+int main(int argc, char** argv) {
+  CLI::App app{"mpcmpnet: near-optimal kinodynamic motion planning with MPC-MPNet"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "mpcmpnet 0.1.0");
+  mpcmpnet::cli::register_demo(app);
+  mpcmpnet::cli::register_worlds(app);
+  mpcmpnet::cli::register_problems(app);
+  mpcmpnet::cli::register_simulate(app);
+  mpcmpnet::cli::register_verify(app);
+  mpcmpnet::cli::register_render(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "mpcmpnet: error: %s\n", e.what());
+    return 2;
+  } catch (const mpcmpnet::Error& e) {
+    std::fprintf(stderr, "mpcmpnet: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mpcmpnet: error: %s\n", e.what());
+    return 2;
+  }
+  return mpcmpnet::cli::exit_code;
+}

@@ -1,0 +1,34 @@
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace mpcmpnet {
+
+inline constexpr double kPi = std::numbers::pi;
+
+// SPEC: "if θ < −π add 2π, else if θ > π subtract 2π" — a single correction, exactly as the
+// dynamics are specified (one Euler step never moves an angle by more than 2π).
+inline double wrap_angle_once(double a) {
+  if (a < -kPi) return a + 2 * kPi;
+  if (a > kPi) return a - 2 * kPi;
+  return a;
+}
+
+// Full wrap into [−π, π] for arbitrary inputs (sampling, metrics).
+inline double wrap_angle(double a) {
+  if (a >= -kPi && a <= kPi) return a;
+  a = std::fmod(a + kPi, 2 * kPi);
+  if (a < 0) a += 2 * kPi;
+  return a - kPi;
+}
+
+// |a − b| on the circle, in [0, π].
+inline double angle_distance(double a, double b) {
+  double d = std::fabs(wrap_angle(a - b));
+  return d;
+}
+
+inline double clip(double v, double lo, double hi) { return std::min(std::max(v, lo), hi); }
+
+}  // namespace mpcmpnet

@@ -1,0 +1,51 @@
+#pragma once
+// The plan file format (docs/FORMATS.md): an executable sequence of constant-control segments
+// from a start, with the recorded state at every segment end, plus the planner's statistics.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mpcmpnet/core/io.hpp"
+#include "mpcmpnet/world/world.hpp"
+
+namespace mpcmpnet {
+
+inline constexpr const char* kPlanFormat = "mpcmpnet-plan-v1";
+
+struct PlanSegment {
+  std::vector<double> control;
+  double duration = 0;       // seconds; a whole number of integration steps
+  std::vector<double> state;  // state at the end of the segment
+};
+
+struct PlannerStats {
+  std::string planner;
+  std::uint64_t seed = 0;
+  double time_s = 0;
+  double first_solution_time_s = -1;
+  std::int64_t iterations = 0;
+  std::int64_t tree_size = 0;
+};
+
+struct Plan {
+  std::string system;
+  std::string world_path;          // empty when the world is inline
+  std::optional<World> world;      // resolved world (inline or loaded from world_path)
+  std::vector<double> start, goal;
+  double goal_radius = 0;
+  double dt = 0;
+  std::vector<PlanSegment> segments;
+  double cost = 0;                 // sum of durations
+  bool solved = false;
+  PlannerStats stats;
+};
+
+Json plan_to_json(const Plan& p, bool inline_world);
+// Parses and validates shapes against the system; resolves a world path relative to the plan
+// file's folder when it is not found as given.
+Plan plan_from_json(const Json& j, const std::string& where);
+Plan load_plan(const std::string& path);
+void save_plan(const std::string& path, const Plan& p, bool inline_world = false);
+
+}  // namespace mpcmpnet

@@ -1,0 +1,87 @@
+#pragma once
+// First-order car (SPEC §1.3): unicycle kinematics, heading measured clockwise (ẏ = −v·sin θ).
+#include <array>
+#include <cmath>
+
+#include "mpcmpnet/core/math.hpp"
+#include "mpcmpnet/core/rng.hpp"
+#include "mpcmpnet/world/collision.hpp"
+
+namespace mpcmpnet {
+
+struct Car {
+  static constexpr const char* kName = "car";
+  static constexpr int kStateDim = 3;    // (x, y, θ)
+  static constexpr int kControlDim = 2;  // (v, ω)
+  static constexpr int kWorkspaceDim = 2;
+  using State = std::array<double, kStateDim>;
+  using Control = std::array<double, kControlDim>;
+
+  static constexpr double kDt = 0.002;
+  static constexpr double kGoalRadius = 2.0;
+  static constexpr State kStateLo{-25.0, -35.0, -kPi};
+  static constexpr State kStateHi{25.0, 35.0, kPi};
+  static constexpr std::array<bool, kStateDim> kIsAngle{false, false, true};
+  static constexpr Control kControlLo{0.0, -0.5};
+  static constexpr Control kControlHi{2.0, 0.5};
+  static constexpr State kNormScale{25.0, 35.0, kPi};
+
+  static constexpr std::array<double, 3> kWorkspaceLo{-25.0, -35.0, 0.0};
+  static constexpr std::array<double, 3> kWorkspaceHi{25.0, 35.0, 0.0};
+  static constexpr std::array<int, 3> kVoxelCells{32, 32, 1};
+
+  static constexpr int kSstMinSteps = 20, kSstMaxSteps = 200;
+  static constexpr double kSstDeltaNear = 0.6, kSstDeltaDrain = 0.2;
+
+  static constexpr double kLength = 2.0, kWidth = 1.0;
+
+  static void derivative(const State& x, const Control& u, State& dx) {
+    dx[0] = u[0] * std::cos(x[2]);
+    dx[1] = -u[0] * std::sin(x[2]);
+    dx[2] = u[1];
+  }
+
+  // Position is not clipped (outside is invalid); heading wrapped once.
+  static void enforce_bounds(State& x) { x[2] = wrap_angle_once(x[2]); }
+
+  static void project(State& x) {
+    x[0] = clip(x[0], kStateLo[0], kStateHi[0]);
+    x[1] = clip(x[1], kStateLo[1], kStateHi[1]);
+    x[2] = wrap_angle(x[2]);
+  }
+
+  static bool in_bounds(const State& x) {
+    for (int i = 0; i < kStateDim; ++i)
+      if (!(x[i] >= kStateLo[i] && x[i] <= kStateHi[i])) return false;
+    return true;
+  }
+
+  // Corners of the body rectangle, counter-clockwise from front-left.
+  static std::array<std::array<double, 2>, 4> corners(const State& x) {
+    const double ax = std::cos(x[2]), ay = -std::sin(x[2]);  // heading
+    const double px = -ay, py = ax;                          // across
+    const double hl = kLength / 2, hw = kWidth / 2;
+    return {{{x[0] + hl * ax + hw * px, x[1] + hl * ay + hw * py},
+             {x[0] - hl * ax + hw * px, x[1] - hl * ay + hw * py},
+             {x[0] - hl * ax - hw * px, x[1] - hl * ay - hw * py},
+             {x[0] + hl * ax - hw * px, x[1] + hl * ay - hw * py}}};
+  }
+
+  static bool collides(const State& x, const World& w) {
+    const double ax = std::cos(x[2]), ay = -std::sin(x[2]);
+    for (const Box& b : w.boxes)
+      if (oriented_rect_hits_rect(x[0], x[1], ax, ay, kLength / 2, kWidth / 2, b)) return true;
+    return false;
+  }
+
+  static double distance(const State& a, const State& b) {
+    const double dx = a[0] - b[0], dy = a[1] - b[1], dth = angle_distance(a[2], b[2]);
+    return std::sqrt(dx * dx + dy * dy + dth * dth);
+  }
+
+  static State sample_state(Rng& r) {
+    return {r.uniform(-25.0, 25.0), r.uniform(-35.0, 35.0), r.uniform(-kPi, kPi)};
+  }
+};
+
+}  // namespace mpcmpnet

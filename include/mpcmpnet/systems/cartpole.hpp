@@ -1,0 +1,93 @@
+#pragma once
+// Cart-pole (SPEC §1.2): a cart on a track, pole hanging at θ = 0, force on the cart.
+#include <array>
+#include <cmath>
+
+#include "mpcmpnet/core/math.hpp"
+#include "mpcmpnet/core/rng.hpp"
+#include "mpcmpnet/world/collision.hpp"
+
+namespace mpcmpnet {
+
+struct CartPole {
+  static constexpr const char* kName = "cartpole";
+  static constexpr int kStateDim = 4;    // (x, v, θ, ω)
+  static constexpr int kControlDim = 1;  // force a
+  static constexpr int kWorkspaceDim = 2;
+  using State = std::array<double, kStateDim>;
+  using Control = std::array<double, kControlDim>;
+
+  static constexpr double kDt = 0.002;
+  static constexpr double kGoalRadius = 1.5;
+  static constexpr State kStateLo{-30.0, -40.0, -kPi, -2.0};
+  static constexpr State kStateHi{30.0, 40.0, kPi, 2.0};
+  static constexpr std::array<bool, kStateDim> kIsAngle{false, false, true, false};
+  static constexpr Control kControlLo{-300.0};
+  static constexpr Control kControlHi{300.0};
+  static constexpr State kNormScale{30.0, 40.0, kPi, 2.0};
+
+  static constexpr std::array<double, 3> kWorkspaceLo{-32.5, -6.0, 0.0};
+  static constexpr std::array<double, 3> kWorkspaceHi{32.5, 6.0, 0.0};
+  static constexpr std::array<int, 3> kVoxelCells{32, 32, 1};
+
+  static constexpr int kSstMinSteps = 10, kSstMaxSteps = 200;
+  static constexpr double kSstDeltaNear = 2.0, kSstDeltaDrain = 1.2;
+
+  static constexpr double I = 10.0, L = 2.5, M = 10.0, m = 5.0, g = 9.8, H = 0.5;
+
+  static void derivative(const State& x, const Control& u, State& dx) {
+    const double s = std::sin(x[2]), c = std::cos(x[2]), w = x[3];
+    const double D = (M + m) * (I + m * L * L) - m * m * L * L * c * c;
+    const double f = u[0] + m * L * w * w * s;
+    dx[0] = x[1];
+    dx[1] = ((I + m * L * L) * f + m * m * L * L * g * s * c) / D;
+    dx[2] = w;
+    dx[3] = (-m * L * c * f - (M + m) * m * g * L * s) / D;
+  }
+
+  // x is not clipped (leaving the track is invalid); v, ω clipped; θ wrapped once.
+  static void enforce_bounds(State& x) {
+    x[1] = clip(x[1], kStateLo[1], kStateHi[1]);
+    x[2] = wrap_angle_once(x[2]);
+    x[3] = clip(x[3], kStateLo[3], kStateHi[3]);
+  }
+
+  static void project(State& x) {
+    x[0] = clip(x[0], kStateLo[0], kStateHi[0]);
+    x[1] = clip(x[1], kStateLo[1], kStateHi[1]);
+    x[2] = wrap_angle(x[2]);
+    x[3] = clip(x[3], kStateLo[3], kStateHi[3]);
+  }
+
+  static bool in_bounds(const State& x) {
+    for (int i = 0; i < kStateDim; ++i)
+      if (!(x[i] >= kStateLo[i] && x[i] <= kStateHi[i])) return false;
+    return true;
+  }
+
+  struct Pole {
+    double px, py, ex, ey;  // pivot and free end
+  };
+  static Pole pole(const State& x) {
+    return {x[0], H, x[0] + L * std::sin(x[2]), H - L * std::cos(x[2])};
+  }
+
+  // Only the pole collides (SPEC §1.2).
+  static bool collides(const State& x, const World& w) {
+    const Pole p = pole(x);
+    return segment_hits_any(p.px, p.py, p.ex, p.ey, w);
+  }
+
+  static double distance(const State& a, const State& b) {
+    const double dx = a[0] - b[0], dv = a[1] - b[1], dw = a[3] - b[3];
+    const double dth = angle_distance(a[2], b[2]);
+    return std::sqrt(dx * dx + dv * dv + dth * dth + dw * dw);
+  }
+
+  static State sample_state(Rng& r) {
+    return {r.uniform(-30.0, 30.0), r.uniform(-40.0, 40.0), r.uniform(-kPi, kPi),
+            r.uniform(-2.0, 2.0)};
+  }
+};
+
+}  // namespace mpcmpnet

@@ -1,0 +1,153 @@
+#pragma once
+// Quadrotor (SPEC §1.4): the OMPL.app QuadrotorPlanning model. State
+// (x, y, z, qx, qy, qz, qw, vx, vy, vz, wx, wy, wz); control (u0 thrust, u1..u3 angular accel).
+#include <array>
+#include <cmath>
+
+#include "mpcmpnet/core/math.hpp"
+#include "mpcmpnet/core/rng.hpp"
+#include "mpcmpnet/world/collision.hpp"
+
+namespace mpcmpnet {
+
+struct Quadrotor {
+  static constexpr const char* kName = "quadrotor";
+  static constexpr int kStateDim = 13;
+  static constexpr int kControlDim = 4;
+  static constexpr int kWorkspaceDim = 3;
+  using State = std::array<double, kStateDim>;
+  using Control = std::array<double, kControlDim>;
+
+  static constexpr double kDt = 0.002;
+  static constexpr double kGoalRadius = 2.0;
+  static constexpr State kStateLo{-5, -5, -5, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1};
+  static constexpr State kStateHi{5, 5, 5, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
+  static constexpr std::array<bool, kStateDim> kIsAngle{};  // no wrapped scalars
+  static constexpr Control kControlLo{-15.0, -1.0, -1.0, -1.0};
+  static constexpr Control kControlHi{-5.0, 1.0, 1.0, 1.0};
+  static constexpr State kNormScale{5, 5, 5, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
+  static constexpr int kQuatOffset = 3;  // q = x[3..6], (qx, qy, qz, qw)
+
+  static constexpr std::array<double, 3> kWorkspaceLo{-5.0, -5.0, -5.0};
+  static constexpr std::array<double, 3> kWorkspaceHi{5.0, 5.0, 5.0};
+  static constexpr std::array<int, 3> kVoxelCells{32, 32, 32};
+
+  static constexpr int kSstMinSteps = 50, kSstMaxSteps = 500;
+  static constexpr double kSstDeltaNear = 0.5, kSstDeltaDrain = 0.1;
+
+  static constexpr double kInvMass = 1.0, kBeta = 1.0, kG = 9.81, kArm = 0.25;
+  static constexpr double kQuatTolerance = 1e-6;  // |‖q‖ − 1| accepted for input states
+
+  static void derivative(const State& x, const Control& u, State& dx) {
+    const double qx = x[3], qy = x[4], qz = x[5], qw = x[6];
+    const double ox = 0.5 * x[10], oy = 0.5 * x[11], oz = 0.5 * x[12];
+    const double delta = qx * ox + qy * oy + qz * oz;
+    dx[0] = x[7];
+    dx[1] = x[8];
+    dx[2] = x[9];
+    dx[3] = ox - delta * qx;
+    dx[4] = oy - delta * qy;
+    dx[5] = oz - delta * qz;
+    dx[6] = -delta * qw;
+    dx[7] = kInvMass * (-2 * u[0] * (qw * qy + qx * qz)) - kBeta * x[7];
+    dx[8] = kInvMass * (-2 * u[0] * (qy * qz - qw * qx)) - kBeta * x[8];
+    dx[9] = kInvMass * (-u[0] * (qw * qw - qx * qx - qy * qy + qz * qz)) - kBeta * x[9] - kG;
+    dx[10] = u[1];
+    dx[11] = u[2];
+    dx[12] = u[3];
+  }
+
+  static void normalize_quaternion(State& x) {
+    const double n = std::sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6]);
+    if (n > 0) {
+      for (int i = 3; i < 7; ++i) x[i] /= n;
+    } else {
+      x[3] = x[4] = x[5] = 0.0;
+      x[6] = 1.0;
+    }
+  }
+
+  // Position not clipped (outside invalid); quaternion renormalised; velocities clipped.
+  static void enforce_bounds(State& x) {
+    normalize_quaternion(x);
+    for (int i = 7; i < 13; ++i) x[i] = clip(x[i], -1.0, 1.0);
+  }
+
+  static void project(State& x) {
+    for (int i = 0; i < 3; ++i) x[i] = clip(x[i], -5.0, 5.0);
+    enforce_bounds(x);
+  }
+
+  static bool in_bounds(const State& x) {
+    for (int i = 0; i < kStateDim; ++i)
+      if (!(x[i] >= kStateLo[i] && x[i] <= kStateHi[i])) return false;
+    const double n2 = x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6];
+    return std::fabs(std::sqrt(n2) - 1.0) <= kQuatTolerance;
+  }
+
+  // Columns 0 and 1 of R(q) (body x and y axes in the world); column 2 is the thrust direction
+  // of the dynamics, (2(qx qz + qw qy), 2(qy qz − qw qx), qw² − qx² − qy² + qz²).
+  static void body_axes(const State& x, double c0[3], double c1[3]) {
+    const double qx = x[3], qy = x[4], qz = x[5], qw = x[6];
+    c0[0] = 1 - 2 * (qy * qy + qz * qz);
+    c0[1] = 2 * (qx * qy + qz * qw);
+    c0[2] = 2 * (qx * qz - qy * qw);
+    c1[0] = 2 * (qx * qy - qz * qw);
+    c1[1] = 1 - 2 * (qx * qx + qz * qz);
+    c1[2] = 2 * (qy * qz + qx * qw);
+  }
+
+  // World positions of the four arm tips p + R(q)·b, b = (±0.25, 0, 0), (0, ±0.25, 0).
+  static std::array<std::array<double, 3>, 4> arm_tips(const State& x) {
+    double c0[3], c1[3];
+    body_axes(x, c0, c1);
+    std::array<std::array<double, 3>, 4> t{};
+    for (int i = 0; i < 3; ++i) {
+      t[0][i] = x[i] + kArm * c0[i];
+      t[1][i] = x[i] - kArm * c0[i];
+      t[2][i] = x[i] + kArm * c1[i];
+      t[3][i] = x[i] - kArm * c1[i];
+    }
+    return t;
+  }
+
+  // Axis-aligned box around the four tips vs the obstacle cubes.
+  static bool collides(const State& x, const World& w) {
+    double c0[3], c1[3];
+    body_axes(x, c0, c1);
+    Box body;
+    for (int i = 0; i < 3; ++i) {
+      const double h = kArm * std::max(std::fabs(c0[i]), std::fabs(c1[i]));
+      body.lo[i] = x[i] - h;
+      body.hi[i] = x[i] + h;
+    }
+    for (const Box& b : w.boxes)
+      if (boxes_overlap(body, b)) return true;
+    return false;
+  }
+
+  static double distance(const State& a, const State& b) {
+    double dp = 0, dv = 0;
+    for (int i = 0; i < 3; ++i) dp += (a[i] - b[i]) * (a[i] - b[i]);
+    for (int i = 7; i < 13; ++i) dv += (a[i] - b[i]) * (a[i] - b[i]);
+    double dot = std::fabs(a[3] * b[3] + a[4] * b[4] + a[5] * b[5] + a[6] * b[6]);
+    const double dq = dot > 1.0 - 1e-9 ? 0.0 : std::acos(dot);
+    return std::sqrt(dp) + dq + 0.3 * std::sqrt(dv);
+  }
+
+  // Uniform position/velocities; quaternion uniform on SO(3) (Shoemake's method).
+  static State sample_state(Rng& r) {
+    State x{};
+    for (int i = 0; i < 3; ++i) x[i] = r.uniform(-5.0, 5.0);
+    const double u1 = r.uniform01(), u2 = r.uniform01(), u3 = r.uniform01();
+    const double a = std::sqrt(1 - u1), b = std::sqrt(u1);
+    x[3] = a * std::sin(2 * kPi * u2);
+    x[4] = a * std::cos(2 * kPi * u2);
+    x[5] = b * std::sin(2 * kPi * u3);
+    x[6] = b * std::cos(2 * kPi * u3);
+    for (int i = 7; i < 13; ++i) x[i] = r.uniform(-1.0, 1.0);
+    return x;
+  }
+};
+
+}  // namespace mpcmpnet

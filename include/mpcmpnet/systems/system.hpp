@@ -1,0 +1,95 @@
+#pragma once
+// What every system provides, and the generic operations built on it. Algorithms are templates
+// over a System; the registry (registry.hpp) instantiates them once per system.
+#include <array>
+#include <concepts>
+#include <string>
+#include <vector>
+
+#include "mpcmpnet/core/error.hpp"
+#include "mpcmpnet/core/io.hpp"
+#include "mpcmpnet/core/math.hpp"
+#include "mpcmpnet/core/rng.hpp"
+#include "mpcmpnet/world/world.hpp"
+
+namespace mpcmpnet {
+
+template <class S>
+concept System = requires(typename S::State x, typename S::Control u, const World& w, Rng& r) {
+  { S::kName } -> std::convertible_to<const char*>;
+  { S::kStateDim } -> std::convertible_to<int>;
+  { S::kControlDim } -> std::convertible_to<int>;
+  { S::kDt } -> std::convertible_to<double>;
+  { S::kGoalRadius } -> std::convertible_to<double>;
+  S::derivative(x, u, x);
+  S::enforce_bounds(x);
+  S::project(x);
+  { S::in_bounds(x) } -> std::same_as<bool>;
+  { S::collides(x, w) } -> std::same_as<bool>;
+  { S::distance(x, x) } -> std::same_as<double>;
+  { S::sample_state(r) } -> std::same_as<typename S::State>;
+};
+
+// Valid = inside the state bounds and collision-free.
+template <System S>
+inline bool is_valid(const typename S::State& x, const World& w) {
+  return S::in_bounds(x) && !S::collides(x, w);
+}
+
+template <System S>
+inline void clip_control(typename S::Control& u) {
+  for (int i = 0; i < S::kControlDim; ++i) u[i] = clip(u[i], S::kControlLo[i], S::kControlHi[i]);
+}
+
+template <System S>
+inline typename S::Control sample_control(Rng& r) {
+  typename S::Control u;
+  for (int i = 0; i < S::kControlDim; ++i) u[i] = r.uniform(S::kControlLo[i], S::kControlHi[i]);
+  return u;
+}
+
+// Normalised network coordinates (SPEC §1): x / scale, and back (then projected).
+template <System S, class T>
+inline void normalize_state(const typename S::State& x, T* out) {
+  for (int i = 0; i < S::kStateDim; ++i) out[i] = static_cast<T>(x[i] / S::kNormScale[i]);
+}
+template <System S, class T>
+inline typename S::State denormalize_state(const T* in) {
+  typename S::State x;
+  for (int i = 0; i < S::kStateDim; ++i) x[i] = static_cast<double>(in[i]) * S::kNormScale[i];
+  S::project(x);
+  return x;
+}
+
+// Component-wise difference with angles wrapped: a − b.
+template <System S>
+inline double state_difference(const typename S::State& a, const typename S::State& b, int i) {
+  return S::kIsAngle[i] ? wrap_angle(a[i] - b[i]) : a[i] - b[i];
+}
+
+template <System S>
+inline double max_component_difference(const typename S::State& a, const typename S::State& b) {
+  double m = 0;
+  for (int i = 0; i < S::kStateDim; ++i) m = std::max(m, std::fabs(state_difference<S>(a, b, i)));
+  return m;
+}
+
+// JSON <-> fixed-size vectors with dimension and finiteness checks.
+template <std::size_t N>
+std::array<double, N> array_from_json(const Json& j, const std::string& what,
+                                      const std::string& where) {
+  std::vector<double> v = require_number_array(j, what, where, N);
+  std::array<double, N> a;
+  for (std::size_t i = 0; i < N; ++i) a[i] = v[i];
+  return a;
+}
+template <std::size_t N>
+Json array_to_json(const std::array<double, N>& a) {
+  Json j = Json::array();
+  for (double v : a) j.push_back(v);
+  return j;
+}
+
+std::string format_vector(const double* v, int n);
+
+}  // namespace mpcmpnet

@@ -1,0 +1,64 @@
+#pragma once
+// Exact collision primitives against axis-aligned boxes. Inline: they run in every integration
+// step of every planner.
+#include <cmath>
+
+#include "mpcmpnet/world/world.hpp"
+
+namespace mpcmpnet {
+
+// True iff the closed segment (x0,y0)-(x1,y1) intersects the closed axis-aligned rectangle,
+// including lying fully inside it (Liang–Barsky clipping).
+inline bool segment_hits_rect(double x0, double y0, double x1, double y1, const Box& b) {
+  double t0 = 0.0, t1 = 1.0;
+  const double dx = x1 - x0, dy = y1 - y0;
+  const double p[4] = {-dx, dx, -dy, dy};
+  const double q[4] = {x0 - b.lo[0], b.hi[0] - x0, y0 - b.lo[1], b.hi[1] - y0};
+  for (int i = 0; i < 4; ++i) {
+    if (p[i] == 0.0) {
+      if (q[i] < 0.0) return false;  // parallel and outside this slab
+    } else {
+      const double t = q[i] / p[i];
+      if (p[i] < 0.0) {
+        if (t > t1) return false;
+        if (t > t0) t0 = t;
+      } else {
+        if (t < t0) return false;
+        if (t < t1) t1 = t;
+      }
+    }
+  }
+  return true;
+}
+
+inline bool segment_hits_any(double x0, double y0, double x1, double y1, const World& w) {
+  for (const Box& b : w.boxes)
+    if (segment_hits_rect(x0, y0, x1, y1, b)) return true;
+  return false;
+}
+
+// Oriented rectangle (centre c, unit axis (ax, ay), half-length hl along it, half-width hw
+// across) vs axis-aligned rectangle: separating-axis test on the four candidate axes.
+inline bool oriented_rect_hits_rect(double cx, double cy, double ax, double ay, double hl,
+                                    double hw, const Box& b) {
+  const double bcx = 0.5 * (b.lo[0] + b.hi[0]), bcy = 0.5 * (b.lo[1] + b.hi[1]);
+  const double bhx = 0.5 * (b.hi[0] - b.lo[0]), bhy = 0.5 * (b.hi[1] - b.lo[1]);
+  const double dx = cx - bcx, dy = cy - bcy;
+  // Perpendicular axis of the oriented rectangle.
+  const double px = -ay, py = ax;
+  // World x axis: projection radius of the oriented rectangle.
+  if (std::fabs(dx) > bhx + hl * std::fabs(ax) + hw * std::fabs(px)) return false;
+  if (std::fabs(dy) > bhy + hl * std::fabs(ay) + hw * std::fabs(py)) return false;
+  // Oriented axes: projection radius of the axis-aligned box.
+  if (std::fabs(dx * ax + dy * ay) > hl + bhx * std::fabs(ax) + bhy * std::fabs(ay)) return false;
+  if (std::fabs(dx * px + dy * py) > hw + bhx * std::fabs(px) + bhy * std::fabs(py)) return false;
+  return true;
+}
+
+// Closed axis-aligned boxes overlap (touching counts), 3-D.
+inline bool boxes_overlap(const Box& a, const Box& b) {
+  return a.lo[0] <= b.hi[0] && b.lo[0] <= a.hi[0] && a.lo[1] <= b.hi[1] && b.lo[1] <= a.hi[1] &&
+         a.lo[2] <= b.hi[2] && b.lo[2] <= a.hi[2];
+}
+
+}  // namespace mpcmpnet

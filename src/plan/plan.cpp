@@ -1,0 +1,121 @@
+#include "mpcmpnet/plan/plan.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include "mpcmpnet/core/error.hpp"
+#include "mpcmpnet/systems/registry.hpp"
+
+namespace mpcmpnet {
+
+Json plan_to_json(const Plan& p, bool inline_world) {
+  Json j;
+  j["format"] = kPlanFormat;
+  j["system"] = p.system;
+  if (inline_world && p.world)
+    j["world"] = world_to_json(*p.world);
+  else
+    j["world"] = p.world_path;
+  j["start"] = p.start;
+  j["goal"] = p.goal;
+  j["goal_radius"] = p.goal_radius;
+  j["dt"] = p.dt;
+  j["solved"] = p.solved;
+  j["cost"] = p.cost;
+  Json segs = Json::array();
+  for (const PlanSegment& s : p.segments) {
+    Json js;
+    js["control"] = s.control;
+    js["duration"] = s.duration;
+    js["steps"] = p.dt > 0 ? std::llround(s.duration / p.dt) : 0;
+    js["state"] = s.state;
+    segs.push_back(js);
+  }
+  j["segments"] = segs;
+  Json st;
+  st["planner"] = p.stats.planner;
+  st["seed"] = p.stats.seed;
+  st["time_s"] = p.stats.time_s;
+  if (p.stats.first_solution_time_s >= 0) st["first_solution_time_s"] = p.stats.first_solution_time_s;
+  st["iterations"] = p.stats.iterations;
+  st["tree_size"] = p.stats.tree_size;
+  j["stats"] = st;
+  return j;
+}
+
+Plan plan_from_json(const Json& j, const std::string& where) {
+  if (!j.is_object()) fail(where, "plan must be a JSON object");
+  if (auto it = j.find("format"); it != j.end() && (!it->is_string() || it->get<std::string>() != kPlanFormat))
+    fail(where, std::string("unsupported plan format (expected \"") + kPlanFormat + "\")");
+  Plan p;
+  const Json& sys = require_key(j, "system", where);
+  if (!sys.is_string()) fail(where, "\"system\" must be a string");
+  p.system = sys.get<std::string>();
+  if (!is_known_system(p.system))
+    fail(where, "unknown system '" + p.system + "' (expected one of: acrobot, cartpole, car, quadrotor)");
+  const auto [nx, nu, dt_default, radius_default] = visit_system(p.system, [](auto s) {
+    using S = decltype(s);
+    return std::tuple<std::size_t, std::size_t, double, double>(S::kStateDim, S::kControlDim,
+                                                                S::kDt, S::kGoalRadius);
+  });
+
+  const Json& wj = require_key(j, "world", where);
+  if (wj.is_string()) {
+    p.world_path = wj.get<std::string>();
+    std::string path = p.world_path;
+    namespace fs = std::filesystem;
+    if (!fs::exists(path)) {
+      const fs::path alt = fs::path(where).parent_path() / p.world_path;
+      if (fs::exists(alt)) path = alt.string();
+    }
+    p.world = load_world(path);
+  } else if (wj.is_object()) {
+    p.world = world_from_json(wj, where + " (inline world)");
+  } else {
+    fail(where, "\"world\" must be a path or an inline world object");
+  }
+  if (p.world->system != p.system)
+    fail(where, "plan is for system '" + p.system + "' but its world is for '" + p.world->system + "'");
+
+  p.start = require_number_array(require_key(j, "start", where), "start", where, nx);
+  p.goal = require_number_array(require_key(j, "goal", where), "goal", where, nx);
+  p.goal_radius = radius_default;
+  if (auto it = j.find("goal_radius"); it != j.end())
+    p.goal_radius = require_finite_number(*it, "goal_radius", where);
+  if (p.goal_radius <= 0) fail(where, "goal_radius must be positive");
+  p.dt = dt_default;
+  if (auto it = j.find("dt"); it != j.end()) p.dt = require_finite_number(*it, "dt", where);
+  if (p.dt <= 0) fail(where, "dt must be positive");
+  if (auto it = j.find("solved"); it != j.end() && it->is_boolean()) p.solved = it->get<bool>();
+  if (auto it = j.find("cost"); it != j.end()) p.cost = require_finite_number(*it, "cost", where);
+
+  const Json& segs = require_key(j, "segments", where);
+  if (!segs.is_array()) fail(where, "\"segments\" must be a list");
+  for (std::size_t k = 0; k < segs.size(); ++k) {
+    const std::string w = where + ": segment " + std::to_string(k);
+    PlanSegment s;
+    s.control = require_number_array(require_key(segs[k], "control", w), "control", w, nu);
+    s.duration = require_finite_number(require_key(segs[k], "duration", w), "duration", w);
+    if (s.duration < 0) fail(w, "duration must be non-negative");
+    s.state = require_number_array(require_key(segs[k], "state", w), "state", w, nx);
+    p.segments.push_back(std::move(s));
+  }
+  if (auto it = j.find("stats"); it != j.end() && it->is_object()) {
+    const Json& st = *it;
+    p.stats.planner = st.value("planner", std::string());
+    p.stats.seed = st.value("seed", std::uint64_t{0});
+    p.stats.time_s = st.value("time_s", 0.0);
+    p.stats.first_solution_time_s = st.value("first_solution_time_s", -1.0);
+    p.stats.iterations = st.value("iterations", std::int64_t{0});
+    p.stats.tree_size = st.value("tree_size", std::int64_t{0});
+  }
+  return p;
+}
+
+Plan load_plan(const std::string& path) { return plan_from_json(read_json_file(path), path); }
+
+void save_plan(const std::string& path, const Plan& p, bool inline_world) {
+  write_file_atomic(path, plan_to_json(p, inline_world).dump(1) + "\n");
+}
+
+}  // namespace mpcmpnet

@@ -1,0 +1,118 @@
+#include "mpcmpnet/problems/problems.hpp"
+
+#include <cmath>
+
+#include "mpcmpnet/core/error.hpp"
+#include "mpcmpnet/core/rng.hpp"
+#include "mpcmpnet/systems/registry.hpp"
+
+namespace mpcmpnet {
+
+namespace {
+
+// One candidate (start, goal) drawn by the system's rule of SPEC §3; constraints that only
+// involve the pair itself are checked here, validity in the caller.
+template <System S>
+bool sample_candidate(Rng& r, typename S::State& start, typename S::State& goal) {
+  if constexpr (std::is_same_v<S, Acrobot>) {
+    start = {0, 0, 0, 0};
+    double t1 = r.uniform(-kPi, kPi), t2 = r.uniform(-kPi, kPi);
+    goal = {t1, t2, 0, 0};
+    if (Acrobot::joints(goal).ty < 0) goal = {wrap_angle(kPi - t1), -t2, 0, 0};
+    const auto jg = Acrobot::joints(goal), js = Acrobot::joints(start);
+    return jg.ty > 20.0 && std::hypot(jg.tx - js.tx, jg.ty - js.ty) >= 32.0;
+  } else if constexpr (std::is_same_v<S, CartPole>) {
+    start = {r.uniform(-24.0, 24.0), 0.0, r.uniform(-kPi, kPi), 0.0};
+    goal = {r.uniform(-24.0, 24.0), r.uniform(-40.0, 40.0), r.uniform(-kPi, kPi),
+            r.uniform(-2.0, 2.0)};
+    return std::fabs(start[0] - goal[0]) >= 24.0;
+  } else if constexpr (std::is_same_v<S, Car>) {
+    start = Car::sample_state(r);
+    goal = Car::sample_state(r);
+    return std::hypot(start[0] - goal[0], start[1] - goal[1]) > 27.5;
+  } else {
+    start = {};
+    goal = {};
+    for (int i = 0; i < 3; ++i) start[i] = r.uniform(-5.0, 5.0);
+    for (int i = 0; i < 3; ++i) goal[i] = r.uniform(-5.0, 5.0);
+    start[6] = goal[6] = 1.0;  // identity quaternion, zero velocities
+    return std::hypot(start[0] - goal[0], start[1] - goal[1]) > 3.0;
+  }
+}
+
+template <System S>
+std::vector<Problem> generate_for(const World& w, int count, std::uint64_t seed) {
+  Rng r(derive_seed(seed, {static_cast<std::uint64_t>(w.id < 0 ? 0 : w.id)}));
+  std::vector<Problem> out;
+  std::vector<std::pair<typename S::State, typename S::State>> seen;
+  const long max_draws = 2000000L + 20000L * count;
+  long draws = 0;
+  while (static_cast<int>(out.size()) < count) {
+    if (++draws > max_draws)
+      fail(w.source_path.empty() ? "problems generate" : w.source_path,
+           "could not find " + std::to_string(count) + " valid start/goal pairs (found " +
+               std::to_string(out.size()) + "): is the world too cluttered?");
+    typename S::State s, g;
+    if (!sample_candidate<S>(r, s, g)) continue;
+    if (!is_valid<S>(s, w) || !is_valid<S>(g, w)) continue;
+    bool duplicate = false;
+    for (const auto& [ps, pg] : seen)
+      if (max_component_difference<S>(ps, s) < 1e-9 && max_component_difference<S>(pg, g) < 1e-9)
+        duplicate = true;
+    if (duplicate) continue;
+    seen.emplace_back(s, g);
+    Problem p;
+    p.id = static_cast<int>(out.size());
+    p.start.assign(s.begin(), s.end());
+    p.goal.assign(g.begin(), g.end());
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<Problem> generate_problems(const World& w, int count, std::uint64_t seed) {
+  if (count < 0) fail("problems generate", "--count must be non-negative");
+  return visit_system(w.system, [&](auto s) { return generate_for<decltype(s)>(w, count, seed); });
+}
+
+Json problem_to_json(const Problem& p, const World& w) {
+  Json j;
+  j["id"] = p.id;
+  j["system"] = w.system;
+  if (w.id >= 0) j["world"] = w.id;
+  j["start"] = p.start;
+  j["goal"] = p.goal;
+  return j;
+}
+
+std::vector<Problem> load_problems(const std::string& path, const std::string& system) {
+  const std::size_t n =
+      static_cast<std::size_t>(visit_system(system, [](auto s) { return decltype(s)::kStateDim; }));
+  std::vector<Problem> out;
+  int line = 0;
+  for (const Json& j : read_jsonl_file(path)) {
+    ++line;
+    const std::string where = path + ":" + std::to_string(line);
+    Problem p;
+    const Json& id = require_key(j, "id", where);
+    if (!id.is_number_integer()) fail(where, "\"id\" must be an integer");
+    p.id = id.get<int>();
+    if (auto it = j.find("system"); it != j.end() && it->is_string() && it->get<std::string>() != system)
+      fail(where, "problem is for system '" + it->get<std::string>() + "', world is '" + system + "'");
+    p.start = require_number_array(require_key(j, "start", where), "start", where, n);
+    p.goal = require_number_array(require_key(j, "goal", where), "goal", where, n);
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+void save_problems(const std::string& path, const std::vector<Problem>& problems,
+                   const World& w) {
+  std::vector<Json> lines;
+  for (const Problem& p : problems) lines.push_back(problem_to_json(p, w));
+  write_file_atomic(path, dump_jsonl(lines));
+}
+
+}  // namespace mpcmpnet

@@ -1,0 +1,225 @@
+// Dynamics invariants, bounds and wrapping, generic over every system.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mpcmpnet/propagate/propagate.hpp"
+#include "systems_fixture.hpp"
+
+using namespace mpcmpnet;
+
+template <class S>
+class SystemTest : public ::testing::Test {};
+TYPED_TEST_SUITE(SystemTest, AllSystems, SystemNames);
+
+TYPED_TEST(SystemTest, RandomPropagationStaysInBoundsAndWrapped) {
+  using S = TypeParam;
+  const World w = empty_world<S>();
+  Rng r(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    auto x = S::sample_state(r);
+    if (!is_valid<S>(x, w)) continue;
+    auto u = sample_control<S>(r);
+    // Out-of-range controls are clipped, never propagated as given.
+    for (int i = 0; i < S::kControlDim; ++i) u[i] *= 3.0;
+    const int steps = 200;
+    const int done = propagate<S>(x, u, steps, w);
+    EXPECT_LE(done, steps);
+    EXPECT_TRUE(S::in_bounds(x)) << format_vector(x.data(), S::kStateDim);
+    for (int i = 0; i < S::kStateDim; ++i) {
+      EXPECT_TRUE(std::isfinite(x[i]));
+      if (S::kIsAngle[i]) {
+        EXPECT_GE(x[i], -kPi);
+        EXPECT_LE(x[i], kPi);
+      }
+    }
+  }
+}
+
+TYPED_TEST(SystemTest, SampledStatesAreInBounds) {
+  using S = TypeParam;
+  Rng r(11);
+  for (int i = 0; i < 1000; ++i) EXPECT_TRUE(S::in_bounds(S::sample_state(r)));
+}
+
+TYPED_TEST(SystemTest, DistanceIsAMetricOnSamples) {
+  using S = TypeParam;
+  Rng r(3);
+  for (int i = 0; i < 300; ++i) {
+    const auto a = S::sample_state(r), b = S::sample_state(r), c = S::sample_state(r);
+    EXPECT_NEAR(S::distance(a, a), 0.0, 1e-9);
+    EXPECT_NEAR(S::distance(a, b), S::distance(b, a), 1e-9);
+    EXPECT_GE(S::distance(a, b), 0.0);
+    EXPECT_LE(S::distance(a, c), S::distance(a, b) + S::distance(b, c) + 1e-6);
+  }
+}
+
+TYPED_TEST(SystemTest, NormalisationRoundTrip) {
+  using S = TypeParam;
+  Rng r(5);
+  for (int i = 0; i < 100; ++i) {
+    const auto x = S::sample_state(r);
+    double n[S::kStateDim];
+    normalize_state<S>(x, n);
+    for (int k = 0; k < S::kStateDim; ++k) EXPECT_LE(std::fabs(n[k]), 1.0 + 1e-12);
+    const auto y = denormalize_state<S>(n);
+    EXPECT_LT(max_component_difference<S>(x, y), 1e-9);
+  }
+}
+
+TYPED_TEST(SystemTest, PropagationIsDeterministic) {
+  using S = TypeParam;
+  const World w = empty_world<S>();
+  Rng r1(9), r2(9);
+  for (int i = 0; i < 20; ++i) {
+    auto a = S::sample_state(r1), b = S::sample_state(r2);
+    auto u = sample_control<S>(r1), v = sample_control<S>(r2);
+    EXPECT_EQ(propagate<S>(a, u, 100, w), propagate<S>(b, v, 100, w));
+    EXPECT_EQ(a, b);
+  }
+}
+
+TYPED_TEST(SystemTest, ZeroStepsLeavesStateUnchanged) {
+  using S = TypeParam;
+  const World w = empty_world<S>();
+  Rng r(1);
+  auto x = S::sample_state(r);
+  const auto x0 = x;
+  EXPECT_EQ(propagate<S>(x, sample_control<S>(r), 0, w), 0);
+  EXPECT_EQ(x, x0);
+}
+
+TEST(Wrap, SingleCorrectionAsSpecified) {
+  EXPECT_DOUBLE_EQ(wrap_angle_once(kPi + 0.1), -kPi + 0.1);
+  EXPECT_DOUBLE_EQ(wrap_angle_once(-kPi - 0.1), kPi - 0.1);
+  EXPECT_DOUBLE_EQ(wrap_angle_once(1.0), 1.0);
+  EXPECT_NEAR(wrap_angle(7 * kPi + 0.5), -kPi + 0.5, 1e-12);
+  EXPECT_NEAR(angle_distance(kPi - 0.1, -kPi + 0.1), 0.2, 1e-12);
+}
+
+// Acrobot energy: T = ½ωᵀD(q2)ω, V = (m·lc + m·l)·g·sin q1 + m·lc·g·sin(q1+q2), q1 = θ1 − π/2.
+// With zero torque only the joint damping removes energy: E(T) = E(0) − ∫ 0.1(ω1² + ω2²) dt.
+// The Euler balance error must shrink with dt (first order).
+double acrobot_energy(const Acrobot::State& x) {
+  using A = Acrobot;
+  const double q1 = x[0] - kPi / 2, q2 = x[1], w1 = x[2], w2 = x[3];
+  const double d11 = A::m * A::lc * A::lc + A::m * (A::l * A::l + A::lc * A::lc + 2 * A::l * A::lc * std::cos(q2)) + A::I1 + A::I2;
+  const double d22 = A::m * A::lc * A::lc + A::I2;
+  const double d12 = A::m * (A::lc * A::lc + A::l * A::lc * std::cos(q2)) + A::I2;
+  const double T = 0.5 * (d11 * w1 * w1 + 2 * d12 * w1 * w2 + d22 * w2 * w2);
+  const double V = (A::m * A::lc + A::m * A::l) * A::g * std::sin(q1) + A::m * A::lc * A::g * std::sin(q1 + q2);
+  return T + V;
+}
+
+double acrobot_balance_error(double dt) {
+  const World w = empty_world<Acrobot>();
+  Acrobot::State x{0.6, -0.4, 0.0, 0.0};
+  const double e0 = acrobot_energy(x);
+  double dissipated = 0;
+  const int steps = static_cast<int>(std::lround(1.0 / dt));
+  for (int k = 0; k < steps; ++k) {
+    const auto before = x;
+    euler_step<Acrobot>(x, {0.0}, dt);
+    const double w1 = 0.5 * (before[2] + x[2]), w2 = 0.5 * (before[3] + x[3]);
+    dissipated += Acrobot::damping * (w1 * w1 + w2 * w2) * dt;
+    EXPECT_LT(std::fabs(x[2]), 6.0);  // never clipped in this test
+    EXPECT_LT(std::fabs(x[3]), 6.0);
+  }
+  return std::fabs(acrobot_energy(x) - e0 + dissipated);
+}
+
+TEST(Acrobot, EnergyBalanceConvergesAsDtShrinks) {
+  const double e1 = acrobot_balance_error(1e-3), e2 = acrobot_balance_error(1e-4);
+  EXPECT_LT(e2, 0.2 * e1);
+  EXPECT_LT(e2, 1e-2);
+}
+
+TEST(Acrobot, HangingAtRestStaysAtRest) {
+  const World w = empty_world<Acrobot>();
+  Acrobot::State x{0, 0, 0, 0};
+  EXPECT_EQ(propagate<Acrobot>(x, {0.0}, 500, w), 500);
+  EXPECT_LT(max_component_difference<Acrobot>(x, {0, 0, 0, 0}), 1e-9);
+}
+
+// Cart-pole: E = ½(M+m)v² + m·L·v·ω·cosθ + ½(I + m·L²)ω² − m·g·L·cosθ, conserved when a = 0.
+double cartpole_energy(const CartPole::State& x) {
+  using C = CartPole;
+  return 0.5 * (C::M + C::m) * x[1] * x[1] + C::m * C::L * x[1] * x[3] * std::cos(x[2]) +
+         0.5 * (C::I + C::m * C::L * C::L) * x[3] * x[3] - C::m * C::g * C::L * std::cos(x[2]);
+}
+
+double cartpole_drift(double dt) {
+  const World w = empty_world<CartPole>();
+  CartPole::State x{0.0, 0.5, 1.0, 0.0};
+  const double e0 = cartpole_energy(x);
+  const int steps = static_cast<int>(std::lround(2.0 / dt));
+  for (int k = 0; k < steps; ++k) euler_step<CartPole>(x, {0.0}, dt);
+  EXPECT_LT(std::fabs(x[3]), 2.0);  // not clipped
+  return std::fabs(cartpole_energy(x) - e0);
+}
+
+TEST(CartPole, EnergyConservedAsDtShrinks) {
+  const double e1 = cartpole_drift(1e-3), e2 = cartpole_drift(1e-4);
+  EXPECT_LT(e2, 0.2 * e1);
+  EXPECT_LT(e2, 0.05);
+}
+
+TEST(CartPole, LeavingTheTrackIsInvalid) {
+  const World w = empty_world<CartPole>();
+  CartPole::State x{29.9, 40.0, 0.0, 0.0};
+  const int done = propagate<CartPole>(x, {300.0}, 1000, w);
+  EXPECT_LT(done, 1000);
+  EXPECT_LE(x[0], 30.0);
+}
+
+TEST(Car, DrivesAlongClockwiseHeading) {
+  const World w = empty_world<Car>();
+  Car::State x{0, 0, kPi / 2};  // heading (cos θ, −sin θ) = (0, −1)
+  EXPECT_EQ(propagate<Car>(x, {1.0, 0.0}, 500, w), 500);
+  EXPECT_NEAR(x[0], 0.0, 1e-9);
+  EXPECT_NEAR(x[1], -1.0, 1e-9);
+}
+
+TEST(Quadrotor, QuaternionStaysUnit) {
+  const World w = empty_world<Quadrotor>();
+  Rng r(2);
+  for (int t = 0; t < 50; ++t) {
+    auto x = Quadrotor::sample_state(r);
+    for (int i = 0; i < 3; ++i) x[i] = 0;
+    const auto u = sample_control<Quadrotor>(r);
+    for (int k = 0; k < 200; ++k) {
+      euler_step<Quadrotor>(x, u, Quadrotor::kDt);
+      const double n = std::sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6]);
+      ASSERT_NEAR(n, 1.0, 1e-12);
+    }
+  }
+}
+
+TEST(Quadrotor, HoverThrustBalancesGravity) {
+  Quadrotor::State x{};
+  x[6] = 1.0;
+  Quadrotor::State dx;
+  Quadrotor::derivative(x, {-9.81, 0, 0, 0}, dx);
+  for (int i = 0; i < 13; ++i) EXPECT_NEAR(dx[i], 0.0, 1e-12) << i;
+}
+
+TEST(Quadrotor, SampledQuaternionsAreUnit) {
+  Rng r(4);
+  double mean_abs_w = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const auto x = Quadrotor::sample_state(r);
+    EXPECT_NEAR(std::sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6]), 1.0, 1e-12);
+    mean_abs_w += std::fabs(x[6]) / 2000;
+  }
+  // A uniform point on S³ has density (2/π)√(1−w²) in w, so E|w| = 4/(3π) ≈ 0.424.
+  EXPECT_NEAR(mean_abs_w, 4.0 / (3.0 * kPi), 0.02);
+}
+
+TEST(Registry, UnknownSystemIsAClearError) {
+  try {
+    visit_system("pendulum", [](auto) { return 0; });
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown system 'pendulum'"), std::string::npos);
+  }
+}
