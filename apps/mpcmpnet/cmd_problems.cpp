@@ -6,6 +6,8 @@
 
 namespace mpcmpnet::cli {
 
+namespace {
+
 void register_problems(CLI::App& app) {
   auto* problems = app.add_subcommand("problems", "Start/goal problems for a world");
   problems->require_subcommand(1);
@@ -28,5 +30,9 @@ void register_problems(CLI::App& app) {
     }
   });
 }
+
+const Registrar registrar(30, register_problems);
+
+}  // namespace
 
 }  // namespace mpcmpnet::cli

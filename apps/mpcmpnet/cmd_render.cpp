@@ -2,9 +2,12 @@
 #include <cstdio>
 
 #include "commands.hpp"
+#include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/viz/render.hpp"
 
 namespace mpcmpnet::cli {
+
+namespace {
 
 void register_render(CLI::App& app) {
   auto* r = app.add_subcommand("render", "Draw a world, optionally with a plan, as SVG (or PNG)");
@@ -29,5 +32,9 @@ void register_render(CLI::App& app) {
     std::printf("wrote %s\n", out.c_str());
   });
 }
+
+const Registrar registrar(70, register_render);
+
+}  // namespace
 
 }  // namespace mpcmpnet::cli

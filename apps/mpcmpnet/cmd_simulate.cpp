@@ -28,13 +28,13 @@ void simulate_cases(const World& w, const std::vector<Json>& cases, const std::s
       dt = require_finite_number(*it, "dt", where);
       if (dt <= 0) fail(where, "\"dt\" must be positive");
     }
-    Json r;
+    nlohmann::ordered_json r;  // keys in the documented order
     const bool start_valid = is_valid<S>(x, w);
     r["start_valid"] = start_valid;
     int k = 0;
     if (start_valid) k = propagate<S>(x, u, steps, w, dt);
     r["valid_steps"] = k;
-    r["state"] = array_to_json(x);
+    r["state"] = x;
     out += r.dump();
     out += '\n';
   }
@@ -42,6 +42,8 @@ void simulate_cases(const World& w, const std::vector<Json>& cases, const std::s
 }
 
 }  // namespace
+
+namespace {
 
 void register_simulate(CLI::App& app) {
   auto* sim = app.add_subcommand("simulate", "Replay constant controls from start states (JSON lines in, JSON lines out)");
@@ -54,5 +56,9 @@ void register_simulate(CLI::App& app) {
     visit_system(w.system, [&](auto s) { simulate_cases<decltype(s)>(w, cases, cases_path); });
   });
 }
+
+const Registrar registrar(40, register_simulate);
+
+}  // namespace
 
 }  // namespace mpcmpnet::cli

@@ -6,6 +6,8 @@
 
 namespace mpcmpnet::cli {
 
+namespace {
+
 void register_verify(CLI::App& app) {
   auto* v = app.add_subcommand("verify", "Replay a plan's controls and check validity, recorded states and the goal");
   static std::string plan_path;
@@ -21,5 +23,9 @@ void register_verify(CLI::App& app) {
     }
   });
 }
+
+const Registrar registrar(60, register_verify);
+
+}  // namespace
 
 }  // namespace mpcmpnet::cli

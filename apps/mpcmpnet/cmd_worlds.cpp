@@ -20,6 +20,8 @@ std::string world_file_name(int id) {
 
 }  // namespace
 
+namespace {
+
 void register_worlds(CLI::App& app) {
   auto* worlds = app.add_subcommand("worlds", "Generate and voxelise obstacle worlds");
   worlds->require_subcommand(1);
@@ -54,5 +56,9 @@ void register_worlds(CLI::App& app) {
     std::printf("wrote %s\n", npy_out.c_str());
   });
 }
+
+const Registrar registrar(20, register_worlds);
+
+}  // namespace
 
 }  // namespace mpcmpnet::cli

@@ -10,12 +10,13 @@ namespace mpcmpnet::cli {
 // Exit code of the command that ran (verify sets 1 for an invalid plan, plan for a failure).
 extern int exit_code;
 
-void register_worlds(CLI::App& app);
-void register_problems(CLI::App& app);
-void register_simulate(CLI::App& app);
-void register_verify(CLI::App& app);
-void register_render(CLI::App& app);
-void register_demo(CLI::App& app);
+// Subcommands register themselves: a file defines `static const Registrar reg(order, fn);` and
+// main() adds every registered subcommand in `order`, so new commands need no edit elsewhere.
+using RegisterFn = void (*)(CLI::App&);
+struct Registrar {
+  Registrar(int order, RegisterFn fn);
+};
+void register_all(CLI::App& app);
 
 // "1,2,3" or "1 2 3" → numbers; `what` names the flag in errors.
 std::vector<double> parse_numbers(const std::string& text, const std::string& what);

@@ -1,6 +1,7 @@
 // mpcmpnet — kinodynamic motion planning with learned samplers (MPC-MPNet) from one command.
-#include <cstdio>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "commands.hpp"
@@ -9,6 +10,22 @@
 namespace mpcmpnet::cli {
 
 int exit_code = 0;
+
+namespace {
+std::vector<std::pair<int, RegisterFn>>& registry() {
+  static std::vector<std::pair<int, RegisterFn>> r;
+  return r;
+}
+}  // namespace
+
+Registrar::Registrar(int order, RegisterFn fn) { registry().emplace_back(order, fn); }
+
+void register_all(CLI::App& app) {
+  auto r = registry();
+  std::stable_sort(r.begin(), r.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [order, fn] : r) fn(app);
+}
 
 std::vector<double> parse_numbers(const std::string& text, const std::string& what) {
   std::string s = text;
@@ -38,12 +55,7 @@ int main(int argc, char** argv) {
   CLI::App app{"mpcmpnet: near-optimal kinodynamic motion planning with MPC-MPNet"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "mpcmpnet 0.1.0");
-  mpcmpnet::cli::register_demo(app);
-  mpcmpnet::cli::register_worlds(app);
-  mpcmpnet::cli::register_problems(app);
-  mpcmpnet::cli::register_simulate(app);
-  mpcmpnet::cli::register_verify(app);
-  mpcmpnet::cli::register_render(app);
+  mpcmpnet::cli::register_all(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -59,11 +59,20 @@ std::string escape_xml(const std::string& s) {
   o.reserve(s.size());
   for (char c : s) {
     switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -85,7 +94,8 @@ std::string fade_color(double f) {
   f = clip(f, 0.0, 1.0);
   const int lo[3] = {189, 215, 238}, hi[3] = {8, 48, 107};
   char buf[16];
-  std::snprintf(buf, sizeof buf, "#%02x%02x%02x", static_cast<int>(std::lround(lo[0] + f * (hi[0] - lo[0]))),
+  std::snprintf(buf, sizeof buf, "#%02x%02x%02x",
+                static_cast<int>(std::lround(lo[0] + f * (hi[0] - lo[0]))),
                 static_cast<int>(std::lround(lo[1] + f * (hi[1] - lo[1]))),
                 static_cast<int>(std::lround(lo[2] + f * (hi[2] - lo[2]))));
   return buf;
@@ -109,7 +119,7 @@ struct Panel {
 
   double X(double x) const { return ox + (x - ax.lo) / (ax.hi - ax.lo) * pw; }
   double Y(double y) const { return oy + (ay.hi - y) / (ay.hi - ay.lo) * ph; }  // +y up
-  double S() const { return pw / (ax.hi - ax.lo); }  // pixels per x unit
+  double S() const { return pw / (ax.hi - ax.lo); }                             // pixels per x unit
   std::string xy(double x, double y) const { return num(X(x)) + "," + num(Y(y)); }
 };
 
@@ -154,9 +164,9 @@ std::string rect(const Panel& p, double x0, double y0, double x1, double y1,
                  const std::string& style, const std::string& cls = "") {
   const double px0 = p.X(std::min(x0, x1)), px1 = p.X(std::max(x0, x1));
   const double py0 = p.Y(std::max(y0, y1)), py1 = p.Y(std::min(y0, y1));
-  return "<rect" + (cls.empty() ? std::string() : " class=\"" + cls + "\"") + " x=\"" +
-         num(px0) + "\" y=\"" + num(py0) + "\" width=\"" + num(px1 - px0) + "\" height=\"" +
-         num(py1 - py0) + "\" " + style + "/>";
+  return "<rect" + (cls.empty() ? std::string() : " class=\"" + cls + "\"") + " x=\"" + num(px0) +
+         "\" y=\"" + num(py0) + "\" width=\"" + num(px1 - px0) + "\" height=\"" + num(py1 - py0) +
+         "\" " + style + "/>";
 }
 
 // Circle at a data point with a radius in pixels.
@@ -233,7 +243,8 @@ void begin_panel(std::string& out, const Panel& p) {
                    "\" stroke-width=\"1\"/>");
   }
   const std::string tick_style = std::string("stroke=\"") + kFrameColor + "\" stroke-width=\"1\"";
-  const std::string label_style = std::string(kFont) + " font-size=\"11\" fill=\"" + kTextColor + "\"";
+  const std::string label_style =
+      std::string(kFont) + " font-size=\"11\" fill=\"" + kTextColor + "\"";
   for (const auto& [v, s] : xt) {
     const double x = p.X(v), y = p.oy + p.ph;
     add(out, "<line x1=\"" + num(x) + "\" y1=\"" + num(y) + "\" x2=\"" + num(x) + "\" y2=\"" +
@@ -246,9 +257,10 @@ void begin_panel(std::string& out, const Panel& p) {
                  num(y) + "\" " + tick_style + "/>");
     add(out, text(x - 7, y + 4, s, label_style + " text-anchor=\"end\""));
   }
-  const std::string axis_style = std::string(kFont) + " font-size=\"12\" fill=\"" + kTextColor + "\"";
-  add(out, text(p.ox + p.pw / 2, p.oy + p.ph + 34, p.ax.label,
-                axis_style + " text-anchor=\"middle\""));
+  const std::string axis_style =
+      std::string(kFont) + " font-size=\"12\" fill=\"" + kTextColor + "\"";
+  add(out,
+      text(p.ox + p.pw / 2, p.oy + p.ph + 34, p.ax.label, axis_style + " text-anchor=\"middle\""));
   const double ylx = p.ox - 44, yly = p.oy + p.ph / 2;
   add(out, "<text x=\"" + num(ylx) + "\" y=\"" + num(yly) + "\" " + axis_style +
                " text-anchor=\"middle\" transform=\"rotate(-90 " + num(ylx) + " " + num(yly) +
@@ -260,8 +272,13 @@ void begin_panel(std::string& out, const Panel& p) {
   add(out, "<g clip-path=\"url(#" + p.clip_id + ")\">");
 }
 
-void end_panel(std::string& out, const Panel& p) {
+// Closes the clipped group; what is drawn after it (markers) may overhang the frame.
+void end_clip(std::string& out) {
   add(out, "</g>");
+}
+
+// Draws the frame over everything and closes the panel.
+void end_panel(std::string& out, const Panel& p) {
   add(out, "<rect x=\"" + num(p.ox) + "\" y=\"" + num(p.oy) + "\" width=\"" + num(p.pw) +
                "\" height=\"" + num(p.ph) + "\" fill=\"none\" stroke=\"" + kFrameColor +
                "\" stroke-width=\"1.2\"/>");
@@ -419,8 +436,8 @@ std::vector<std::size_t> pose_indices(std::size_t count, int n) {
   if (n == 1 || count == 1) return {count - 1};
   const std::size_t m = std::min<std::size_t>(static_cast<std::size_t>(n), count);
   for (std::size_t i = 0; i < m; ++i)
-    idx.push_back(static_cast<std::size_t>(
-        std::llround(static_cast<double>(i) * static_cast<double>(count - 1) / static_cast<double>(m - 1))));
+    idx.push_back(static_cast<std::size_t>(std::llround(
+        static_cast<double>(i) * static_cast<double>(count - 1) / static_cast<double>(m - 1))));
   idx.erase(std::unique(idx.begin(), idx.end()), idx.end());
   return idx;
 }
@@ -457,16 +474,16 @@ void draw_obstacles(std::string& out, const Panel& p, const World& world, bool t
 
 // --- acrobot ---
 void draw_scenery(Acrobot, std::string& out, const Panel& p) {
-  // The reachable disc (two links of 20).
-  add(out, data_circle(p, 0, 0, 2 * Acrobot::kLinkDrawLength,
-                       "fill=\"none\" stroke=\"#c8c8c8\" stroke-width=\"1\" stroke-dasharray=\"3 4\""));
+  // The reachable disc (two links of 20) and the base's mount (a small triangle under the pivot).
+  add(out,
+      data_circle(p, 0, 0, 2 * Acrobot::kLinkDrawLength,
+                  "fill=\"none\" stroke=\"#c8c8c8\" stroke-width=\"1\" stroke-dasharray=\"3 4\""));
+  const double x = p.X(0), y = p.Y(0);
+  add(out, "<path class=\"base\" d=\"M" + num(x) + " " + num(y) + "L" + num(x - 8) + " " +
+               num(y + 13) + "L" + num(x + 8) + " " + num(y + 13) + "Z\" fill=\"#555555\"/>");
 }
 void draw_scenery_top(Acrobot, std::string& out, const Panel& p) {
-  const double x = p.X(0), y = p.Y(0);
-  add(out, "<path class=\"base\" d=\"M" + num(x) + " " + num(y) + "L" + num(x - 7) + " " +
-               num(y - 11) + "L" + num(x + 7) + " " + num(y - 11) +
-               "Z\" fill=\"#333333\" transform=\"rotate(180 " + num(x) + " " + num(y) + ")\"/>");
-  add(out, dot(p, 0, 0, 3.5, "fill=\"#ffffff\" stroke=\"#333333\" stroke-width=\"1.5\""));
+  add(out, dot(p, 0, 0, 4, "fill=\"#ffffff\" stroke=\"#222222\" stroke-width=\"1.8\"", "base"));
 }
 P2 path_point(Acrobot, const Acrobot::State& x, const Panel&) {
   const auto j = Acrobot::joints(x);
@@ -504,13 +521,16 @@ void draw_pose(CartPole, std::string& out, const Panel& p, const CartPole::State
   add(out, rect(p, pl.px - kCartHalfWidth, pl.py - kCartHalfHeight, pl.px + kCartHalfWidth,
                 pl.py + kCartHalfHeight, cart, st.cls));
   add(out, line(p, pl.px, pl.py, pl.ex, pl.ey, stroke(st, 3.0), st.cls));
-  if (!st.dashed) add(out, dot(p, pl.ex, pl.ey, 2.4 * st.width, "fill=\"" + st.color + "\"", st.cls));
+  if (!st.dashed)
+    add(out, dot(p, pl.ex, pl.ey, 2.4 * st.width, "fill=\"" + st.color + "\"", st.cls));
 }
 
 // --- car ---
 void draw_scenery(Car, std::string&, const Panel&) {}
 void draw_scenery_top(Car, std::string&, const Panel&) {}
-P2 path_point(Car, const Car::State& x, const Panel&) { return {x[0], x[1]}; }
+P2 path_point(Car, const Car::State& x, const Panel&) {
+  return {x[0], x[1]};
+}
 void draw_pose(Car, std::string& out, const Panel& p, const Car::State& x, const PoseStyle& st) {
   const auto c = Car::corners(x);
   std::vector<P2> pts;
@@ -541,16 +561,26 @@ void draw_pose(Quadrotor, std::string& out, const Panel& p, const Quadrotor::Sta
 }
 
 // The point the goal region is drawn around, and its radius in data units.
-P2 goal_point(Acrobot, const Acrobot::State& g, const Panel& p) { return path_point(Acrobot{}, g, p); }
-P2 goal_point(CartPole, const CartPole::State& g, const Panel&) { return {g[0], CartPole::H}; }
-P2 goal_point(Car, const Car::State& g, const Panel&) { return {g[0], g[1]}; }
+P2 goal_point(Acrobot, const Acrobot::State& g, const Panel& p) {
+  return path_point(Acrobot{}, g, p);
+}
+P2 goal_point(CartPole, const CartPole::State& g, const Panel&) {
+  return {g[0], CartPole::H};
+}
+P2 goal_point(Car, const Car::State& g, const Panel&) {
+  return {g[0], g[1]};
+}
 P2 goal_point(Quadrotor, const Quadrotor::State& g, const Panel& p) {
   return {g[p.dims[0]], g[p.dims[1]]};
 }
 // Cart-pole's metric is in state space; the goal radius is not a workspace disc there.
-bool draw_goal_disc(CartPole) { return false; }
+bool draw_goal_disc(CartPole) {
+  return false;
+}
 template <class S>
-bool draw_goal_disc(S) { return true; }
+bool draw_goal_disc(S) {
+  return true;
+}
 
 // ------------------------------------------------------------------------------------------
 // Per-system panel definitions
@@ -566,7 +596,8 @@ struct StatePanelSpec {
 template <class S>
 std::vector<Panel> workspace_panels() {
   std::vector<Panel> ps;
-  auto make = [&](int a, int b, const std::string& la, const std::string& lb, const std::string& title) {
+  auto make = [&](int a, int b, const std::string& la, const std::string& lb,
+                  const std::string& title) {
     Panel p;
     p.dims = {a, b};
     p.ax = {S::kWorkspaceLo[a], S::kWorkspaceHi[a], la};
@@ -587,8 +618,11 @@ template <class S>
 StatePanelSpec state_panel_spec(double t_end);
 template <>
 StatePanelSpec state_panel_spec<Acrobot>(double) {
-  return {{-kPi, kPi, "θ1 (rad)", true}, {-kPi, kPi, "θ2 (rad)", true}, "state space (θ1, θ2)",
-          {true, true}, false};
+  return {{-kPi, kPi, "θ1 (rad)", true},
+          {-kPi, kPi, "θ2 (rad)", true},
+          "state space (θ1, θ2)",
+          {true, true},
+          false};
 }
 template <>
 StatePanelSpec state_panel_spec<CartPole>(double) {
@@ -600,8 +634,11 @@ StatePanelSpec state_panel_spec<CartPole>(double) {
 }
 template <>
 StatePanelSpec state_panel_spec<Car>(double t_end) {
-  return {{0, t_end, "time (s)"}, {-kPi, kPi, "heading θ (rad)", true}, "heading over time",
-          {false, true}, true};
+  return {{0, t_end, "time (s)"},
+          {-kPi, kPi, "heading θ (rad)", true},
+          "heading over time",
+          {false, true},
+          true};
 }
 template <>
 StatePanelSpec state_panel_spec<Quadrotor>(double t_end) {
@@ -637,7 +674,7 @@ double draw_legend(std::string& out, const std::vector<LegendItem>& items, doubl
   const std::string font = std::string(kFont) + " font-size=\"11\" fill=\"" + kTextColor + "\"";
   add(out, "<g class=\"legend\">");
   for (const LegendItem& it : items) {
-    const double w = sw + 6 + 6.6 * static_cast<double>(it.label.size()) + 18;
+    const double w = sw + 6 + 5.7 * static_cast<double>(it.label.size()) + 16;
     if (x + w > max_x && x > x0) {
       x = x0;
       y += row_h;
@@ -654,10 +691,12 @@ double draw_legend(std::string& out, const std::vector<LegendItem>& items, doubl
                      kObstacleStroke + "\"/>");
         break;
       case Swatch::Start:
-        hl(std::string("stroke=\"") + kStartColor + "\" stroke-width=\"3.5\" stroke-linecap=\"round\"");
+        hl(std::string("stroke=\"") + kStartColor +
+           "\" stroke-width=\"3.5\" stroke-linecap=\"round\"");
         break;
       case Swatch::Goal:
-        hl(std::string("stroke=\"") + kGoalColor + "\" stroke-width=\"2.5\" stroke-dasharray=\"6 4\"");
+        hl(std::string("stroke=\"") + kGoalColor +
+           "\" stroke-width=\"2.5\" stroke-dasharray=\"6 4\"");
         break;
       case Swatch::GoalRegion:
         add(out, "<circle cx=\"" + num(x + sw / 2) + "\" cy=\"" + num(cy) + "\" r=\"7\" fill=\"" +
@@ -680,8 +719,8 @@ double draw_legend(std::string& out, const std::vector<LegendItem>& items, doubl
       case Swatch::Failure: {
         const double cx = x + sw / 2, h = 5;
         add(out, "<path d=\"M" + num(cx - h) + " " + num(cy - h) + "L" + num(cx + h) + " " +
-                     num(cy + h) + "M" + num(cx - h) + " " + num(cy + h) + "L" + num(cx + h) +
-                     " " + num(cy - h) + "\" stroke=\"" + kFailColor +
+                     num(cy + h) + "M" + num(cx - h) + " " + num(cy + h) + "L" + num(cx + h) + " " +
+                     num(cy - h) + "\" stroke=\"" + kFailColor +
                      "\" stroke-width=\"2.5\" fill=\"none\"/>");
         break;
       }
@@ -719,6 +758,14 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
   const bool stacked = std::is_same_v<S, CartPole>;
   double t_end = 1.0;
   if (rp) t_end = std::max({rp->total_time, plan->cost, 1e-3});
+  {
+    // Time axes end on a tick at or after the end of the plan.
+    const auto t = ticks(Axis{0, t_end, ""});
+    if (t.size() >= 2) {
+      const double step = t[1].first - t[0].first;
+      t_end = std::ceil(t_end / step - 1e-9) * step;
+    }
+  }
   const StatePanelSpec spec = state_panel_spec<S>(t_end);
   Panel sp;
   if (with_state) {
@@ -770,7 +817,8 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
     legend.push_back({Swatch::Path, std::is_same_v<S, Acrobot>    ? "tip path"
                                     : std::is_same_v<S, CartPole> ? "pole-tip path"
                                                                   : "path"});
-    if (opt.robot_poses > 0) legend.push_back({Swatch::Poses, "robot along the plan (light = early)"});
+    if (opt.robot_poses > 0)
+      legend.push_back({Swatch::Poses, "robot along the plan (light = early)"});
     if (!plan->segments.empty()) legend.push_back({Swatch::SegmentEnd, "segment end"});
     if (rp->failed) legend.push_back({Swatch::Failure, "replay invalid here"});
   }
@@ -781,34 +829,40 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
   for (const Panel& p : ws) {
     begin_panel(body, p);
     draw_scenery(S{}, body, p);
+    if (rp) {
+      const Replay<S>& r = *rp;
+      // goal region, under the obstacles so they stay grey
+      if (r.goal && draw_goal_disc(S{})) {
+        const P2 g = goal_point(S{}, *r.goal, p);
+        add(body,
+            data_circle(p, g[0], g[1], r.goal_radius,
+                        std::string("fill=\"") + kGoalColor + "\" fill-opacity=\"0.07\" stroke=\"" +
+                            kGoalColor + "\" stroke-width=\"1\" stroke-dasharray=\"3 2\"",
+                        "goal-region"));
+      }
+    }
     draw_obstacles(body, p, world, S::kWorkspaceDim == 3);
     if (rp) {
       const Replay<S>& r = *rp;
-      // goal region
-      if (r.goal && draw_goal_disc(S{})) {
-        const P2 g = goal_point(S{}, *r.goal, p);
-        add(body, data_circle(p, g[0], g[1], r.goal_radius,
-                              std::string("fill=\"") + kGoalColor + "\" fill-opacity=\"0.1\" stroke=\"" +
-                                  kGoalColor + "\" stroke-width=\"1\" stroke-dasharray=\"3 2\"",
-                              "goal-region"));
-      }
       // path
       std::vector<P2> pts;
       pts.reserve(r.states.size());
       for (const State& s : r.states) pts.push_back(path_point(S{}, s, p));
       body += path_lines(p, pts, {false, false},
-                         std::string("stroke=\"") + kPathColor + "\" stroke-width=\"1.6\" stroke-linejoin=\"round\"");
+                         std::string("stroke=\"") + kPathColor +
+                             "\" stroke-width=\"1.6\" stroke-linejoin=\"round\"");
       // poses, light (early) to dark (late)
       const auto idx = pose_indices(r.states.size(), opt.robot_poses);
       for (std::size_t k = 0; k < idx.size(); ++k) {
-        const double f = idx.size() == 1 ? 1.0 : static_cast<double>(k) / static_cast<double>(idx.size() - 1);
+        const double f =
+            idx.size() == 1 ? 1.0 : static_cast<double>(k) / static_cast<double>(idx.size() - 1);
         draw_pose(S{}, body, p, r.states[idx[k]], {fade_color(f), false, 1.0, 0.9, "pose"});
       }
       // segment ends
       for (std::size_t e : r.segment_ends) {
         const P2 q = path_point(S{}, r.states[e], p);
-        add(body, dot(p, q[0], q[1], 2.6, "fill=\"#ffffff\" stroke=\"#333333\" stroke-width=\"1.2\"",
-                      "segment-end"));
+        add(body, dot(p, q[0], q[1], 2.6,
+                      "fill=\"#ffffff\" stroke=\"#333333\" stroke-width=\"1.2\"", "segment-end"));
       }
       if (r.goal) draw_pose(S{}, body, p, *r.goal, {kGoalColor, true, 0.8, 1.0, "goal"});
       draw_pose(S{}, body, p, r.start, {kStartColor, false, 1.0, 1.0, "start"});
@@ -819,6 +873,7 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
       }
     }
     draw_scenery_top(S{}, body, p);
+    end_clip(body);
     end_panel(body, p);
   }
 
@@ -831,8 +886,10 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
     pts.reserve(r.states.size());
     for (std::size_t i = 0; i < r.states.size(); ++i)
       pts.push_back(state_coords<S>(r.states[i], r.times[i]));
-    body += path_lines(p, pts, spec.angle,
-                       std::string("stroke=\"") + "#2b5c8a" + "\" stroke-width=\"1.6\" stroke-linejoin=\"round\"");
+    body += path_lines(
+        p, pts, spec.angle,
+        std::string("stroke=\"") + "#2b5c8a" + "\" stroke-width=\"1.6\" stroke-linejoin=\"round\"");
+    end_clip(body);  // markers below sit on the panel's edges (t = 0, θ = ±π) and stay whole
     for (std::size_t e : r.segment_ends) {
       const P2 q = state_coords<S>(r.states[e], r.times[e]);
       add(body, dot(p, q[0], q[1], 2.6, "fill=\"#ffffff\" stroke=\"#333333\" stroke-width=\"1.2\"",
@@ -840,7 +897,8 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
     }
     if (r.goal) {
       const P2 g = state_coords<S>(*r.goal, t_end);
-      const std::string gs = std::string("stroke=\"") + kGoalColor + "\" stroke-width=\"1.8\" stroke-dasharray=\"6 4\"";
+      const std::string gs = std::string("stroke=\"") + kGoalColor +
+                             "\" stroke-width=\"1.8\" stroke-dasharray=\"6 4\"";
       if (spec.time_axis)
         add(body, line(p, p.ax.lo, g[1], p.ax.hi, g[1], gs, "goal"));
       else
@@ -861,10 +919,12 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
   if (!legend.empty()) yy += draw_legend(body, legend, pad + 8, yy, width - pad) + 4;
   std::string caption = std::string("system: ") + S::kName;
   if (world.id >= 0)
-    caption += "  ·  world " + std::to_string(world.id) + (world.split.empty() ? "" : " (" + world.split + ")");
+    caption += "  ·  world " + std::to_string(world.id) +
+               (world.split.empty() ? "" : " (" + world.split + ")");
   caption += "  ·  " + std::to_string(world.boxes.size()) + " obstacles";
   if (plan) {
-    caption += "  ·  cost " + num(plan->cost, 3) + " s  ·  " + std::to_string(plan->segments.size()) +
+    caption += "  ·  cost " + num(plan->cost, 3) + " s  ·  " +
+               std::to_string(plan->segments.size()) +
                (plan->segments.size() == 1 ? " segment" : " segments");
     if (!plan->stats.planner.empty()) caption += "  ·  " + plan->stats.planner;
     caption += plan->solved ? "  ·  solved" : "  ·  not solved";
@@ -914,8 +974,8 @@ std::string lower_extension(const std::string& path) {
 
 std::string render_svg(const World& world, const Plan* plan, const RenderOptions& options) {
   if (plan && !plan->system.empty() && plan->system != world.system)
-    fail("render", "plan is for system '" + plan->system + "' but the world is for '" +
-                       world.system + "'");
+    fail("render",
+         "plan is for system '" + plan->system + "' but the world is for '" + world.system + "'");
   return visit_system(world.system, [&](auto s) {
     using S = decltype(s);
     return render<S>(world, plan, options);
@@ -932,16 +992,20 @@ void render_to_file(const World& world, const Plan* plan, const std::string& out
     return;
   }
   std::string format;
-  if (ext == ".png") format = "png";
-  else if (ext == ".pdf") format = "pdf";
-  else if (ext == ".ps") format = "ps";
-  else if (ext == ".eps") format = "eps";
+  if (ext == ".png")
+    format = "png";
+  else if (ext == ".pdf")
+    format = "pdf";
+  else if (ext == ".ps")
+    format = "ps";
+  else if (ext == ".eps")
+    format = "eps";
   else
     fail(out_path, "unsupported picture format '" + ext + "' (use .svg, .png, .pdf, .ps or .eps)");
 
   static std::atomic<unsigned> counter{0};
-  const std::string stem = "mpcmpnet-render-" + std::to_string(::getpid()) + "-" +
-                           std::to_string(counter.fetch_add(1));
+  const std::string stem =
+      "mpcmpnet-render-" + std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1));
   std::error_code ec;
   fs::path tmpdir = fs::temp_directory_path(ec);
   if (ec) tmpdir = "/tmp";

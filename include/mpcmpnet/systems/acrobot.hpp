@@ -105,6 +105,15 @@ struct Acrobot {
     return std::hypot(ja.tx - jb.tx, ja.ty - jb.ty);
   }
 
+  // Nearest-neighbour embedding: Euclidean distance between embeddings is a lower bound of
+  // distance() (here exactly equal: the tip position), so a k-d tree over it stays exact.
+  static constexpr int kEmbedDim = 2;
+  static void embed(const State& x, double* e) {
+    const Joints j = joints(x);
+    e[0] = j.tx;
+    e[1] = j.ty;
+  }
+
   static State sample_state(Rng& r) {
     return {r.uniform(-kPi, kPi), r.uniform(-kPi, kPi), r.uniform(-6.0, 6.0), r.uniform(-6.0, 6.0)};
   }

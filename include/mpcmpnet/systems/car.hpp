@@ -79,6 +79,15 @@ struct Car {
     return std::sqrt(dx * dx + dy * dy + dth * dth);
   }
 
+  // Nearest-neighbour embedding, a lower bound of distance() (chord for the heading).
+  static constexpr int kEmbedDim = 4;
+  static void embed(const State& x, double* e) {
+    e[0] = x[0];
+    e[1] = x[1];
+    e[2] = std::cos(x[2]);
+    e[3] = std::sin(x[2]);
+  }
+
   static State sample_state(Rng& r) {
     return {r.uniform(-25.0, 25.0), r.uniform(-35.0, 35.0), r.uniform(-kPi, kPi)};
   }

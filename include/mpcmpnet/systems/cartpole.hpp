@@ -84,6 +84,17 @@ struct CartPole {
     return std::sqrt(dx * dx + dv * dv + dth * dth + dw * dw);
   }
 
+  // Nearest-neighbour embedding, a lower bound of distance(): the angle as (cos θ, sin θ)
+  // gives the chord 2·sin(|Δθ|/2) ≤ |Δθ|.
+  static constexpr int kEmbedDim = 5;
+  static void embed(const State& x, double* e) {
+    e[0] = x[0];
+    e[1] = x[1];
+    e[2] = std::cos(x[2]);
+    e[3] = std::sin(x[2]);
+    e[4] = x[3];
+  }
+
   static State sample_state(Rng& r) {
     return {r.uniform(-30.0, 30.0), r.uniform(-40.0, 40.0), r.uniform(-kPi, kPi),
             r.uniform(-2.0, 2.0)};

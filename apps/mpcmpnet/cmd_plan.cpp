@@ -1,0 +1,101 @@
+// mpcmpnet plan: one query, one plan file.
+#include <cstdio>
+
+#include "commands.hpp"
+#include "mpcmpnet/core/error.hpp"
+#include "mpcmpnet/plan/verify.hpp"
+#include "mpcmpnet/problems/problems.hpp"
+#include "mpcmpnet/systems/registry.hpp"
+#include "planning.hpp"
+
+namespace mpcmpnet::cli {
+
+namespace {
+
+void register_plan(CLI::App& app) {
+  auto* c = app.add_subcommand("plan", "Plan from a start to a goal in a world and write the plan");
+  static std::string world_path, start_text, goal_text, problems_path, planner = "sst", out,
+                     params_text;
+  static int problem_id = -1;
+  static double time_limit = 10.0, cost_bound = 0.0;
+  static std::int64_t max_iterations = 0;
+  static std::uint64_t seed = 1;
+  static bool anytime = false, inline_world = false;
+  c->add_option("--world", world_path, "world JSON")->required();
+  c->add_option("--start", start_text, "start state, comma-separated");
+  c->add_option("--goal", goal_text, "goal state, comma-separated");
+  c->add_option("--problems", problems_path, "problems .jsonl (instead of --start/--goal)");
+  c->add_option("--id", problem_id, "problem id in --problems");
+  c->add_option("--planner", planner, "planner name")->capture_default_str();
+  c->add_option("--time-limit", time_limit, "seconds")->capture_default_str();
+  c->add_option("--max-iterations", max_iterations, "iteration budget (0 = none)");
+  c->add_option("--cost-bound", cost_bound, "with --anytime: stop once cost <= this");
+  c->add_flag("--anytime", anytime, "keep improving until the time limit (default: first solution)");
+  c->add_option("--seed", seed, "random seed")->capture_default_str();
+  c->add_option("--params", params_text, "planner parameters as JSON, e.g. '{\"goal_bias\":0.05}'");
+  c->add_option("--out", out, "plan JSON to write");
+  c->add_flag("--inline-world", inline_world, "embed the world in the plan file");
+  c->callback([] {
+    const World w = load_world(world_path);
+    PlanQuery q;
+    q.world = &w;
+    if (!problems_path.empty()) {
+      if (!start_text.empty() || !goal_text.empty())
+        fail("plan", "give either --problems/--id or --start/--goal, not both");
+      if (problem_id < 0) fail("--id", "required with --problems");
+      bool found = false;
+      for (const Problem& p : load_problems(problems_path, w.system))
+        if (p.id == problem_id) {
+          q.start = p.start;
+          q.goal = p.goal;
+          found = true;
+        }
+      if (!found) fail(problems_path, "no problem with id " + std::to_string(problem_id));
+    } else {
+      if (start_text.empty() || goal_text.empty())
+        fail("plan", "give --start and --goal (or --problems and --id)");
+      q.start = parse_numbers(start_text, "--start");
+      q.goal = parse_numbers(goal_text, "--goal");
+    }
+    q.termination.time_limit_s = time_limit;
+    q.termination.max_iterations = max_iterations;
+    q.termination.stop_at_first_solution = !anytime;
+    q.termination.cost_bound = cost_bound;
+    q.seed = seed;
+    if (!params_text.empty()) {
+      try {
+        q.params = Json::parse(params_text);
+      } catch (const std::exception& e) {
+        fail("--params", std::string("malformed JSON: ") + e.what());
+      }
+      if (!q.params.is_object()) fail("--params", "must be a JSON object");
+    }
+    const PlanResult r = run_planner(planner, q);
+    const auto [dt, radius] = visit_system(w.system, [](auto s) {
+      return std::pair<double, double>(decltype(s)::kDt, decltype(s)::kGoalRadius);
+    });
+    const Plan plan = make_plan(w.system, w, world_path, q.start, q.goal, radius, dt, r, planner, seed);
+    if (!out.empty()) save_plan(out, plan, inline_world);
+    if (r.solved) {
+      std::printf("solved  planner=%s  time=%.4f s  first_solution=%.4f s  cost=%.3f s  segments=%zu  iterations=%lld  tree=%lld\n",
+                  planner.c_str(), r.time_s, r.first_solution_time_s, r.cost, r.segments.size(),
+                  static_cast<long long>(r.iterations), static_cast<long long>(r.tree_size));
+      const VerifyResult v = verify_plan(plan);
+      if (!v.valid) {
+        std::fprintf(stderr, "mpcmpnet: internal error: the plan does not verify: %s\n", v.message.c_str());
+        exit_code = 3;
+      }
+    } else {
+      std::printf("no solution  planner=%s  time=%.4f s  iterations=%lld  tree=%lld\n", planner.c_str(),
+                  r.time_s, static_cast<long long>(r.iterations), static_cast<long long>(r.tree_size));
+      exit_code = 1;
+    }
+    if (!out.empty()) std::printf("wrote %s\n", out.c_str());
+  });
+}
+
+const Registrar registrar(50, register_plan);
+
+}  // namespace
+
+}  // namespace mpcmpnet::cli

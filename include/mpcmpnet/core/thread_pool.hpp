@@ -1,0 +1,147 @@
+#pragma once
+// A small persistent thread pool. The workers are created once, in the constructor; each
+// parallel_for(n, fn) hands out the indices 0..n−1 dynamically (an atomic counter) to the
+// workers and the calling thread, and blocks until all have run. No thread is created per call.
+//
+// worker_index is in [0, size()): 0 is the calling thread, 1..size()−1 the pool's threads, so a
+// caller can keep one scratch buffer per worker index. Results must not depend on which worker
+// ran an index (derive per-index random streams from the index, never from the worker).
+//
+// parallel_for calls are serialised (one at a time per pool); calling parallel_for from inside
+// fn on the same pool is not supported (it would deadlock) and throws instead. The first
+// exception thrown by fn is rethrown in the caller after every claimed index has finished.
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+namespace mpcmpnet {
+
+class ThreadPool {
+ public:
+  // threads ≤ 0 means std::thread::hardware_concurrency() (at least 1). threads == 1 runs
+  // everything on the calling thread.
+  explicit ThreadPool(int threads = 0) {
+    if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    size_ = threads;
+    workers_.reserve(static_cast<std::size_t>(threads - 1));
+    for (int w = 1; w < threads; ++w) workers_.emplace_back([this, w] { worker_loop(w); });
+  }
+
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  ~ThreadPool() {
+    {
+      std::lock_guard<std::mutex> lk(m_);
+      stop_ = true;
+    }
+    cv_work_.notify_all();
+    for (auto& t : workers_) t.join();
+  }
+
+  // Number of workers including the calling thread.
+  int size() const { return size_; }
+
+  // Runs fn(i, worker_index) for every i in [0, n); returns when all are done.
+  template <class F>
+  void parallel_for(std::size_t n, F&& fn) {
+    if (n == 0) return;
+    if (in_pool_call()) throw std::logic_error("ThreadPool::parallel_for: nested call on the same pool");
+    std::lock_guard<std::mutex> call_lock(call_m_);
+    if (size_ == 1 || n == 1) {
+      CallGuard g(this);
+      for (std::size_t i = 0; i < n; ++i) fn(i, 0);
+      return;
+    }
+    std::function<void(std::size_t, int)> task = [&fn](std::size_t i, int w) { fn(i, w); };
+    {
+      std::lock_guard<std::mutex> lk(m_);
+      task_ = &task;
+      n_ = n;
+      next_.store(0, std::memory_order_relaxed);
+      error_ = nullptr;
+      busy_ = static_cast<int>(workers_.size());
+      ++generation_;
+    }
+    cv_work_.notify_all();
+    {
+      CallGuard g(this);
+      run_indices(0);
+    }
+    std::unique_lock<std::mutex> lk(m_);
+    cv_done_.wait(lk, [this] { return busy_ == 0; });
+    task_ = nullptr;
+    if (error_) {
+      std::exception_ptr e = error_;
+      error_ = nullptr;
+      std::rethrow_exception(e);
+    }
+  }
+
+ private:
+  struct CallGuard {
+    explicit CallGuard(const ThreadPool* p) : prev(current()) { current() = p; }
+    ~CallGuard() { current() = prev; }
+    const ThreadPool* prev;
+  };
+  static const ThreadPool*& current() {
+    thread_local const ThreadPool* p = nullptr;
+    return p;
+  }
+  bool in_pool_call() const { return current() == this; }
+
+  void run_indices(int w) {
+    for (;;) {
+      const std::size_t i = next_.fetch_add(1, std::memory_order_relaxed);
+      if (i >= n_) return;
+      try {
+        (*task_)(i, w);
+      } catch (...) {
+        std::lock_guard<std::mutex> lk(m_);
+        if (!error_) error_ = std::current_exception();
+        next_.store(n_, std::memory_order_relaxed);  // stop handing out work
+      }
+    }
+  }
+
+  void worker_loop(int w) {
+    current() = this;
+    std::uint64_t seen = 0;
+    for (;;) {
+      {
+        std::unique_lock<std::mutex> lk(m_);
+        cv_work_.wait(lk, [&] { return stop_ || generation_ != seen; });
+        if (stop_) return;
+        seen = generation_;
+      }
+      run_indices(w);
+      {
+        std::lock_guard<std::mutex> lk(m_);
+        if (--busy_ == 0) cv_done_.notify_one();
+      }
+    }
+  }
+
+  int size_ = 1;
+  std::vector<std::thread> workers_;
+  std::mutex call_m_;  // one parallel_for at a time
+  std::mutex m_;
+  std::condition_variable cv_work_, cv_done_;
+  std::function<void(std::size_t, int)>* task_ = nullptr;
+  std::size_t n_ = 0;
+  std::atomic<std::size_t> next_{0};
+  std::exception_ptr error_;
+  int busy_ = 0;
+  std::uint64_t generation_ = 0;
+  bool stop_ = false;
+};
+
+}  // namespace mpcmpnet

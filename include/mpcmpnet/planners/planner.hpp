@@ -1,0 +1,48 @@
+#pragma once
+// What every planner takes and returns: plain structs, shared by our planners, the OMPL
+// baselines, the CLI and the benchmark.
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "mpcmpnet/plan/plan.hpp"
+#include "mpcmpnet/world/world.hpp"
+
+namespace mpcmpnet {
+
+// When to stop: whichever comes first.
+struct Termination {
+  double time_limit_s = 10.0;                // wall clock, whole query
+  std::int64_t max_iterations = 0;           // 0 = unlimited
+  bool stop_at_first_solution = true;        // false = anytime: keep improving
+  double cost_bound = 0.0;                   // stop once cost ≤ bound (0 = none)
+  // Also record when the cost first drops to ≤ this (e.g. 1.2 × a reference cost; 0 = none).
+  double record_cost_threshold = 0.0;
+};
+
+struct CostSample {
+  double time_s = 0;
+  double cost = 0;
+  std::int64_t iteration = 0;
+};
+
+struct PlanResult {
+  bool solved = false;
+  std::vector<PlanSegment> segments;  // controls, durations and end states from the start
+  double cost = std::numeric_limits<double>::infinity();  // sum of durations
+  double time_s = 0;                   // total wall time of the query
+  double first_solution_time_s = -1;   // -1 = never
+  double threshold_time_s = -1;        // first time cost ≤ record_cost_threshold, -1 = never
+  std::int64_t iterations = 0;
+  std::int64_t tree_size = 0;          // nodes in the tree at the end (active + inactive)
+  std::vector<CostSample> cost_history;  // every improvement of the best solution
+};
+
+// Packs a result into the plan file format.
+Plan make_plan(const std::string& system, const World& world, const std::string& world_path,
+               const std::vector<double>& start, const std::vector<double>& goal,
+               double goal_radius, double dt, const PlanResult& r, const std::string& planner,
+               std::uint64_t seed);
+
+}  // namespace mpcmpnet

@@ -1,0 +1,103 @@
+#pragma once
+// Stable Sparse RRT — Li, Littlefield, Bekris, "Asymptotically optimal sampling-based
+// kinodynamic planning", IJRR 35(5), 2016. Each iteration: uniform random state → BestNear
+// (δ_near) → uniform random control for a uniform random number of steps → if every step is
+// valid, the new state competes with its witness's representative (δ_drain); losers become
+// inactive and inactive leaves are pruned; branch-and-bound against the best solution.
+// Generic over the system; per-iteration work is allocation-free apart from tree growth.
+#include <cstdint>
+
+#include "mpcmpnet/core/timer.hpp"
+#include "mpcmpnet/planners/planner.hpp"
+#include "mpcmpnet/planners/tree.hpp"
+#include "mpcmpnet/propagate/propagate.hpp"
+
+namespace mpcmpnet {
+
+struct SstSettings {
+  int min_steps = -1;        // −1 = the system's default (SPEC §4)
+  int max_steps = -1;
+  double delta_near = -1;
+  double delta_drain = -1;
+  double goal_bias = 0.0;    // probability of sampling the goal instead of a random state
+};
+
+template <System S>
+SstSettings resolve_sst_settings(SstSettings s) {
+  if (s.min_steps < 0) s.min_steps = S::kSstMinSteps;
+  if (s.max_steps < 0) s.max_steps = S::kSstMaxSteps;
+  if (s.delta_near < 0) s.delta_near = S::kSstDeltaNear;
+  if (s.delta_drain < 0) s.delta_drain = S::kSstDeltaDrain;
+  if (s.min_steps < 1 || s.max_steps < s.min_steps)
+    fail("sst", "need 1 <= min_steps <= max_steps");
+  if (!(s.goal_bias >= 0 && s.goal_bias <= 1)) fail("sst", "goal_bias must be in [0, 1]");
+  return s;
+}
+
+// Records a new best solution and decides whether the termination asks to stop now.
+inline bool record_solution(PlanResult& r, const Termination& term, double cost, double t,
+                            std::int64_t iteration) {
+  r.solved = true;
+  r.cost = cost;
+  if (r.first_solution_time_s < 0) r.first_solution_time_s = t;
+  if (term.record_cost_threshold > 0 && r.threshold_time_s < 0 &&
+      cost <= term.record_cost_threshold)
+    r.threshold_time_s = t;
+  r.cost_history.push_back({t, cost, iteration});
+  if (term.stop_at_first_solution) return true;
+  return term.cost_bound > 0 && cost <= term.cost_bound;
+}
+
+template <System S>
+PlanResult solve_sst(const World& world, const typename S::State& start,
+                     const typename S::State& goal, const Termination& term, std::uint64_t seed,
+                     SstSettings settings = {}) {
+  using State = typename S::State;
+  const Stopwatch clock;
+  settings = resolve_sst_settings<S>(settings);
+  PlanResult result;
+  Rng rng(seed);
+  SstTree<S> tree(settings.delta_near, settings.delta_drain, S::kDt);
+  tree.reset(start);
+  if (S::distance(start, goal) <= S::kGoalRadius) {  // already there: the empty plan
+    record_solution(result, term, 0.0, clock.seconds(), 0);
+    result.time_s = clock.seconds();
+    result.tree_size = 1;
+    return result;
+  }
+  double best_cost = std::numeric_limits<double>::infinity();
+  std::int64_t it = 0;
+  EdgeSegment<S> edge;
+  for (;; ++it) {
+    if (term.max_iterations > 0 && it >= term.max_iterations) break;
+    if ((it & 15) == 0 && clock.seconds() >= term.time_limit_s) break;
+    const State target = (settings.goal_bias > 0 && rng.uniform01() < settings.goal_bias)
+                             ? goal
+                             : S::sample_state(rng);
+    const int parent = tree.best_near(target);
+    edge.control = sample_control<S>(rng);
+    edge.steps = static_cast<int>(rng.uniform_int(settings.min_steps, settings.max_steps));
+    State x = tree.node(parent).x;
+    if (propagate<S>(x, edge.control, edge.steps, world) < edge.steps) continue;
+    const double cost = tree.node(parent).cost + edge.steps * S::kDt;
+    if (!(cost < best_cost)) continue;  // branch and bound
+    edge.end = x;
+    const int id = tree.add_if_better(parent, x, cost, std::span<const EdgeSegment<S>>(&edge, 1));
+    if (id < 0) continue;
+    if (S::distance(x, goal) <= S::kGoalRadius) {
+      best_cost = cost;
+      const auto path = tree.path_to(id);
+      result.segments = to_plan_segments<S>(path, S::kDt);
+      if (record_solution(result, term, cost, clock.seconds(), it)) {
+        ++it;
+        break;
+      }
+    }
+  }
+  result.iterations = it;
+  result.tree_size = static_cast<std::int64_t>(tree.alive_count());
+  result.time_s = clock.seconds();
+  return result;
+}
+
+}  // namespace mpcmpnet

@@ -1,0 +1,29 @@
+#include "mpcmpnet/planners/planner.hpp"
+
+namespace mpcmpnet {
+
+Plan make_plan(const std::string& system, const World& world, const std::string& world_path,
+               const std::vector<double>& start, const std::vector<double>& goal,
+               double goal_radius, double dt, const PlanResult& r, const std::string& planner,
+               std::uint64_t seed) {
+  Plan p;
+  p.system = system;
+  p.world = world;
+  p.world_path = world_path;
+  p.start = start;
+  p.goal = goal;
+  p.goal_radius = goal_radius;
+  p.dt = dt;
+  p.solved = r.solved;
+  p.segments = r.segments;
+  p.cost = r.solved ? r.cost : 0.0;
+  p.stats.planner = planner;
+  p.stats.seed = seed;
+  p.stats.time_s = r.time_s;
+  p.stats.first_solution_time_s = r.first_solution_time_s;
+  p.stats.iterations = r.iterations;
+  p.stats.tree_size = r.tree_size;
+  return p;
+}
+
+}  // namespace mpcmpnet

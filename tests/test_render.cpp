@@ -1,0 +1,346 @@
+// Rendering of worlds and plans (viz/render.hpp): SVG structure, one obstacle shape per box per
+// workspace panel, failure marking, PNG output through rsvg-convert, and clear errors.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "mpcmpnet/core/error.hpp"
+#include "mpcmpnet/core/io.hpp"
+#include "mpcmpnet/plan/plan.hpp"
+#include "mpcmpnet/propagate/propagate.hpp"
+#include "mpcmpnet/systems/registry.hpp"
+#include "mpcmpnet/viz/render.hpp"
+#include "mpcmpnet/world/generate.hpp"
+
+namespace mpcmpnet {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::size_t count_occurrences(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t pos = s.find(what); pos != std::string::npos; pos = s.find(what, pos + 1)) ++n;
+  return n;
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+void expect_well_formed(const std::string& svg) {
+  EXPECT_TRUE(svg.rfind("<svg", 0) == 0 || svg.rfind("<?xml", 0) == 0) << svg.substr(0, 80);
+  EXPECT_TRUE(ends_with(svg, "</svg>\n") || ends_with(svg, "</svg>"));
+  EXPECT_EQ(count_occurrences(svg, "<svg"), 1u);
+  EXPECT_EQ(count_occurrences(svg, "<g"), count_occurrences(svg, "</g>"));
+  EXPECT_EQ(svg.find("nan"), std::string::npos);
+  EXPECT_EQ(svg.find("inf"), std::string::npos);
+}
+
+// Obstacles are drawn once per workspace panel: the quadrotor has two (top and side views).
+std::size_t workspace_panels(const std::string& system) {
+  return system == "quadrotor" ? 2 : 1;
+}
+
+// A fresh directory under the system's temporary folder, removed at the end of the test.
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path = fs::temp_directory_path() /
+           ("mpcmpnet-test-render-" + std::to_string(::getpid()) + "-" + info->name());
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+std::string read_bytes(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+template <class S>
+std::vector<double> to_vec(const typename S::State& x) {
+  return std::vector<double>(x.begin(), x.end());
+}
+
+struct HandSegment {
+  std::vector<double> control;
+  double duration;
+};
+
+// A small plan by hand: segment end states filled by replaying with propagate<S>. A segment
+// that would become invalid is shortened to its valid steps (and the plan ends there), so the
+// plan is executable, unless `keep_invalid` (to exercise the failure marking).
+template <class S>
+Plan make_plan(const World& w, const typename S::State& start, const typename S::State& goal,
+               const std::vector<HandSegment>& segs, bool keep_invalid = false) {
+  Plan p;
+  p.system = S::kName;
+  p.world = w;
+  p.start = to_vec<S>(start);
+  p.goal = to_vec<S>(goal);
+  p.goal_radius = S::kGoalRadius;
+  p.dt = S::kDt;
+  p.stats.planner = "hand-made";
+  typename S::State x = start;
+  for (const HandSegment& hs : segs) {
+    typename S::Control u;
+    for (int i = 0; i < S::kControlDim; ++i) u[i] = hs.control[i];
+    const int steps = static_cast<int>(std::llround(hs.duration / S::kDt));
+    const int done = propagate<S>(x, u, steps, w);
+    PlanSegment seg;
+    seg.control = hs.control;
+    seg.duration = (keep_invalid ? steps : done) * S::kDt;
+    seg.state = to_vec<S>(x);
+    if (seg.duration > 0) {
+      p.segments.push_back(seg);
+      p.cost += seg.duration;
+    }
+    if (done < steps) break;
+  }
+  return p;
+}
+
+// The first of the candidate starts from which all the hand-made segments are valid.
+template <class S>
+Plan first_executable(const World& w, const std::vector<typename S::State>& starts,
+                      const std::vector<HandSegment>& segs,
+                      typename S::State (*goal_of)(const typename S::State&)) {
+  for (const auto& x : starts) {
+    if (!is_valid<S>(x, w)) continue;
+    Plan p = make_plan<S>(w, x, goal_of(x), segs);
+    if (p.segments.size() == segs.size()) return p;
+  }
+  ADD_FAILURE() << "no candidate start gives an executable hand-made plan for " << S::kName;
+  return make_plan<S>(w, starts.front(), goal_of(starts.front()), segs);
+}
+
+Plan plan_for(const std::string& system, const World& w) {
+  return visit_system(system, [&](auto s) -> Plan {
+    using S = decltype(s);
+    using State = typename S::State;
+    if constexpr (std::is_same_v<S, Acrobot>) {
+      // Every acrobot problem starts hanging, and obstacles may sit close to that pose: try
+      // swings of decreasing size, both ways, until one stays clear.
+      for (double d : {1.0, 0.6, 0.4, 0.25})
+        for (double a : {4.0, 2.0, 1.0})
+          for (double sign : {1.0, -1.0}) {
+            const double u = sign * a;
+            Plan p = make_plan<S>(w, {0, 0, 0, 0}, {sign * 2.6, sign * 0.4, 0, 0},
+                                  {{{u}, d}, {{-u}, 0.8 * d}, {{u}, 1.2 * d}, {{0.0}, 0.5}});
+            if (p.segments.size() == 4) return p;
+          }
+      ADD_FAILURE() << "no executable acrobot plan";
+      return Plan{};
+    } else if constexpr (std::is_same_v<S, CartPole>) {
+      std::vector<State> c;
+      for (double x0 : {-20.0, -15.0, -24.0, -10.0, -5.0, 0.0}) c.push_back({x0, 0, 0, 0});
+      return first_executable<S>(w, c,
+                                 {{{300.0}, 0.6}, {{-200.0}, 0.8}, {{150.0}, 0.6}, {{-300.0}, 0.4}},
+                                 [](const State& x) -> State {
+                                   return {x[0] + 25, 0, kPi, 0};
+                                 });
+    } else if constexpr (std::is_same_v<S, Car>) {
+      std::vector<State> c;
+      for (double y0 : {-28.0, -20.0, -12.0, 0.0, 12.0})
+        for (double x0 : {-18.0, -8.0, 0.0, 8.0}) c.push_back({x0, y0, -kPi / 2});
+      return first_executable<S>(
+          w, c, {{{2.0, 0.0}, 4.0}, {{2.0, 0.4}, 5.0}, {{1.5, -0.5}, 6.0}, {{2.0, 0.1}, 5.0}},
+          [](const State& x) -> State {
+            return {x[0] + 8, x[1] + 30, 0.5};
+          });
+    } else {
+      std::vector<State> c;
+      for (double z0 : {-3.0, -1.0, 1.0, 3.0})
+        for (double x0 : {-3.0, 0.0, 3.0})
+          for (double y0 : {-3.0, 0.0, 3.0}) {
+            State x{};
+            x[0] = x0;
+            x[1] = y0;
+            x[2] = z0;
+            x[6] = 1.0;
+            c.push_back(x);
+          }
+      return first_executable<S>(w, c,
+                                 {{{-10.5, 0.4, 0.0, 0.2}, 1.0},
+                                  {{-9.0, -0.6, 0.3, 0.0}, 1.0},
+                                  {{-10.0, 0.2, -0.3, -0.2}, 1.2}},
+                                 [](const State& x) -> State {
+                                   State g = x;
+                                   g[0] += 2;
+                                   g[1] += 1;
+                                   g[2] += 1;
+                                   return g;
+                                 });
+    }
+  });
+}
+
+class RenderSystem : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RenderSystem, WorldOnly) {
+  const World w = generate_world(GetParam(), 0);
+  const std::string svg = render_svg(w, nullptr);
+  expect_well_formed(svg);
+  EXPECT_EQ(count_occurrences(svg, "class=\"obstacle\""),
+            w.boxes.size() * workspace_panels(GetParam()));
+  EXPECT_EQ(count_occurrences(svg, "class=\"pose\""), 0u);
+  EXPECT_EQ(count_occurrences(svg, "class=\"path\""), 0u);
+  EXPECT_EQ(count_occurrences(svg, "class=\"failure\""), 0u);
+  // World only: no state panel, just the workspace panel(s).
+  EXPECT_EQ(count_occurrences(svg, "class=\"panel\""), workspace_panels(GetParam()));
+}
+
+TEST_P(RenderSystem, WithPlan) {
+  const World w = generate_world(GetParam(), 0);
+  const Plan plan = plan_for(GetParam(), w);
+  ASSERT_GE(plan.segments.size(), 2u) << "the hand-made plan became invalid too early";
+  RenderOptions opt;
+  opt.title = "test <" + GetParam() + "> & co";
+  const std::string svg = render_svg(w, &plan, opt);
+  expect_well_formed(svg);
+  EXPECT_EQ(count_occurrences(svg, "class=\"obstacle\""),
+            w.boxes.size() * workspace_panels(GetParam()));
+  EXPECT_GT(count_occurrences(svg, "class=\"pose\""), 0u);
+  EXPECT_GT(count_occurrences(svg, "class=\"path\""), 0u);
+  EXPECT_GT(count_occurrences(svg, "class=\"start\""), 0u);
+  EXPECT_GT(count_occurrences(svg, "class=\"goal\""), 0u);
+  EXPECT_EQ(count_occurrences(svg, "class=\"failure\""), 0u);  // the plan is executable
+  EXPECT_EQ(count_occurrences(svg, "class=\"panel\""), workspace_panels(GetParam()) + 1);
+  EXPECT_NE(svg.find("test &lt;" + GetParam() + "&gt; &amp; co"), std::string::npos);
+  EXPECT_NE(svg.find(std::to_string(plan.segments.size()) + " segments"), std::string::npos);
+
+  RenderOptions no_state = opt;
+  no_state.state_panel = false;
+  const std::string ws_only = render_svg(w, &plan, no_state);
+  expect_well_formed(ws_only);
+  EXPECT_EQ(count_occurrences(ws_only, "class=\"panel\""), workspace_panels(GetParam()));
+  EXPECT_EQ(count_occurrences(ws_only, "class=\"obstacle\""),
+            w.boxes.size() * workspace_panels(GetParam()));
+}
+
+TEST_P(RenderSystem, WritesSvgAndPng) {
+  const World w = generate_world(GetParam(), 0);
+  const Plan plan = plan_for(GetParam(), w);
+  TempDir dir;
+  const fs::path svg_path = dir.path / (GetParam() + ".svg");
+  render_to_file(w, &plan, svg_path.string());
+  EXPECT_EQ(read_bytes(svg_path), render_svg(w, &plan));
+
+  const fs::path png_path = dir.path / "sub" / (GetParam() + ".png");
+  render_to_file(w, &plan, png_path.string());
+  const std::string png = read_bytes(png_path);
+  ASSERT_GE(png.size(), 8u);
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+
+  const fs::path world_png = dir.path / (GetParam() + "-world.png");
+  render_to_file(w, nullptr, world_png.string());
+  EXPECT_EQ(read_bytes(world_png).substr(0, 4), std::string("\x89PNG", 4));
+  // No temporary files are left beside the pictures.
+  std::size_t files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir.path))
+    if (e.is_regular_file()) ++files;
+  EXPECT_EQ(files, 3u);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllSystems, RenderSystem,
+                         ::testing::Values("acrobot", "cartpole", "car", "quadrotor"),
+                         [](const auto& info) { return info.param; });
+
+TEST(Render, MarksInvalidReplay) {
+  // Cart-pole pushed at full force for 3 s leaves the track (x > 30): the replay stops.
+  const World w = make_world("cartpole", 4.0, {});
+  const Plan plan =
+      make_plan<CartPole>(w, {0, 0, 0, 0}, {20, 0, 0, 0}, {{{300.0}, 1.0}, {{300.0}, 3.0}},
+                          /*keep_invalid=*/true);
+  ASSERT_EQ(plan.segments.size(), 2u);
+  const std::string svg = render_svg(w, &plan);
+  expect_well_formed(svg);
+  EXPECT_GT(count_occurrences(svg, "class=\"failure\""), 0u);
+  EXPECT_NE(svg.find("replay invalid in segment 1"), std::string::npos);
+  EXPECT_EQ(count_occurrences(svg, "class=\"obstacle\""), 0u);
+}
+
+TEST(Render, InvalidStartIsMarked) {
+  const World w = make_world("acrobot", 6.0, {{0.0, -20.0, 0.0}});  // on the hanging links
+  Plan plan = make_plan<Acrobot>(w, {0, 0, 0, 0}, {kPi, 0, 0, 0}, {}, true);
+  plan.segments.push_back({{1.0}, 0.2, {0, 0, 0, 0}});
+  const std::string svg = render_svg(w, &plan);
+  expect_well_formed(svg);
+  EXPECT_GT(count_occurrences(svg, "class=\"failure\""), 0u);
+  EXPECT_NE(svg.find("start state invalid"), std::string::npos);
+}
+
+TEST(Render, EmptyPlanAndNoPoses) {
+  const World w = generate_world("car", 0);
+  Plan plan = plan_for("car", w);
+  plan.segments.clear();
+  plan.cost = 0;
+  RenderOptions opt;
+  opt.robot_poses = 0;
+  const std::string svg = render_svg(w, &plan, opt);
+  expect_well_formed(svg);
+  EXPECT_EQ(count_occurrences(svg, "class=\"pose\""), 0u);
+  EXPECT_GT(count_occurrences(svg, "class=\"start\""), 0u);
+}
+
+TEST(Render, LongPlanIsDecimated) {
+  // 60 s of car driving at dt = 0.002 is 30 000 states; the drawn path stays small.
+  const World w = make_world("car", 8.0, {});
+  const Plan plan = make_plan<Car>(w, {0, 0, 0}, {0, 0, 0}, {{{0.5, 0.3}, 60.0}});
+  ASSERT_EQ(plan.segments.size(), 1u);
+  const std::string svg = render_svg(w, &plan);
+  expect_well_formed(svg);
+  EXPECT_LT(svg.size(), 400000u);
+}
+
+TEST(Render, RejectsMismatchedPlans) {
+  const World w = generate_world("acrobot", 0);
+  Plan plan = plan_for("acrobot", w);
+  Plan wrong_system = plan;
+  wrong_system.system = "car";
+  EXPECT_THROW(render_svg(w, &wrong_system), Error);
+  Plan short_start = plan;
+  short_start.start.pop_back();
+  EXPECT_THROW(render_svg(w, &short_start), Error);
+  Plan bad_control = plan;
+  bad_control.segments[0].control.push_back(1.0);
+  EXPECT_THROW(render_svg(w, &bad_control), Error);
+  World unknown = w;
+  unknown.system = "unicycle";
+  EXPECT_THROW(render_svg(unknown, nullptr), Error);
+}
+
+TEST(Render, FileErrorsAreClear) {
+  const World w = generate_world("car", 0);
+  TempDir dir;
+  try {
+    render_to_file(w, nullptr, (dir.path / "picture.jpg").string());
+    FAIL() << "expected an error for .jpg";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("picture.jpg"), std::string::npos);
+  }
+  // The target's folder cannot be created (a file is in the way): rsvg-convert fails.
+  write_file_atomic((dir.path / "blocker").string(), "x");
+  const std::string bad = (dir.path / "blocker" / "out.png").string();
+  try {
+    render_to_file(w, nullptr, bad);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace mpcmpnet
