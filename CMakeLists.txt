@@ -14,7 +14,9 @@ option(MPCMPNET_CORE_ONLY "Build only the core library and its tests (no libtorc
 option(MPCMPNET_BUILD_TESTS "Build the tests" ON)
 option(MPCMPNET_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# -ffp-contract=off: no implicit FMA, so the same dynamics code gives bit-identical results in
+# every translation unit (planners, steering and verify replay the same arithmetic).
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -ffp-contract=off)
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-O3 -march=x86-64-v3)
 endif()

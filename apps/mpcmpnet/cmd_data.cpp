@@ -1,0 +1,172 @@
+// mpcmpnet data generate | merge | pack | stats | budget
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <atomic>
+#include <mutex>
+#include <thread>
+
+#include "commands.hpp"
+#include "mpcmpnet/core/error.hpp"
+#include "mpcmpnet/data/expert.hpp"
+#include "mpcmpnet/problems/problems.hpp"
+#include "mpcmpnet/systems/registry.hpp"
+
+namespace mpcmpnet::cli {
+
+namespace {
+
+void parse_shard(const std::string& text, int& k, int& n) {
+  if (text.empty()) return;
+  const auto slash = text.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    k = std::stoi(text.substr(0, slash));
+    n = std::stoi(text.substr(slash + 1));
+  } catch (const std::exception&) {
+    fail("--shard", "expected k/K, e.g. 0/4 (got '" + text + "')");
+  }
+}
+
+// Cost reached at budget checkpoints, from one anytime SST run per sample problem.
+void budget_study(const std::string& worlds_dir, const std::string& system, int samples,
+                  std::int64_t max_iterations, std::uint64_t seed, int threads) {
+  std::vector<std::int64_t> checkpoints;
+  for (std::int64_t c = 10000; c < max_iterations; c *= 2) checkpoints.push_back(c);
+  checkpoints.push_back(max_iterations);
+  struct Row {
+    int world, problem;
+    std::vector<double> cost_at;
+  };
+  std::vector<Row> rows(samples);
+  std::atomic<int> next{0};
+  std::mutex m;
+  auto work = [&] {
+    for (int i = next++; i < samples; i = next++) {
+      const int world_id = i % 10;
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "/world_%02d.json", world_id);
+      const World w = load_world(worlds_dir + buf);
+      // Ids 900–999: outside both the test (0–…) and the training (1000+) ranges.
+      const int pid = 900 + i / 10;
+      const Problem p = generate_problems(w, pid + 1, 1)[pid];
+      Termination term;
+      term.time_limit_s = 1e9;
+      term.max_iterations = max_iterations;
+      term.stop_at_first_solution = false;
+      const PlanResult r = visit_system(system, [&](auto s) {
+        using S = decltype(s);
+        typename S::State a, b;
+        for (int k = 0; k < S::kStateDim; ++k) a[k] = p.start[k], b[k] = p.goal[k];
+        return solve_sst<S>(w, a, b, term, derive_seed(seed, {static_cast<std::uint64_t>(world_id), static_cast<std::uint64_t>(pid)}));
+      });
+      Row row{world_id, pid, {}};
+      for (std::int64_t c : checkpoints) {
+        double best = NAN;
+        for (const auto& h : r.cost_history)
+          if (h.iteration < c) best = h.cost;
+        row.cost_at.push_back(best);
+      }
+      std::lock_guard<std::mutex> lock(m);
+      rows[i] = row;
+      std::fprintf(stderr, "  sample %d (world %d, problem %d) done in %.1f s\n", i, world_id, pid, r.time_s);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::max(1, threads); ++t) pool.emplace_back(work);
+  for (auto& t : pool) t.join();
+  std::printf("budget study: %s, %d problems, SST anytime up to %lld iterations\n", system.c_str(),
+              samples, static_cast<long long>(max_iterations));
+  std::printf("%12s %8s %10s %12s\n", "iterations", "solved", "mean cost", "vs final");
+  for (std::size_t c = 0; c < checkpoints.size(); ++c) {
+    int solved = 0;
+    double sum = 0, ratio = 0;
+    int both = 0;
+    for (const Row& r : rows) {
+      if (std::isnan(r.cost_at[c])) continue;
+      ++solved;
+      sum += r.cost_at[c];
+      if (!std::isnan(r.cost_at.back())) {
+        ratio += r.cost_at[c] / r.cost_at.back();
+        ++both;
+      }
+    }
+    std::printf("%12lld %8d %10.3f %12.3f\n", static_cast<long long>(checkpoints[c]), solved,
+                solved ? sum / solved : NAN, both ? ratio / both : NAN);
+  }
+}
+
+void register_data(CLI::App& app) {
+  auto* data = app.add_subcommand("data", "Expert demonstrations: generate, merge, pack, stats");
+  data->require_subcommand(1);
+
+  auto* gen = data->add_subcommand("generate", "Run SST as the expert on every problem (resumable, sharded)");
+  static GenerateOptions o;
+  static std::string shard;
+  gen->add_option("--system", o.config.system, "acrobot | cartpole | car | quadrotor")->required();
+  gen->add_option("--worlds", o.worlds_dir, "folder with world_XX.json")->required();
+  gen->add_option("--split", o.split, "seen (worlds 0-9) | unseen (10-11)")->capture_default_str();
+  gen->add_option("--role", o.role, "train | test (default: train for seen, test for unseen)");
+  gen->add_option("--problems-per-world", o.problems_per_world, "problems per world")->required();
+  gen->add_option("--first-problem", o.first_problem, "first problem id (default 0 test, 1000 train)");
+  gen->add_option("--out", o.out_dir, "dataset folder, e.g. data/acrobot")->required();
+  gen->add_option("--shard", shard, "k/K: this job's share of the problems");
+  gen->add_option("--threads", o.threads, "worker threads (default: all cores)");
+  gen->add_option("--iterations", o.config.iterations, "SST iterations per problem (default per system)");
+  gen->add_option("--seed", o.config.seed, "expert seed")->capture_default_str();
+  gen->add_option("--problem-seed", o.config.problem_seed, "problem generation seed")->capture_default_str();
+  gen->callback([] {
+    if (!is_known_system(o.config.system)) visit_system(o.config.system, [](auto) { return 0; });
+    parse_shard(shard, o.shard_index, o.shard_count);
+    const GenerateSummary s = generate_expert_data(o);
+    pack_dataset(o.out_dir);
+    std::printf("%d problems in this shard: %d already done, %d run now (%.1f CPU s), %d solved in all\n",
+                s.tasks, s.already_done, s.ran, s.cpu_seconds, s.solved);
+    std::printf("packed %s/arrays and %s/manifest.json\n", o.out_dir.c_str(), o.out_dir.c_str());
+  });
+
+  auto* merge = data->add_subcommand("merge", "Join shard folders into one dataset");
+  static std::vector<std::string> inputs;
+  static std::string merge_out;
+  merge->add_option("--inputs", inputs, "shard folders")->required();
+  merge->add_option("--out", merge_out, "merged dataset folder")->required();
+  merge->callback([] {
+    merge_datasets(inputs, merge_out);
+    std::printf("merged %zu folders into %s\n", inputs.size(), merge_out.c_str());
+  });
+
+  auto* pack = data->add_subcommand("pack", "Rebuild arrays/*.npy and manifest.json from the records");
+  static std::string pack_dir;
+  pack->add_option("--data", pack_dir, "dataset folder")->required();
+  pack->callback([] {
+    pack_dataset(pack_dir);
+    std::printf("packed %s\n", pack_dir.c_str());
+  });
+
+  auto* stats = data->add_subcommand("stats", "Counts, cost distribution and time spent");
+  static std::string stats_dir;
+  stats->add_option("--data", stats_dir, "dataset folder")->required();
+  stats->callback([] { std::printf("%s", dataset_stats(stats_dir).c_str()); });
+
+  auto* budget = data->add_subcommand("budget", "Measure expert cost versus SST iteration budget on sample problems");
+  static std::string b_worlds, b_system;
+  static int b_samples = 20, b_threads = 0;
+  static std::int64_t b_iterations = 1000000;
+  static std::uint64_t b_seed = 1;
+  budget->add_option("--system", b_system, "system")->required();
+  budget->add_option("--worlds", b_worlds, "folder with world_XX.json")->required();
+  budget->add_option("--samples", b_samples, "problems (spread over worlds 0-9)")->capture_default_str();
+  budget->add_option("--iterations", b_iterations, "largest budget")->capture_default_str();
+  budget->add_option("--seed", b_seed, "seed")->capture_default_str();
+  budget->add_option("--threads", b_threads, "threads (default all cores)");
+  budget->callback([] {
+    budget_study(b_worlds, b_system, b_samples, b_iterations, b_seed,
+                 b_threads > 0 ? b_threads : static_cast<int>(std::thread::hardware_concurrency()));
+  });
+}
+
+const Registrar registrar(100, register_data);
+
+}  // namespace
+
+}  // namespace mpcmpnet::cli

@@ -1,0 +1,145 @@
+// Steering benchmarks (issue 4): raw propagation, the SoA rollout kernel inside CEM, single
+// steer latency (Path parameters) and batch throughput (Tree parameters) on 1 and 2 threads.
+// All on the cluttered world generate_world(system, 0); starts are valid random states, targets
+// random states in bounds (the planners' situation: most rollouts end in a collision or run
+// their full duration).
+//
+//   ./build/bench/mpcmpnet_bench_steer --benchmark_min_time=0.5
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "mpcmpnet/core/thread_pool.hpp"
+#include "mpcmpnet/propagate/propagate.hpp"
+#include "mpcmpnet/steer/cem.hpp"
+#include "mpcmpnet/world/generate.hpp"
+
+using namespace mpcmpnet;
+
+namespace {
+
+template <class S>
+struct Problems {
+  World w;
+  std::vector<typename S::State> starts, targets;
+  explicit Problems(int n, std::uint64_t seed = 1) : w(generate_world(S::kName, 0)) {
+    Rng r(seed);
+    while (static_cast<int>(starts.size()) < n) {
+      auto x = S::sample_state(r);
+      if (!is_valid<S>(x, w)) continue;
+      starts.push_back(x);
+      targets.push_back(S::sample_state(r));
+    }
+  }
+};
+
+// Raw propagation: scalar propagate<S> with random controls, 50-step chunks from valid starts
+// (a chunk that goes invalid restarts from the next start). Counter: steps/s.
+template <class S>
+void BM_PropagateScalar(benchmark::State& state) {
+  Problems<S> p(256);
+  Rng r(2);
+  std::vector<typename S::Control> us(256);
+  for (auto& u : us) u = sample_control<S>(r);
+  std::int64_t steps = 0;
+  std::size_t k = 0;
+  auto x = p.starts[0];
+  for (auto _ : state) {
+    const int done = propagate<S>(x, us[k % us.size()], 50, p.w);
+    steps += done + (done < 50);  // an invalid step is simulated too
+    benchmark::DoNotOptimize(x);
+    if (done < 50 || (k & 7) == 7) x = p.starts[k % p.starts.size()];
+    ++k;
+  }
+  state.counters["steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+}
+
+// The rollout kernels of CEM alone: 32 samples, Tree parameters' segment count, random
+// controls/durations as in shooting. Lockstep = all samples advance one step at a time over the
+// SoA state; SampleMajor = each sample runs to its end (what CEM uses). Counter: steps/s.
+template <class S, bool kLockstep>
+void BM_Rollout(benchmark::State& state) {
+  Problems<S> p(64);
+  const CemSettings c = cem_defaults<S>(SteerMode::Tree);
+  SteerScratch<S> sc;
+  Rng r(3);
+  const int n = 32;
+  std::int64_t steps = 0;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    sc.prepare(n, c.n_t);
+    for (int i = 0; i < n; ++i)
+      for (int s = 0; s < c.n_t; ++s) {
+        for (int q = 0; q < S::kControlDim; ++q)
+          sc.U(s, q, i) = r.uniform(S::kControlLo[q], S::kControlHi[q]);
+        sc.Steps(s, i) = steer_detail::duration_steps(r.uniform(0.0, c.t_max), S::kDt);
+      }
+    state.ResumeTiming();
+    const std::size_t j = k++ % p.starts.size();
+    if constexpr (kLockstep)
+      steps += steer_detail::rollout_lockstep<S>(p.w, p.starts[j], p.targets[j], c, sc);
+    else
+      steps += steer_detail::rollout<S>(p.w, p.starts[j], p.targets[j], c, sc);
+  }
+  state.counters["steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+}
+
+// One CEM solve with Path parameters. Counters: rollout steps/s achieved inside CEM (all work
+// of the solve counted in the time), iterations per solve.
+template <class S>
+void BM_SteerPath(benchmark::State& state) {
+  Problems<S> p(64);
+  const CemSettings c = cem_defaults<S>(SteerMode::Path);
+  SteerScratch<S> sc;
+  SteerEdge<S> e;
+  std::int64_t steps = 0, its = 0, solves = 0;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const std::size_t j = k % p.starts.size();
+    Rng rng(steer_pair_seed(7, k++));
+    cem_steer<S>(p.w, p.starts[j], p.targets[j], c, rng, sc, e);
+    steps += e.steps_simulated;
+    its += e.iterations;
+    ++solves;
+    benchmark::DoNotOptimize(e.loss);
+  }
+  state.counters["steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  state.counters["it/solve"] = static_cast<double>(its) / static_cast<double>(solves);
+}
+
+// A batch of NP pairs (64 acrobot, 128 others) with Tree parameters over a pool of
+// state.range(0) threads. Counters: pairs/s, rollout steps/s.
+template <class S>
+void BM_BatchTree(benchmark::State& state) {
+  const CemSettings c = cem_defaults<S>(SteerMode::Tree);
+  Problems<S> p(c.batch_np);
+  ThreadPool pool(static_cast<int>(state.range(0)));
+  BatchSteer<S> batch(pool);
+  std::vector<SteerEdge<S>> out;
+  std::int64_t steps = 0, pairs = 0;
+  std::uint64_t seed = 0;
+  for (auto _ : state) {
+    batch.cem(p.w, p.starts, p.targets, c, seed++, out);
+    for (const auto& e : out) steps += e.steps_simulated;
+    pairs += static_cast<std::int64_t>(out.size());
+  }
+  state.counters["pairs/s"] = benchmark::Counter(static_cast<double>(pairs), benchmark::Counter::kIsRate);
+  state.counters["steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+}
+
+#define STEER_BENCH(S)                                              \
+  BENCHMARK_TEMPLATE(BM_PropagateScalar, S);                        \
+  BENCHMARK_TEMPLATE(BM_Rollout, S, true)->Name("BM_RolloutLockstep<" #S ">");   \
+  BENCHMARK_TEMPLATE(BM_Rollout, S, false)->Name("BM_RolloutSampleMajor<" #S ">"); \
+  BENCHMARK_TEMPLATE(BM_SteerPath, S)->Unit(benchmark::kMicrosecond); \
+  BENCHMARK_TEMPLATE(BM_BatchTree, S)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+STEER_BENCH(Acrobot)
+STEER_BENCH(CartPole)
+STEER_BENCH(Car)
+STEER_BENCH(Quadrotor)
+
+}  // namespace
+
+BENCHMARK_MAIN();

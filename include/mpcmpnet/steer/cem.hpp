@@ -1,0 +1,644 @@
+#pragma once
+// CEM-MPC steering (SPEC §6, Alg. 1 of the paper), random shooting, and batches of both over a
+// thread pool.
+//
+// Rollouts: the n_sample sequences of one iteration live in structure-of-arrays buffers
+// (u[(s·C + c)·n + i], steps[s·n + i], x[d·n + i]) allocated once per thread. A rollout ends
+// when it hits an obstacle or the bounds (+collision_penalty), reaches the target within
+// converge_r, or runs out of segments. Every step uses exactly the scalar arithmetic of
+// propagate<S> (euler_step<S>, then is_valid<S>), so the loss CEM ranks is the loss of the edge
+// it returns, and the edge replays bit for bit.
+//
+// Result: the prefix of the best sequence seen (cut at segment boundaries, or where its rollout
+// stopped) whose end state has the lowest loss, rebuilt by replaying with propagate<S>.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "mpcmpnet/core/rng.hpp"
+#include "mpcmpnet/core/thread_pool.hpp"
+#include "mpcmpnet/propagate/propagate.hpp"
+#include "mpcmpnet/steer/settings.hpp"
+#include "mpcmpnet/systems/system.hpp"
+
+namespace mpcmpnet {
+
+enum class SteerStatus {
+  Ok,                 // at least one valid step: segments is a usable edge
+  NoValidMotion,      // every sampled motion was invalid from its first step
+  NoProgress,         // valid motions exist, but staying put (zero steps) had the lowest loss
+  AtTarget,           // the start is already within converge_r of the target (no edge needed)
+  StartInvalid,       // the start is out of bounds or in collision
+  TargetOutOfBounds,  // the target is outside the state bounds
+  NonFinite,          // start or target has a NaN/inf component
+};
+inline const char* steer_status_name(SteerStatus s) {
+  switch (s) {
+    case SteerStatus::Ok: return "ok";
+    case SteerStatus::NoValidMotion: return "no valid motion found";
+    case SteerStatus::NoProgress: return "no sampled motion ends closer to the target than the start";
+    case SteerStatus::AtTarget: return "start already within converge_r of the target";
+    case SteerStatus::StartInvalid: return "start state is out of bounds or in collision";
+    case SteerStatus::TargetOutOfBounds: return "target state is out of bounds";
+    case SteerStatus::NonFinite: return "start or target is not finite";
+  }
+  return "?";
+}
+
+template <System S>
+struct SteerSegment {
+  typename S::Control control{};  // within the control bounds
+  int steps = 0;                  // ≥ 1
+  double duration = 0;            // steps·S::kDt
+  typename S::State state{};      // state after the segment (exactly what propagate<S> gives)
+};
+
+template <System S>
+struct SteerEdge {
+  typename S::State start{}, target{};
+  std::vector<SteerSegment<S>> segments;
+  typename S::State end_state{};  // == segments.back().state, or start when there are none
+  double loss = std::numeric_limits<double>::infinity();      // CEM loss of end_state
+  double distance = std::numeric_limits<double>::infinity();  // S::distance(end_state, target)
+  bool valid = false;  // segments non-empty (status Ok)
+  SteerStatus status = SteerStatus::NoValidMotion;
+  // Work done: iterations, sequences rolled out, integration steps simulated.
+  int iterations = 0;
+  std::int64_t rollouts = 0;
+  std::int64_t steps_simulated = 0;
+
+  double duration() const {
+    double t = 0;
+    for (const auto& s : segments) t += s.duration;
+    return t;
+  }
+};
+
+// The random stream of pair i of a batch with seed `seed`.
+inline std::uint64_t steer_pair_seed(std::uint64_t seed, std::uint64_t i) {
+  return derive_seed(seed, {0x57EE'0000ull, i});
+}
+
+// ---- loss -----------------------------------------------------------------------------------
+
+template <System S>
+inline double steer_weight(const CemSettings& c, int i) {
+  return c.weights.empty() ? 1.0 : c.weights[i];
+}
+
+template <System S>
+inline double steer_loss(const typename S::State& x, const typename S::State& target,
+                         const CemSettings& c) {
+  switch (c.loss) {
+    case LossKind::WeightedL1: {
+      double l = 0;
+      for (int i = 0; i < S::kStateDim; ++i)
+        l += steer_weight<S>(c, i) * std::fabs(state_difference<S>(x, target, i));
+      return l;
+    }
+    case LossKind::WeightedL2: {
+      double l = 0;
+      for (int i = 0; i < S::kStateDim; ++i) {
+        const double d = state_difference<S>(x, target, i);
+        l += steer_weight<S>(c, i) * d * d;
+      }
+      return std::sqrt(l);
+    }
+    case LossKind::Metric:
+    default: return S::distance(x, target);
+  }
+}
+
+// loss(x) < r, with cheap rejections (run after every integration step).
+template <System S>
+inline bool steer_loss_below(const typename S::State& x, const typename S::State& target,
+                             const CemSettings& c, double r) {
+  if (c.loss == LossKind::WeightedL2) {
+    double l = 0;
+    for (int i = 0; i < S::kStateDim; ++i) {
+      const double d = state_difference<S>(x, target, i);
+      l += steer_weight<S>(c, i) * d * d;
+    }
+    return l < r * r;
+  }
+  if constexpr (std::is_same_v<S, Quadrotor>) {
+    // The quadrotor metric is ≥ the position distance: reject without acos/sqrt.
+    if (c.loss == LossKind::Metric) {
+      double dp = 0;
+      for (int i = 0; i < 3; ++i) dp += (x[i] - target[i]) * (x[i] - target[i]);
+      if (!(dp < r * r)) return false;
+    }
+  }
+  return steer_loss<S>(x, target, c) < r;
+}
+
+// ---- scratch ----------------------------------------------------------------------------------
+
+// Per-thread buffers, grown on demand and reused: nothing is allocated inside the rollout loop.
+template <System S>
+struct SteerScratch {
+  static constexpr int D = S::kStateDim, C = S::kControlDim;
+  int n = 0, nt = 0;            // current sample count and segments (the SoA stride is n)
+  std::vector<double> x;        // [D][n] current state of every sample
+  std::vector<double> u;        // [nt][C][n] control of segment s of sample i
+  std::vector<double> t;        // [nt][n] sampled (clipped) duration
+  std::vector<int> steps;       // [nt][n] floor(t/dt)
+  std::vector<int> seg, left;   // [n] current segment and steps left in it
+  std::vector<int> done;        // [n] valid steps completed
+  std::vector<int> active;      // compact list of running samples
+  std::vector<unsigned char> hit;  // [n] rollout ended invalid
+  std::vector<double> loss;     // [n]
+  std::vector<int> order;       // [n]
+  std::vector<double> z;        // standard normals of one iteration
+  // Gaussians and the best sequence.
+  std::vector<double> mu_u, sig_u, mu_t, sig_t;  // [nt][C], [nt]
+  std::vector<double> best_u;                    // [nt][C]
+  std::vector<int> best_steps;                   // [nt]
+  bool any_valid_step = false;  // some rollout of this solve made ≥ 1 valid step
+
+  void prepare(int n_sample, int n_t) {
+    n = n_sample;
+    nt = n_t;
+    auto grow = [](auto& v, std::size_t sz) {
+      if (v.size() < sz) v.resize(sz);
+    };
+    const auto N = static_cast<std::size_t>(n_sample), T = static_cast<std::size_t>(n_t);
+    grow(x, D * N);
+    grow(u, T * C * N);
+    grow(t, T * N);
+    grow(steps, T * N);
+    grow(seg, N);
+    grow(left, N);
+    grow(done, N);
+    grow(active, N);
+    grow(hit, N);
+    grow(loss, N);
+    grow(order, N);
+    grow(z, N * T * (C + 1) + 1);
+    grow(mu_u, T * C);
+    grow(sig_u, T * C);
+    grow(mu_t, T);
+    grow(sig_t, T);
+    grow(best_u, T * C);
+    grow(best_steps, T);
+  }
+  double& U(int s, int c, int i) { return u[(static_cast<std::size_t>(s) * C + c) * n + i]; }
+  int& Steps(int s, int i) { return steps[static_cast<std::size_t>(s) * n + i]; }
+  double& T(int s, int i) { return t[static_cast<std::size_t>(s) * n + i]; }
+};
+
+namespace steer_detail {
+
+// n standard normals into z, two per Box–Muller draw (half the log/sqrt of Rng::normal()).
+inline void fill_normals(Rng& rng, double* z, std::size_t n) {
+  std::size_t k = 0;
+  while (k < n) {
+    double u1 = rng.uniform01();
+    while (u1 <= 0.0) u1 = rng.uniform01();
+    const double u2 = rng.uniform01();
+    const double r = std::sqrt(-2.0 * std::log(u1)), a = 2.0 * kPi * u2;
+    z[k++] = r * std::cos(a);
+    if (k < n) z[k++] = r * std::sin(a);
+  }
+}
+
+inline int duration_steps(double t, double dt) {
+  // floor(t/dt), robust to t/dt landing a hair below an integer (0.2/0.02 = 9.999…).
+  return static_cast<int>(std::floor(t / dt + 1e-9));
+}
+
+// Rolls out the n sequences in scratch (u, steps) from x0: fills x (final states), loss, hit,
+// done. Returns the number of integration steps simulated. Sample-major: each sequence runs to
+// its end with its state in registers, then the next (the fastest order measured, see
+// docs/benchmarks/steer.md); the step is exactly propagate<S>'s (euler_step<S>, is_valid<S>).
+template <System S>
+std::int64_t rollout(const World& w, const typename S::State& x0, const typename S::State& target,
+                     const CemSettings& c, SteerScratch<S>& sc) {
+  constexpr int D = S::kStateDim, C = S::kControlDim;
+  const int n = sc.n, nt = sc.nt;
+  double* X = sc.x.data();
+  const double r = c.converge_r;
+  std::int64_t simulated = 0;
+  for (int i = 0; i < n; ++i) {
+    typename S::State x = x0;
+    int done = 0;
+    bool hit = false, stop = false;
+    for (int s = 0; s < nt && !stop; ++s) {
+      const int steps = sc.Steps(s, i);
+      if (steps == 0) continue;
+      typename S::Control u;
+      for (int q = 0; q < C; ++q) u[q] = sc.U(s, q, i);
+      for (int k = 0; k < steps; ++k) {
+        typename S::State next = x;
+        euler_step<S>(next, u, S::kDt);
+        ++simulated;
+        if (!is_valid<S>(next, w)) {
+          hit = stop = true;
+          break;
+        }
+        x = next;
+        ++done;
+        if (steer_loss_below<S>(x, target, c, r)) {
+          stop = true;
+          break;
+        }
+      }
+    }
+    for (int d = 0; d < D; ++d) X[d * n + i] = x[d];
+    sc.done[i] = done;
+    sc.hit[i] = hit;
+    sc.loss[i] = steer_loss<S>(x, target, c) + (hit ? c.collision_penalty : 0.0);
+    sc.any_valid_step |= done > 0;
+  }
+  return simulated;
+}
+
+// Lock-step variant: all running samples advance one integration step at a time over the SoA
+// state and a compact list of running samples (the layout a vectorised kernel would use). Same
+// results as rollout(); kept for the benchmark, where it is slower on these systems: the
+// per-step work is scalar anyway (libm sin/cos and the box loop must match propagate<S>
+// bit for bit) and interleaving samples defeats branch prediction in the collision loops.
+template <System S>
+std::int64_t rollout_lockstep(const World& w, const typename S::State& x0, const typename S::State& target,
+                     const CemSettings& c, SteerScratch<S>& sc) {
+  constexpr int D = S::kStateDim, C = S::kControlDim;
+  const int n = sc.n, nt = sc.nt;
+  double* X = sc.x.data();
+  int na = 0;
+  for (int i = 0; i < n; ++i) {
+    for (int d = 0; d < D; ++d) X[d * n + i] = x0[d];
+    sc.hit[i] = 0;
+    sc.done[i] = 0;
+    int s = 0;
+    while (s < nt && sc.Steps(s, i) == 0) ++s;
+    sc.seg[i] = s;
+    if (s < nt) {
+      sc.left[i] = sc.Steps(s, i);
+      sc.active[na++] = i;
+    }
+  }
+  std::int64_t simulated = 0;
+  const double r = c.converge_r;
+  while (na > 0) {
+    simulated += na;
+    int k = 0;
+    for (int j = 0; j < na; ++j) {
+      const int i = sc.active[j];
+      typename S::State xi;
+      for (int d = 0; d < D; ++d) xi[d] = X[d * n + i];
+      typename S::Control ui;
+      const int s = sc.seg[i];
+      for (int q = 0; q < C; ++q) ui[q] = sc.U(s, q, i);
+      euler_step<S>(xi, ui, S::kDt);
+      if (!is_valid<S>(xi, w)) {
+        sc.hit[i] = 1;
+        continue;
+      }
+      for (int d = 0; d < D; ++d) X[d * n + i] = xi[d];
+      ++sc.done[i];
+      if (steer_loss_below<S>(xi, target, c, r)) continue;
+      if (--sc.left[i] == 0) {
+        int s2 = s + 1;
+        while (s2 < nt && sc.Steps(s2, i) == 0) ++s2;
+        if (s2 >= nt) continue;
+        sc.seg[i] = s2;
+        sc.left[i] = sc.Steps(s2, i);
+      }
+      sc.active[k++] = i;
+    }
+    na = k;
+  }
+  for (int i = 0; i < n; ++i) {
+    typename S::State xi;
+    for (int d = 0; d < D; ++d) xi[d] = X[d * n + i];
+    sc.loss[i] = steer_loss<S>(xi, target, c) + (sc.hit[i] ? c.collision_penalty : 0.0);
+    sc.any_valid_step |= sc.done[i] > 0;
+  }
+  return simulated;
+}
+
+// The kernel CEM and shooting use: the faster of the two as measured per system (acrobot:
+// short Tree rollouts, lock-step ahead; the others: sample-major). Identical results.
+template <System S>
+std::int64_t rollout_best(const World& w, const typename S::State& x0,
+                          const typename S::State& target, const CemSettings& c,
+                          SteerScratch<S>& sc) {
+  if constexpr (std::is_same_v<S, Acrobot>)
+    return rollout_lockstep<S>(w, x0, target, c, sc);
+  else
+    return rollout<S>(w, x0, target, c, sc);
+}
+
+// Builds the edge from the best sequence (scratch best_u/best_steps, `best_done` valid steps):
+// replays it with propagate<S> and keeps the lowest-loss prefix.
+template <System S>
+void build_edge(const World& w, const CemSettings& c, SteerScratch<S>& sc, int best_done,
+                SteerEdge<S>& e) {
+  constexpr int C = S::kControlDim;
+  e.segments.clear();
+  typename S::State x = e.start;
+  int remaining = best_done;
+  double best = std::numeric_limits<double>::infinity();
+  std::size_t keep = 0;
+  for (int s = 0; s < sc.nt && remaining > 0; ++s) {
+    const int want = std::min(sc.best_steps[s], remaining);
+    if (want == 0) continue;
+    remaining -= want;
+    typename S::Control u;
+    for (int q = 0; q < C; ++q) u[q] = sc.best_u[static_cast<std::size_t>(s) * C + q];
+    const int got = propagate<S>(x, u, want, w);
+    if (got > 0) {
+      SteerSegment<S> seg;
+      clip_control<S>(u);
+      seg.control = u;
+      seg.steps = got;
+      seg.duration = got * S::kDt;
+      seg.state = x;
+      e.segments.push_back(seg);
+      const double l = steer_loss<S>(x, e.target, c);
+      if (l < best) {
+        best = l;
+        keep = e.segments.size();
+      }
+    }
+    if (got < want) break;  // cannot happen (the rollout used the same arithmetic); be safe
+  }
+  e.segments.resize(keep);
+  if (keep > 0) {
+    e.end_state = e.segments.back().state;
+    e.loss = best;
+    e.valid = true;
+    e.status = SteerStatus::Ok;
+  } else {
+    e.end_state = e.start;
+    e.loss = steer_loss<S>(e.start, e.target, c);
+    e.valid = false;
+    e.status = sc.any_valid_step ? SteerStatus::NoProgress : SteerStatus::NoValidMotion;
+  }
+  e.distance = S::distance(e.end_state, e.target);
+}
+
+// Input checks shared by CEM and shooting; false when the edge is already final.
+template <System S>
+bool begin_edge(const World& w, const typename S::State& start, const typename S::State& target,
+                const CemSettings& c, SteerEdge<S>& e) {
+  e.start = start;
+  e.target = target;
+  e.segments.clear();
+  e.end_state = start;
+  e.valid = false;
+  e.iterations = 0;
+  e.rollouts = 0;
+  e.steps_simulated = 0;
+  e.loss = e.distance = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < S::kStateDim; ++i)
+    if (!std::isfinite(start[i]) || !std::isfinite(target[i])) {
+      e.status = SteerStatus::NonFinite;
+      return false;
+    }
+  e.loss = steer_loss<S>(start, target, c);
+  e.distance = S::distance(start, target);
+  if (!is_valid<S>(start, w)) {
+    e.status = SteerStatus::StartInvalid;
+    return false;
+  }
+  if (!S::in_bounds(target)) {
+    e.status = SteerStatus::TargetOutOfBounds;
+    return false;
+  }
+  if (e.loss < c.converge_r) {
+    e.status = SteerStatus::AtTarget;
+    return false;
+  }
+  return true;
+}
+
+template <System S>
+void keep_best(SteerScratch<S>& sc, int i) {
+  constexpr int C = S::kControlDim;
+  for (int s = 0; s < sc.nt; ++s) {
+    for (int q = 0; q < C; ++q) sc.best_u[static_cast<std::size_t>(s) * C + q] = sc.U(s, q, i);
+    sc.best_steps[s] = sc.Steps(s, i);
+  }
+}
+
+}  // namespace steer_detail
+
+// ---- CEM --------------------------------------------------------------------------------------
+
+// One steering problem. `c` must pass validate_cem_settings (cem_defaults do). Deterministic in
+// (inputs, the state of rng). `e` is overwritten (its segment buffer is reused).
+template <System S>
+void cem_steer(const World& w, const typename S::State& start, const typename S::State& target,
+               const CemSettings& c, Rng& rng, SteerScratch<S>& sc, SteerEdge<S>& e) {
+  using namespace steer_detail;
+  constexpr int C = S::kControlDim;
+  if (!begin_edge<S>(w, start, target, c, e)) return;
+  const int n = c.n_sample, nt = c.n_t, ne = std::min(c.n_elite, c.n_sample);
+  sc.prepare(n, nt);
+  sc.any_valid_step = false;
+  for (int s = 0; s < nt; ++s) {
+    for (int q = 0; q < C; ++q) {
+      sc.mu_u[static_cast<std::size_t>(s) * C + q] = c.mu_u[q];
+      sc.sig_u[static_cast<std::size_t>(s) * C + q] = c.sigma_u[q];
+    }
+    sc.mu_t[s] = c.mu_t;
+    sc.sig_t[s] = c.sigma_t;
+  }
+  double best_loss = std::numeric_limits<double>::infinity();
+  int best_done = 0, no_improve = 0;
+  const double st = c.step_size;
+  while (e.iterations < c.max_total_it) {
+    ++e.iterations;
+    const double* z = sc.z.data();
+    fill_normals(rng, sc.z.data(), static_cast<std::size_t>(n) * nt * (C + 1));
+    for (int i = 0; i < n; ++i)
+      for (int s = 0; s < nt; ++s) {
+        for (int q = 0; q < C; ++q) {
+          const std::size_t k = static_cast<std::size_t>(s) * C + q;
+          sc.U(s, q, i) = clip(sc.mu_u[k] + sc.sig_u[k] * *z++, S::kControlLo[q],
+                               S::kControlHi[q]);
+        }
+        const double t = clip(sc.mu_t[s] + sc.sig_t[s] * *z++, 0.0, c.t_max);
+        sc.T(s, i) = t;
+        sc.Steps(s, i) = duration_steps(t, S::kDt);
+      }
+    e.steps_simulated += rollout_best<S>(w, start, target, c, sc);
+    e.rollouts += n;
+    for (int i = 0; i < n; ++i) sc.order[i] = i;
+    std::partial_sort(sc.order.begin(), sc.order.begin() + ne, sc.order.begin() + n,
+                      [&](int a, int b) {
+                        return sc.loss[a] < sc.loss[b] || (sc.loss[a] == sc.loss[b] && a < b);
+                      });
+    const int top = sc.order[0];
+    if (sc.loss[top] < best_loss) {
+      best_loss = sc.loss[top];
+      best_done = sc.done[top];
+      keep_best<S>(sc, top);
+      no_improve = 0;
+    } else {
+      ++no_improve;
+    }
+    if (best_loss < c.converge_r || no_improve >= c.max_it) break;
+    // Smoothed Gaussian update from the elites.
+    for (int s = 0; s < nt; ++s) {
+      for (int q = 0; q < C; ++q) {
+        double m = 0, v = 0;
+        for (int k = 0; k < ne; ++k) m += sc.U(s, q, sc.order[k]);
+        m /= ne;
+        for (int k = 0; k < ne; ++k) {
+          const double d = sc.U(s, q, sc.order[k]) - m;
+          v += d * d;
+        }
+        const double sd = std::sqrt(v / ne);
+        const std::size_t kk = static_cast<std::size_t>(s) * C + q;
+        sc.mu_u[kk] = st * m + (1 - st) * sc.mu_u[kk];
+        sc.sig_u[kk] = st * sd + (1 - st) * sc.sig_u[kk];
+      }
+      double m = 0, v = 0;
+      for (int k = 0; k < ne; ++k) m += sc.T(s, sc.order[k]);
+      m /= ne;
+      for (int k = 0; k < ne; ++k) {
+        const double d = sc.T(s, sc.order[k]) - m;
+        v += d * d;
+      }
+      sc.mu_t[s] = st * m + (1 - st) * sc.mu_t[s];
+      sc.sig_t[s] = st * std::sqrt(v / ne) + (1 - st) * sc.sig_t[s];
+    }
+  }
+  build_edge<S>(w, c, sc, best_done, e);
+}
+
+template <System S>
+SteerEdge<S> cem_steer(const World& w, const typename S::State& start,
+                       const typename S::State& target, const CemSettings& c, Rng& rng) {
+  SteerScratch<S> sc;
+  SteerEdge<S> e;
+  cem_steer<S>(w, start, target, c, rng, sc, e);
+  return e;
+}
+
+// ---- random shooting ---------------------------------------------------------------------------
+
+// n_rollouts sequences of c.n_t segments, controls uniform in the bounds and durations uniform
+// in [0, c.t_max]; the lowest-loss one (collision penalty included) gives the edge, built as for
+// CEM. Rollouts are done in chunks of c.n_sample.
+template <System S>
+void random_shooting(const World& w, const typename S::State& start,
+                     const typename S::State& target, const CemSettings& c, int n_rollouts,
+                     Rng& rng, SteerScratch<S>& sc, SteerEdge<S>& e) {
+  using namespace steer_detail;
+  constexpr int C = S::kControlDim;
+  if (!begin_edge<S>(w, start, target, c, e)) return;
+  const int chunk = std::max(1, c.n_sample), nt = c.n_t;
+  sc.any_valid_step = false;
+  double best_loss = std::numeric_limits<double>::infinity();
+  int best_done = 0;
+  for (int left = std::max(1, n_rollouts); left > 0; left -= chunk) {
+    const int n = std::min(chunk, left);
+    sc.prepare(n, nt);
+    ++e.iterations;
+    for (int i = 0; i < n; ++i)
+      for (int s = 0; s < nt; ++s) {
+        for (int q = 0; q < C; ++q) sc.U(s, q, i) = rng.uniform(S::kControlLo[q], S::kControlHi[q]);
+        const double t = rng.uniform(0.0, c.t_max);
+        sc.T(s, i) = t;
+        sc.Steps(s, i) = duration_steps(t, S::kDt);
+      }
+    e.steps_simulated += rollout_best<S>(w, start, target, c, sc);
+    e.rollouts += n;
+    int top = 0;
+    for (int i = 1; i < n; ++i)
+      if (sc.loss[i] < sc.loss[top]) top = i;
+    if (sc.loss[top] < best_loss) {
+      best_loss = sc.loss[top];
+      best_done = sc.done[top];
+      keep_best<S>(sc, top);
+    }
+    if (best_loss < c.converge_r) break;
+  }
+  build_edge<S>(w, c, sc, best_done, e);
+}
+
+// ---- batches ----------------------------------------------------------------------------------
+
+// Steers many (start, target) pairs over a thread pool. Pair i uses Rng(steer_pair_seed(seed, i)),
+// so results equal one-by-one calls with that stream and do not depend on the thread count.
+// Holds one scratch per pool worker; reuse the object (and `out`) across calls.
+template <System S>
+class BatchSteer {
+ public:
+  explicit BatchSteer(ThreadPool& pool) : pool_(pool), scratch_(static_cast<std::size_t>(pool.size())) {}
+
+  void cem(const World& w, std::span<const typename S::State> starts,
+           std::span<const typename S::State> targets, const CemSettings& c, std::uint64_t seed,
+           std::vector<SteerEdge<S>>& out) {
+    run(starts, targets, out, [&](std::size_t i, SteerScratch<S>& sc, SteerEdge<S>& e) {
+      Rng rng(steer_pair_seed(seed, i));
+      cem_steer<S>(w, starts[i], targets[i], c, rng, sc, e);
+    });
+  }
+
+  void shoot(const World& w, std::span<const typename S::State> starts,
+             std::span<const typename S::State> targets, const CemSettings& c, int n_rollouts,
+             std::uint64_t seed, std::vector<SteerEdge<S>>& out) {
+    run(starts, targets, out, [&](std::size_t i, SteerScratch<S>& sc, SteerEdge<S>& e) {
+      Rng rng(steer_pair_seed(seed, i));
+      random_shooting<S>(w, starts[i], targets[i], c, n_rollouts, rng, sc, e);
+    });
+  }
+
+  ThreadPool& pool() { return pool_; }
+
+ private:
+  template <class F>
+  void run(std::span<const typename S::State> starts, std::span<const typename S::State> targets,
+           std::vector<SteerEdge<S>>& out, F&& f) {
+    if (starts.size() != targets.size())
+      fail("steer batch", "starts and targets differ in length (" + std::to_string(starts.size()) +
+                              " vs " + std::to_string(targets.size()) + ")");
+    out.resize(starts.size());
+    pool_.parallel_for(starts.size(), [&](std::size_t i, int worker) {
+      f(i, scratch_[static_cast<std::size_t>(worker)], out[i]);
+    });
+  }
+
+  ThreadPool& pool_;
+  std::vector<SteerScratch<S>> scratch_;
+};
+
+// ---- JSON -------------------------------------------------------------------------------------
+
+template <System S>
+nlohmann::ordered_json steer_edge_to_json(const SteerEdge<S>& e) {
+  nlohmann::ordered_json j;
+  j["system"] = S::kName;
+  j["start"] = e.start;
+  j["target"] = e.target;
+  nlohmann::ordered_json segs = nlohmann::ordered_json::array();
+  for (const auto& s : e.segments) {
+    nlohmann::ordered_json js;
+    js["control"] = s.control;
+    js["duration"] = s.duration;
+    js["steps"] = s.steps;
+    js["state"] = s.state;
+    segs.push_back(std::move(js));
+  }
+  j["segments"] = std::move(segs);
+  j["end_state"] = e.end_state;
+  j["duration"] = e.duration();
+  j["distance"] = std::isfinite(e.distance) ? nlohmann::ordered_json(e.distance) : nullptr;
+  j["loss"] = std::isfinite(e.loss) ? nlohmann::ordered_json(e.loss) : nullptr;
+  j["valid"] = e.valid;
+  j["status"] = steer_status_name(e.status);
+  j["iterations"] = e.iterations;
+  j["rollouts"] = e.rollouts;
+  j["steps_simulated"] = e.steps_simulated;
+  return j;
+}
+
+}  // namespace mpcmpnet

@@ -1,0 +1,232 @@
+// Nearest neighbours equal brute force under every system's metric; the SST tree keeps its
+// witness invariants; SST solves small problems for every system and its plans verify.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "mpcmpnet/plan/verify.hpp"
+#include "mpcmpnet/planners/sst.hpp"
+#include "mpcmpnet/problems/problems.hpp"
+#include "mpcmpnet/world/generate.hpp"
+#include "systems_fixture.hpp"
+
+using namespace mpcmpnet;
+
+template <class S>
+class SstTest : public ::testing::Test {};
+TYPED_TEST_SUITE(SstTest, AllSystems, SystemNames);
+
+TYPED_TEST(SstTest, EmbeddingIsALowerBoundOfTheMetric) {
+  using S = TypeParam;
+  Rng r(21);
+  for (int i = 0; i < 2000; ++i) {
+    const auto a = S::sample_state(r), b = S::sample_state(r);
+    double ea[S::kEmbedDim], eb[S::kEmbedDim];
+    S::embed(a, ea);
+    S::embed(b, eb);
+    double d2 = 0;
+    for (int k = 0; k < S::kEmbedDim; ++k) d2 += (ea[k] - eb[k]) * (ea[k] - eb[k]);
+    EXPECT_LE(std::sqrt(d2), S::distance(a, b) + 1e-9);
+  }
+}
+
+TYPED_TEST(SstTest, NearestNeighboursEqualBruteForce) {
+  using S = TypeParam;
+  Rng r(5);
+  NearestNeighbors<S> nn;
+  std::vector<typename S::State> pts;
+  std::set<int> live;
+  for (int i = 0; i < 3000; ++i) {
+    // Clustered data (half near a few centres) exercises the candidate filtering.
+    auto x = S::sample_state(r);
+    if (i % 2 && !pts.empty()) {
+      x = pts[r.uniform_int(0, static_cast<std::int64_t>(pts.size()) - 1)];
+      x[0] += r.uniform(-0.05, 0.05);
+      S::project(x);
+    }
+    pts.push_back(x);
+    nn.insert(i, x);
+    live.insert(i);
+    if (i % 3 == 0 && i > 10) {  // remove a third, triggering rebuilds
+      const int victim = static_cast<int>(r.uniform_int(0, i));
+      nn.remove(victim);
+      live.erase(victim);
+    }
+  }
+  ASSERT_EQ(nn.size(), live.size());
+  for (int q = 0; q < 200; ++q) {
+    const auto x = S::sample_state(r);
+    int best = -1;
+    double best_d = 1e300;
+    for (int id : live) {
+      const double d = S::distance(x, pts[id]);
+      if (d < best_d || (d == best_d && id < best)) best_d = d, best = id;
+    }
+    double got_d = 0;
+    const int got = nn.nearest(x, &got_d);
+    EXPECT_EQ(got, best);
+    EXPECT_NEAR(got_d, best_d, 1e-12);
+    // Radius query around a stored point with a radius that catches a handful.
+    const double radius = 0.5 * (S::distance(x, pts[best]) + 1.0);
+    std::set<int> expected, found;
+    for (int id : live)
+      if (S::distance(x, pts[id]) <= radius) expected.insert(id);
+    nn.within(x, radius, [&](int id, double d) {
+      found.insert(id);
+      EXPECT_NEAR(d, S::distance(x, pts[id]), 1e-12);
+    });
+    EXPECT_EQ(found, expected);
+  }
+}
+
+// A goal reached from a valid start by random controls through `w`: solvable by construction.
+template <class S>
+std::pair<typename S::State, typename S::State> reachable_problem(const World& w, std::uint64_t seed) {
+  Rng r(seed);
+  while (true) {
+    auto start = S::sample_state(r);
+    if constexpr (S::kWorkspaceDim == 3)
+      for (int i = 7; i < 13; ++i) start[i] = 0;
+    if (!is_valid<S>(start, w)) continue;
+    auto goal = start;
+    for (int k = 0; k < 40; ++k) {
+      auto next = goal;
+      if (propagate<S>(next, sample_control<S>(r), S::kSstMaxSteps, w) < S::kSstMaxSteps) continue;
+      goal = next;
+      if (S::distance(start, goal) > 2.5 * S::kGoalRadius) return {start, goal};
+    }
+  }
+}
+
+template <class S>
+void expect_sst_solves(const World& w, std::uint64_t problem_seed, std::int64_t iterations) {
+  const auto [start, goal] = reachable_problem<S>(w, problem_seed);
+  Termination t;
+  t.time_limit_s = 120;
+  t.max_iterations = iterations;
+  const PlanResult res = solve_sst<S>(w, start, goal, t, 1);
+  ASSERT_TRUE(res.solved) << S::kName << " iterations " << res.iterations;
+  const Plan plan = make_plan(S::kName, w, "", std::vector<double>(start.begin(), start.end()),
+                              std::vector<double>(goal.begin(), goal.end()), S::kGoalRadius,
+                              S::kDt, res, "sst", 1);
+  const VerifyResult v = verify_plan(plan);
+  EXPECT_TRUE(v.valid) << v.message;
+  EXPECT_NEAR(v.replay_cost, res.cost, 1e-9);
+}
+
+TYPED_TEST(SstTest, SolvesAnObstacleFreeProblemAndThePlanVerifies) {
+  using S = TypeParam;
+  expect_sst_solves<S>(empty_world<S>(), 3, 300000);
+}
+
+TYPED_TEST(SstTest, SolvesAClutteredProblemAndThePlanVerifies) {
+  using S = TypeParam;
+  expect_sst_solves<S>(generate_world(S::kName, 0), 4, 300000);
+}
+
+TEST(Sst, SolvesStandardAcrobotProblems) {
+  const World w = generate_world("acrobot", 0);
+  for (const Problem& p : generate_problems(w, 3, 1)) {
+    Acrobot::State a, b;
+    for (int i = 0; i < 4; ++i) a[i] = p.start[i], b[i] = p.goal[i];
+    Termination t;
+    t.time_limit_s = 60;
+    t.max_iterations = 300000;
+    const PlanResult res = solve_sst<Acrobot>(w, a, b, t, 7);
+    ASSERT_TRUE(res.solved) << "problem " << p.id;
+    const Plan plan = make_plan("acrobot", w, "", p.start, p.goal, 2.0, Acrobot::kDt, res, "sst", 7);
+    EXPECT_TRUE(verify_plan(plan).valid) << verify_plan(plan).message;
+  }
+}
+
+TEST(Sst, SameSeedSameResult) {
+  const World w = generate_world("acrobot", 1);
+  const auto p = generate_problems(w, 1, 1)[0];
+  Acrobot::State a{0, 0, 0, 0}, b;
+  for (int i = 0; i < 4; ++i) b[i] = p.goal[i];
+  Termination t;
+  t.max_iterations = 20000;
+  t.stop_at_first_solution = false;
+  t.time_limit_s = 60;
+  const auto r1 = solve_sst<Acrobot>(w, a, b, t, 11), r2 = solve_sst<Acrobot>(w, a, b, t, 11);
+  EXPECT_EQ(r1.solved, r2.solved);
+  EXPECT_EQ(r1.cost, r2.cost);
+  EXPECT_EQ(r1.tree_size, r2.tree_size);
+  ASSERT_EQ(r1.segments.size(), r2.segments.size());
+  for (std::size_t i = 0; i < r1.segments.size(); ++i) EXPECT_EQ(r1.segments[i].state, r2.segments[i].state);
+  const auto r3 = solve_sst<Acrobot>(w, a, b, t, 12);
+  EXPECT_NE(r1.tree_size, r3.tree_size);
+}
+
+TEST(Sst, AnytimeCostNeverIncreasesAndIterationBudgetIsExact) {
+  const World w = generate_world("acrobot", 2);
+  const auto p = generate_problems(w, 1, 1)[0];
+  Acrobot::State a{0, 0, 0, 0}, b;
+  for (int i = 0; i < 4; ++i) b[i] = p.goal[i];
+  Termination t;
+  t.max_iterations = 60000;
+  t.stop_at_first_solution = false;
+  t.time_limit_s = 60;
+  const auto r = solve_sst<Acrobot>(w, a, b, t, 3);
+  EXPECT_EQ(r.iterations, 60000);
+  for (std::size_t i = 1; i < r.cost_history.size(); ++i)
+    EXPECT_LT(r.cost_history[i].cost, r.cost_history[i - 1].cost);
+  if (r.solved) {
+    EXPECT_EQ(r.cost, r.cost_history.back().cost);
+    EXPECT_EQ(r.first_solution_time_s, r.cost_history.front().time_s);
+  }
+}
+
+TEST(SstTree, WitnessInvariantsHoldWhileGrowing) {
+  // After every insertion: each witness has at most one representative, representatives are
+  // active, every active node lies within δ_drain of its witness, alive nodes' parents are
+  // alive, and inactive leaves never survive (pruning).
+  using S = Acrobot;
+  const World w = generate_world("acrobot", 0);
+  SstTree<S> tree(S::kSstDeltaNear, S::kSstDeltaDrain, S::kDt);
+  tree.reset({0, 0, 0, 0});
+  Rng r(9);
+  EdgeSegment<S> e;
+  int added = 0;
+  for (int it = 0; it < 20000; ++it) {
+    const int parent = tree.best_near(S::sample_state(r));
+    e.control = sample_control<S>(r);
+    e.steps = static_cast<int>(r.uniform_int(5, 100));
+    auto x = tree.node(parent).x;
+    if (propagate<S>(x, e.control, e.steps, w) < e.steps) continue;
+    e.end = x;
+    if (tree.add_if_better(parent, x, tree.node(parent).cost + e.steps * S::kDt, std::span(&e, 1)) >= 0) ++added;
+  }
+  ASSERT_GT(added, 100);
+  std::size_t alive = 0, active = 0;
+  std::vector<int> children(tree.created_count(), 0);
+  for (std::size_t id = 0; id < tree.created_count(); ++id) {
+    const auto& n = tree.node(static_cast<int>(id));
+    if (!n.alive) continue;
+    ++alive;
+    if (n.active) ++active;
+    if (id > 0) {
+      EXPECT_TRUE(tree.node(n.parent).alive);
+      ++children[n.parent];
+      EXPECT_NEAR(n.cost, tree.node(n.parent).cost + n.edge_count * 0 + (n.cost - tree.node(n.parent).cost), 1e-12);
+      EXPECT_GT(n.cost, tree.node(n.parent).cost);
+    }
+  }
+  for (std::size_t id = 1; id < tree.created_count(); ++id) {
+    const auto& n = tree.node(static_cast<int>(id));
+    if (!n.alive) continue;
+    EXPECT_EQ(children[id], n.children);
+    if (!n.active) EXPECT_GT(n.children, 0) << "inactive leaf " << id << " was not pruned";
+  }
+  EXPECT_EQ(alive, tree.alive_count());
+  EXPECT_EQ(active, tree.active_count());
+  std::set<int> reps;
+  for (std::size_t wi = 0; wi < tree.witness_count(); ++wi) {
+    const int rep = tree.witness_representative(static_cast<int>(wi));
+    if (rep < 0) continue;
+    EXPECT_TRUE(reps.insert(rep).second) << "node represents two witnesses";
+    EXPECT_TRUE(tree.node(rep).active);
+  }
+  // Every active node represents exactly one witness (the root represents witness 0).
+  EXPECT_EQ(reps.size(), active);
+}

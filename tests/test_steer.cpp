@@ -1,0 +1,366 @@
+// CEM-MPC steering (SPEC §6), random shooting, batches and the thread pool.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+#include <vector>
+
+#include "mpcmpnet/core/thread_pool.hpp"
+#include "mpcmpnet/propagate/propagate.hpp"
+#include "mpcmpnet/steer/cem.hpp"
+#include "mpcmpnet/world/generate.hpp"
+#include "systems_fixture.hpp"
+
+using namespace mpcmpnet;
+
+namespace {
+
+template <class S>
+typename S::State valid_state(const World& w, Rng& r) {
+  for (;;) {
+    auto x = S::sample_state(r);
+    if (is_valid<S>(x, w)) return x;
+  }
+}
+
+// A target reachable from `start` with one constant control: the state after propagating a
+// random control for 0.1–0.3 s (fewer steps if the motion goes invalid).
+template <class S>
+typename S::State reachable_target(const typename S::State& start, const World& w, Rng& r) {
+  auto x = start;
+  const double t = r.uniform(0.1, 0.3);
+  propagate<S>(x, sample_control<S>(r), static_cast<int>(t / S::kDt), w);
+  return x;
+}
+
+// Replays an edge with propagate<S>: every segment fully valid, end states bit-identical.
+template <class S>
+void expect_edge_replays(const SteerEdge<S>& e, const World& w) {
+  auto x = e.start;
+  for (std::size_t k = 0; k < e.segments.size(); ++k) {
+    const auto& seg = e.segments[k];
+    ASSERT_GE(seg.steps, 1);
+    EXPECT_DOUBLE_EQ(seg.duration, seg.steps * S::kDt);
+    for (int q = 0; q < S::kControlDim; ++q) {
+      EXPECT_GE(seg.control[q], S::kControlLo[q]);
+      EXPECT_LE(seg.control[q], S::kControlHi[q]);
+    }
+    const int got = propagate<S>(x, seg.control, seg.steps, w);
+    ASSERT_EQ(got, seg.steps) << "segment " << k << " collides or leaves the bounds";
+    for (int i = 0; i < S::kStateDim; ++i) ASSERT_EQ(x[i], seg.state[i]) << "segment " << k;
+  }
+  for (int i = 0; i < S::kStateDim; ++i) EXPECT_EQ(e.end_state[i], x[i]);
+  EXPECT_EQ(e.valid, !e.segments.empty());
+  EXPECT_DOUBLE_EQ(e.distance, S::distance(e.end_state, e.target));
+}
+
+template <class S>
+bool same_edge(const SteerEdge<S>& a, const SteerEdge<S>& b) {
+  if (a.segments.size() != b.segments.size() || a.valid != b.valid || a.status != b.status ||
+      a.loss != b.loss || a.end_state != b.end_state || a.iterations != b.iterations ||
+      a.rollouts != b.rollouts || a.steps_simulated != b.steps_simulated)
+    return false;
+  for (std::size_t k = 0; k < a.segments.size(); ++k)
+    if (a.segments[k].control != b.segments[k].control ||
+        a.segments[k].steps != b.segments[k].steps || a.segments[k].state != b.segments[k].state)
+      return false;
+  return true;
+}
+
+// Success tolerance on the CEM loss for the obstacle-free reachability test, and the settings
+// it uses: the Path parameters of SPEC §6 with converge_r lowered below the tolerance (so CEM
+// does not stop at 0.1) and, for the cart-pole, 4 elites and step size 0.8 (its Tree values):
+// with the table's 2 elites and step size 1 the Gaussian collapses after one iteration and
+// CEM does no better than shooting (measured: 10 vs 12 of 30 within 0.1; 30 vs 9 with these).
+template <class S>
+double reach_tolerance() {
+  if constexpr (std::is_same_v<S, Acrobot>) return 0.02;
+  if constexpr (std::is_same_v<S, CartPole>) return 0.1;
+  if constexpr (std::is_same_v<S, Car>) return 0.005;
+  return 0.03;  // quadrotor
+}
+template <class S>
+CemSettings reach_settings() {
+  CemSettings c = cem_defaults<S>(SteerMode::Path);
+  c.converge_r = std::min(c.converge_r, 1e-3);
+  if constexpr (std::is_same_v<S, CartPole>) {
+    c.n_elite = 4;
+    c.step_size = 0.8;
+  }
+  return c;
+}
+
+}  // namespace
+
+template <class S>
+class SteerTest : public ::testing::Test {};
+TYPED_TEST_SUITE(SteerTest, AllSystems, SystemNames);
+
+TYPED_TEST(SteerTest, DefaultsAreValidForBothModes) {
+  using S = TypeParam;
+  for (SteerMode m : {SteerMode::Path, SteerMode::Tree}) {
+    const CemSettings c = cem_defaults<S>(m);
+    EXPECT_NO_THROW(validate_cem_settings(c, S::kStateDim, S::kControlDim, "test"));
+  }
+  const int np = std::is_same_v<S, Acrobot> ? 64 : 128;
+  EXPECT_EQ(cem_defaults<S>(SteerMode::Tree).batch_np, np);
+  CemSettings bad = cem_defaults<S>(SteerMode::Path);
+  bad.n_elite = bad.n_sample + 1;
+  EXPECT_THROW(validate_cem_settings(bad, S::kStateDim, S::kControlDim, "test"), Error);
+  bad = cem_defaults<S>(SteerMode::Path);
+  bad.mu_u.push_back(0);
+  EXPECT_THROW(validate_cem_settings(bad, S::kStateDim, S::kControlDim, "test"), Error);
+}
+
+// CEM reaches an obstacle-free, reachable target far more often than random shooting with the
+// same number of rollouts.
+TYPED_TEST(SteerTest, CemBeatsRandomShootingOnReachableTargets) {
+  using S = TypeParam;
+  const World w = empty_world<S>();
+  const CemSettings c = reach_settings<S>();
+  const double tol = reach_tolerance<S>();
+  Rng r(derive_seed(7, {1}));
+  SteerScratch<S> sc;
+  SteerEdge<S> e;
+  const int trials = 30;
+  int cem_ok = 0, shoot_ok = 0;
+  double cem_loss = 0, shoot_loss = 0;
+  for (int k = 0; k < trials; ++k) {
+    const auto start = valid_state<S>(w, r);
+    const auto target = reachable_target<S>(start, w, r);
+    Rng rc(derive_seed(11, {static_cast<std::uint64_t>(k)}));
+    cem_steer<S>(w, start, target, c, rc, sc, e);
+    if (e.status == SteerStatus::AtTarget) continue;
+    expect_edge_replays<S>(e, w);
+    cem_ok += e.loss < tol;
+    cem_loss += e.loss;
+    const auto rollouts = static_cast<int>(e.rollouts);
+    Rng rs(derive_seed(13, {static_cast<std::uint64_t>(k)}));
+    random_shooting<S>(w, start, target, c, rollouts, rs, sc, e);
+    expect_edge_replays<S>(e, w);
+    EXPECT_LE(e.rollouts, rollouts);  // shooting stops early within converge_r
+    shoot_ok += e.loss < tol;
+    shoot_loss += e.loss;
+  }
+  ::testing::Test::RecordProperty("cem_successes", cem_ok);
+  ::testing::Test::RecordProperty("shooting_successes", shoot_ok);
+  std::printf("[%s] within %.3g: CEM %d/%d, shooting %d/%d; mean loss CEM %.4f shooting %.4f\n",
+              S::kName, tol, cem_ok, trials, shoot_ok, trials, cem_loss / trials,
+              shoot_loss / trials);
+  EXPECT_GE(cem_ok, trials / 3);
+  EXPECT_GE(cem_ok, shoot_ok + trials / 4);
+  EXPECT_LT(cem_loss, shoot_loss);
+}
+
+// No returned edge collides: replay every edge (CEM Path/Tree, shooting) on a cluttered world.
+TYPED_TEST(SteerTest, EdgesReplayCollisionFreeOnClutteredWorld) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  ASSERT_FALSE(w.boxes.empty());
+  Rng r(derive_seed(21, {2}));
+  SteerScratch<S> sc;
+  SteerEdge<S> e;
+  int valid = 0, total = 0;
+  for (SteerMode m : {SteerMode::Path, SteerMode::Tree}) {
+    const CemSettings c = cem_defaults<S>(m);
+    for (int k = 0; k < 12; ++k) {
+      const auto start = valid_state<S>(w, r);
+      // Alternate far random targets (many rollouts collide) and nearby reachable ones.
+      const auto target = k % 2 ? S::sample_state(r) : reachable_target<S>(start, w, r);
+      Rng rc(derive_seed(5, {static_cast<std::uint64_t>(k)}));
+      cem_steer<S>(w, start, target, c, rc, sc, e);
+      expect_edge_replays<S>(e, w);
+      if (e.valid) {
+        EXPECT_DOUBLE_EQ(e.loss, steer_loss<S>(e.end_state, target, c));
+      }
+      valid += e.valid;
+      ++total;
+      random_shooting<S>(w, start, target, c, 64, rc, sc, e);
+      expect_edge_replays<S>(e, w);
+    }
+  }
+  EXPECT_GE(valid, total / 2);
+}
+
+// The two rollout kernels (lock-step over the SoA state, sample-major) agree. Not asserted bit
+// for bit: under GCC's default -ffp-contract=fast the same source may contract into FMAs
+// differently in the two loops (measured: last-bit differences on the quadrotor).
+TYPED_TEST(SteerTest, RolloutKernelsAgree) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  const CemSettings c = cem_defaults<S>(SteerMode::Tree);
+  Rng r(8);
+  SteerScratch<S> a, b;
+  for (int rep = 0; rep < 5; ++rep) {
+    const auto start = valid_state<S>(w, r);
+    const auto target = S::sample_state(r);
+    a.prepare(32, c.n_t);
+    b.prepare(32, c.n_t);
+    for (int i = 0; i < 32; ++i)
+      for (int s = 0; s < c.n_t; ++s) {
+        for (int q = 0; q < S::kControlDim; ++q)
+          a.U(s, q, i) = b.U(s, q, i) = r.uniform(S::kControlLo[q], S::kControlHi[q]);
+        a.Steps(s, i) = b.Steps(s, i) = steer_detail::duration_steps(r.uniform(0, c.t_max), S::kDt);
+      }
+    EXPECT_EQ(steer_detail::rollout<S>(w, start, target, c, a),
+              steer_detail::rollout_lockstep<S>(w, start, target, c, b));
+    for (int i = 0; i < 32; ++i) {
+      EXPECT_EQ(a.done[i], b.done[i]);
+      EXPECT_EQ(a.hit[i], b.hit[i]);
+      EXPECT_NEAR(a.loss[i], b.loss[i], 1e-9);
+      for (int d = 0; d < S::kStateDim; ++d) EXPECT_NEAR(a.x[d * 32 + i], b.x[d * 32 + i], 1e-9);
+    }
+  }
+}
+
+TYPED_TEST(SteerTest, SameSeedSameEdge) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  Rng r(3);
+  const auto start = valid_state<S>(w, r);
+  const auto target = S::sample_state(r);
+  const CemSettings c = cem_defaults<S>(SteerMode::Tree);
+  Rng a(99), b(99);
+  const auto ea = cem_steer<S>(w, start, target, c, a);
+  const auto eb = cem_steer<S>(w, start, target, c, b);
+  EXPECT_TRUE(same_edge<S>(ea, eb));
+}
+
+// Batch results equal one-by-one results for the same seeds, with 1 and 2 threads.
+TYPED_TEST(SteerTest, BatchEqualsOneByOneWhateverTheThreadCount) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  Rng r(derive_seed(31, {4}));
+  const int n = 24;
+  std::vector<typename S::State> starts, targets;
+  for (int i = 0; i < n; ++i) {
+    starts.push_back(valid_state<S>(w, r));
+    targets.push_back(i % 3 ? S::sample_state(r) : reachable_target<S>(starts.back(), w, r));
+  }
+  // Degenerate pairs inside a batch are handled like single calls.
+  targets[5] = starts[5];
+  const CemSettings c = cem_defaults<S>(SteerMode::Tree);
+  const std::uint64_t seed = 1234;
+  ThreadPool p1(1), p2(2);
+  BatchSteer<S> b1(p1), b2(p2);
+  std::vector<SteerEdge<S>> o1, o2, o2b;
+  b1.cem(w, starts, targets, c, seed, o1);
+  b2.cem(w, starts, targets, c, seed, o2);
+  b2.cem(w, starts, targets, c, seed, o2b);  // reused scratch and output
+  ASSERT_EQ(o1.size(), static_cast<std::size_t>(n));
+  ASSERT_EQ(o2.size(), static_cast<std::size_t>(n));
+  SteerScratch<S> sc;
+  SteerEdge<S> e;
+  for (int i = 0; i < n; ++i) {
+    Rng rng(steer_pair_seed(seed, static_cast<std::uint64_t>(i)));
+    cem_steer<S>(w, starts[i], targets[i], c, rng, sc, e);
+    EXPECT_TRUE(same_edge<S>(e, o1[i])) << "pair " << i;
+    EXPECT_TRUE(same_edge<S>(e, o2[i])) << "pair " << i;
+    EXPECT_TRUE(same_edge<S>(e, o2b[i])) << "pair " << i;
+  }
+  EXPECT_EQ(o1[5].status, SteerStatus::AtTarget);
+  std::vector<SteerEdge<S>> s1, s2;
+  b1.shoot(w, starts, targets, c, 48, seed, s1);
+  b2.shoot(w, starts, targets, c, 48, seed, s2);
+  for (int i = 0; i < n; ++i) EXPECT_TRUE(same_edge<S>(s1[i], s2[i])) << "pair " << i;
+  std::vector<typename S::State> fewer(starts.begin(), starts.begin() + 3);
+  EXPECT_THROW(b2.cem(w, fewer, targets, c, seed, o1), Error);
+}
+
+TYPED_TEST(SteerTest, DegenerateInputsGiveAClearResult) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  const CemSettings c = cem_defaults<S>(SteerMode::Path);
+  Rng r(41);
+  const auto start = valid_state<S>(w, r);
+  Rng rng(1);
+
+  auto e = cem_steer<S>(w, start, start, c, rng);
+  EXPECT_FALSE(e.valid);
+  EXPECT_EQ(e.status, SteerStatus::AtTarget);
+  EXPECT_TRUE(e.segments.empty());
+  EXPECT_EQ(e.end_state, start);
+
+  auto out = start;
+  out[0] = S::kStateHi[0] + 1.0;
+  e = cem_steer<S>(w, start, out, c, rng);
+  EXPECT_FALSE(e.valid);
+  EXPECT_EQ(e.status, SteerStatus::TargetOutOfBounds);
+
+  // A start in collision (sampled until one collides), and one out of bounds.
+  typename S::State bad;
+  do {
+    bad = S::sample_state(r);
+  } while (!S::collides(bad, w));
+  e = cem_steer<S>(w, bad, start, c, rng);
+  EXPECT_FALSE(e.valid);
+  EXPECT_EQ(e.status, SteerStatus::StartInvalid);
+  SteerScratch<S> sc;
+  random_shooting<S>(w, bad, start, c, 32, rng, sc, e);
+  EXPECT_EQ(e.status, SteerStatus::StartInvalid);
+  e = cem_steer<S>(w, out, start, c, rng);
+  EXPECT_EQ(e.status, SteerStatus::StartInvalid);
+
+  auto nan = start;
+  nan[1] = std::nan("");
+  e = cem_steer<S>(w, start, nan, c, rng);
+  EXPECT_EQ(e.status, SteerStatus::NonFinite);
+  EXPECT_FALSE(e.valid);
+
+  // Zero durations: nothing can move, reported as no valid motion.
+  CemSettings z = c;
+  z.t_max = 0;
+  const auto far = S::sample_state(r);
+  e = cem_steer<S>(w, start, far, z, rng);
+  if (e.status != SteerStatus::AtTarget) {
+    EXPECT_FALSE(e.valid);
+    EXPECT_EQ(e.status, SteerStatus::NoValidMotion);
+    EXPECT_TRUE(e.segments.empty());
+    EXPECT_EQ(e.end_state, start);
+  }
+  const auto j = steer_edge_to_json<S>(e);
+  EXPECT_EQ(j["system"], S::kName);
+  EXPECT_FALSE(j["valid"].template get<bool>());
+}
+
+TEST(ThreadPool, RunsEveryIndexOnceAndReusesWorkers) {
+  for (int threads : {1, 2, 3}) {
+    ThreadPool pool(threads);
+    EXPECT_EQ(pool.size(), threads);
+    for (int round = 0; round < 50; ++round) {
+      const std::size_t n = static_cast<std::size_t>(round * 7 % 37);
+      std::vector<std::atomic<int>> hits(n);
+      std::atomic<bool> bad_worker{false};
+      pool.parallel_for(n, [&](std::size_t i, int wk) {
+        hits[i].fetch_add(1);
+        if (wk < 0 || wk >= threads) bad_worker = true;
+      });
+      for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(hits[i].load(), 1);
+      EXPECT_FALSE(bad_worker.load());
+    }
+  }
+  ThreadPool def;
+  EXPECT_GE(def.size(), 1);
+}
+
+TEST(ThreadPool, PropagatesExceptionsAndStaysUsable) {
+  ThreadPool pool(2);
+  EXPECT_THROW(pool.parallel_for(100,
+                                 [](std::size_t i, int) {
+                                   if (i == 17) throw std::runtime_error("boom");
+                                 }),
+               std::runtime_error);
+  std::atomic<int> sum{0};
+  pool.parallel_for(10, [&](std::size_t i, int) { sum += static_cast<int>(i); });
+  EXPECT_EQ(sum.load(), 45);
+  EXPECT_THROW(pool.parallel_for(4, [&](std::size_t, int) { pool.parallel_for(2, [](std::size_t, int) {}); }),
+               std::logic_error);
+}
+
+TEST(SteerMode, ParsesNames) {
+  EXPECT_EQ(parse_steer_mode("path", "--mode"), SteerMode::Path);
+  EXPECT_EQ(parse_steer_mode("tree", "--mode"), SteerMode::Tree);
+  EXPECT_THROW(parse_steer_mode("Tree", "--mode"), Error);
+}
