@@ -66,6 +66,11 @@ void check_query_state(const World& w, const std::vector<double>& x, const std::
 
 PlanResult run_planner(const std::string& name, const PlanQuery& q) {
   if (!q.world) fail("planner", "no world");
+  if (!is_known_planner(name)) {
+    std::string known;
+    for (const auto& n : planner_names()) known += (known.empty() ? "" : ", ") + n;
+    fail("--planner", "unknown planner '" + name + "' (known: " + known + ")");
+  }
   if (!(q.termination.time_limit_s > 0))
     fail("--time-limit", "must be positive (got " + std::to_string(q.termination.time_limit_s) + ")");
   check_query_state(*q.world, q.start, "start");

@@ -1,0 +1,79 @@
+// mpcmpnet demo: the main job on an embedded default — plan a shipped problem, verify the
+// plan, write it and its picture. Needs no input files.
+#include <cstdio>
+#include <filesystem>
+
+#include "commands.hpp"
+#include "mpcmpnet/core/error.hpp"
+#include "mpcmpnet/plan/verify.hpp"
+#include "mpcmpnet/problems/problems.hpp"
+#include "mpcmpnet/systems/registry.hpp"
+#include "mpcmpnet/viz/render.hpp"
+#include "mpcmpnet/world/generate.hpp"
+#include "planning.hpp"
+
+namespace mpcmpnet::cli {
+
+namespace {
+
+void register_demo(CLI::App& app) {
+  auto* c = app.add_subcommand("demo", "Plan a shipped problem (acrobot, world 0) and write the plan and its picture");
+  static std::string out = "demo", system = "acrobot", planner = "sst";
+  static int world_id = 0, problem_id = 0;
+  static double time_limit = 30;
+  static std::uint64_t seed = 1;
+  c->add_option("--out", out, "output folder")->capture_default_str();
+  c->add_option("--system", system, "system")->capture_default_str();
+  c->add_option("--world-id", world_id, "standard world id (0-11)")->capture_default_str();
+  c->add_option("--problem", problem_id, "problem id")->capture_default_str();
+  c->add_option("--planner", planner, "planner")->capture_default_str();
+  c->add_option("--time-limit", time_limit, "seconds")->capture_default_str();
+  c->add_option("--seed", seed, "seed")->capture_default_str();
+  c->callback([] {
+    namespace fs = std::filesystem;
+    fs::create_directories(out);
+    const World w = generate_world(system, world_id);  // the shipped worlds are these, bit for bit
+    const std::string world_path = (fs::path(out) / "world.json").string();
+    save_world(world_path, w);
+    if (problem_id < 0) fail("--problem", "must be non-negative");
+    const Problem p = generate_problems(w, problem_id + 1, kDefaultProblemSeed)[problem_id];
+    PlanQuery q;
+    q.world = &w;
+    q.start = p.start;
+    q.goal = p.goal;
+    q.termination.time_limit_s = time_limit;
+    q.seed = seed;
+    const PlanResult r = run_planner(planner, q);
+    const auto [dt, radius] = visit_system(system, [](auto s) {
+      return std::pair<double, double>(decltype(s)::kDt, decltype(s)::kGoalRadius);
+    });
+    const Plan plan = make_plan(system, w, "world.json", p.start, p.goal, radius, dt, r, planner, seed);
+    const std::string plan_path = (fs::path(out) / "plan.json").string();
+    save_plan(plan_path, plan);
+    if (!r.solved) {
+      std::printf("%s: no solution within %.1f s\n", planner.c_str(), time_limit);
+      exit_code = 1;
+      return;
+    }
+    const VerifyResult v = verify_plan(plan);
+    std::printf("%s %s world %d problem %d: solved in %.3f s, cost %.2f s, %zu segments\n",
+                planner.c_str(), system.c_str(), world_id, problem_id, r.time_s, r.cost,
+                r.segments.size());
+    std::printf("verify: %s\n", v.message.c_str());
+    if (!v.valid) exit_code = 1;
+    RenderOptions o;
+    o.title = planner + " — " + system + ", world " + std::to_string(world_id) + ", problem " +
+              std::to_string(problem_id);
+    const std::string svg = (fs::path(out) / "plan.svg").string();
+    const std::string png = (fs::path(out) / "plan.png").string();
+    render_to_file(w, &plan, svg, o);
+    render_to_file(w, &plan, png, o);
+    std::printf("wrote %s, %s, %s\n", plan_path.c_str(), svg.c_str(), png.c_str());
+  });
+}
+
+const Registrar registrar(10, register_demo);
+
+}  // namespace
+
+}  // namespace mpcmpnet::cli

@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# End-to-end checks of the CLI: exit codes, one-line errors, file formats, determinism,
+# resumable data generation. Usage: test_cli.sh path/to/mpcmpnet repo_root
+set -uo pipefail
+bin=$1; root=$2
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+passed=0; failed=0
+ok() { passed=$((passed + 1)); }
+bad() { failed=$((failed + 1)); echo "FAIL: $*"; }
+# expect CODE NEEDLE -- command…: exit code and (for errors) a single stderr line containing NEEDLE
+expect() {
+  local code=$1 needle=$2; shift 3
+  "$@" >"$tmp/out" 2>"$tmp/err"; local rc=$?
+  if [ "$rc" != "$code" ]; then bad "exit $rc (want $code): $* :: $(head -c 300 "$tmp/err")"; return; fi
+  if [ -n "$needle" ] && ! grep -q -- "$needle" "$tmp/out" "$tmp/err"; then bad "no '$needle' in output of: $*"; return; fi
+  if [ "$code" = 2 ] && [ "$(wc -l <"$tmp/err")" -ne 1 ]; then bad "error not one line: $*"; return; fi
+  ok
+}
+
+W=$root/data/worlds
+# Worlds: deterministic and identical to the shipped ones.
+expect 0 "wrote 12" -- "$bin" worlds generate --system car --out "$tmp/worlds_car"
+for i in 00 05 11; do
+  cmp -s "$tmp/worlds_car/world_$i.json" "$W/car/world_$i.json" && ok || bad "car world $i differs from the shipped one"
+  cmp -s "$tmp/worlds_car/world_$i.voxels.npy" "$W/car/world_$i.voxels.npy" && ok || bad "car voxels $i differ"
+done
+expect 2 "unknown system 'boat'" -- "$bin" worlds generate --system boat --out "$tmp/x"
+
+# Problems.
+expect 0 '"id":2' -- "$bin" problems generate --world "$W/acrobot/world_00.json" --count 3 --seed 1
+"$bin" problems generate --world "$W/acrobot/world_00.json" --count 3 --seed 1 --out "$tmp/p.jsonl" 2>/dev/null
+[ "$(wc -l <"$tmp/p.jsonl")" = 3 ] && ok || bad "problems file has wrong line count"
+expect 2 "cannot open" -- "$bin" problems generate --world "$tmp/none.json" --count 3
+
+# Simulate.
+printf '{"start":[0,0,0,0],"control":[1],"steps":0}\n{"start":[0,0,7,0],"control":[0],"steps":10}\n{"start":[0,0,0,0],"control":[0.5],"steps":50,"dt":0.01}\n' >"$tmp/cases.jsonl"
+expect 0 '"start_valid":true,"valid_steps":0' -- "$bin" simulate --world "$W/acrobot/world_00.json" --cases "$tmp/cases.jsonl"
+grep -q '"start_valid":false,"valid_steps":0,"state":\[0.0,0.0,7.0,0.0\]' "$tmp/out" && ok || bad "out-of-bounds start not reported"
+[ "$(wc -l <"$tmp/out")" = 3 ] && ok || bad "simulate: one line per case"
+printf '{"start":[0,0,0],"control":[1],"steps":3}\n' >"$tmp/bad1.jsonl"
+expect 2 "bad1.jsonl:1: start has 3 entries, expected 4" -- "$bin" simulate --world "$W/acrobot/world_00.json" --cases "$tmp/bad1.jsonl"
+printf '{"start":[0,0,0,0],"control":[1],"steps":-3}\n' >"$tmp/bad2.jsonl"
+expect 2 "steps" -- "$bin" simulate --world "$W/acrobot/world_00.json" --cases "$tmp/bad2.jsonl"
+printf '{"start":[0,0,0,0],"control":[NaN],"steps":3}\n' >"$tmp/bad3.jsonl"
+expect 2 "malformed JSON line" -- "$bin" simulate --world "$W/acrobot/world_00.json" --cases "$tmp/bad3.jsonl"
+printf '{"system":"car","obstacle_width":8,"obstacles":[[1,2,3]]}' >"$tmp/badworld.json"
+expect 2 "badworld.json: obstacle 0 has 3 entries, expected 2" -- "$bin" simulate --world "$tmp/badworld.json" --cases "$tmp/cases.jsonl"
+
+# Plan with our SST and OMPL's SST, then verify; tampering is caught.
+expect 0 "solved" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner sst --time-limit 20 --seed 1 --out "$tmp/plan.json"
+expect 0 "valid: ok" -- "$bin" verify --plan "$tmp/plan.json"
+expect 0 "solved" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner ompl-sst --time-limit 30 --seed 1 --out "$tmp/plan_ompl.json"
+expect 0 "valid: ok" -- "$bin" verify --plan "$tmp/plan_ompl.json"
+sed 's/"duration": \([0-9.]*\)/"duration": 1\1/' "$tmp/plan.json" >"$tmp/tampered.json"
+expect 1 "invalid:" -- "$bin" verify --plan "$tmp/tampered.json"
+echo '{"system": "acrobot"' >"$tmp/broken_plan.json"
+expect 2 "malformed JSON" -- "$bin" verify --plan "$tmp/broken_plan.json"
+expect 2 "unknown planner 'rrt-star'" -- "$bin" plan --world "$W/acrobot/world_00.json" --start 0,0,0,0 --goal 1,1,0,0 --planner rrt-star
+expect 2 "start" -- "$bin" plan --world "$W/car/world_00.json" --start "$(python3 -c 'import json;print(",".join(map(str,json.load(open("'"$W"'/car/world_00.json"))["obstacles"][0]+[0])))')" --goal 0,0,0 --planner sst
+car_start=$("$bin" problems generate --world "$W/car/world_00.json" --count 1 | python3 -c 'import json,sys;print(",".join(map(str,json.loads(sys.stdin.readline())["start"])))')
+expect 2 "goal: \[0, 40, 0\] is outside" -- "$bin" plan --world "$W/car/world_00.json" --start "$car_start" --goal 0,40,0 --planner sst
+expect 2 "time-limit" -- "$bin" plan --world "$W/acrobot/world_00.json" --start 0,0,0,0 --goal 1,1,0,0 --time-limit 0
+expect 2 "is not a number" -- "$bin" plan --world "$W/acrobot/world_00.json" --start 0,0,x,0 --goal 1,1,0,0
+expect 2 "has 3 entries" -- "$bin" plan --world "$W/acrobot/world_00.json" --start 0,0,0 --goal 1,1,0,0
+
+# Render: SVG and PNG.
+expect 0 "wrote" -- "$bin" render --plan "$tmp/plan.json" --out "$tmp/plan.svg"
+grep -q "</svg>" "$tmp/plan.svg" && ok || bad "render: not an SVG"
+expect 0 "wrote" -- "$bin" render --world "$W/quadrotor/world_03.json" --out "$tmp/q.png"
+[ "$(head -c 4 "$tmp/q.png" | od -An -c | tr -d ' ')" = "211PNG" ] && ok || bad "render: not a PNG"
+
+# Steering.
+expect 0 '"valid"' -- "$bin" steer --world "$W/acrobot/world_00.json" --start 0,0,0,0 --target 0.5,0.3,2,1 --seed 3
+expect 2 "" -- "$bin" steer --world "$W/car/world_00.json" --start 0,0 --target 1,1,0
+expect 2 "" -- "$bin" steer --world "$W/car/world_00.json" --start 0,99,0 --target 1,1,0
+
+# Data: a killed run resumes to byte-identical records; shards merge to the unsharded result.
+gen() { "$bin" data generate --system car --worlds "$W/car" --split seen --role train --problems-per-world 2 --iterations 3000 "$@"; }
+gen --out "$tmp/d_full" --threads 2 >/dev/null 2>&1 && ok || bad "data generate failed"
+gen --out "$tmp/d_killed" --threads 1 >/dev/null 2>&1 &
+pid=$!; sleep 0.3; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
+gen --out "$tmp/d_killed" --threads 1 >/dev/null 2>&1 && ok || bad "resume failed"
+gen --out "$tmp/d_s0" --shard 0/3 >/dev/null 2>&1; gen --out "$tmp/d_s1" --shard 1/3 >/dev/null 2>&1; gen --out "$tmp/d_s2" --shard 2/3 >/dev/null 2>&1
+"$bin" data merge --inputs "$tmp/d_s0" "$tmp/d_s1" "$tmp/d_s2" --out "$tmp/d_merged" >/dev/null 2>&1 && ok || bad "merge failed"
+strip_time() { find "$1/records" -name '*.json' | sort | while read -r f; do sed 's/"time_s":[^,}]*//' "$f"; done | sha256sum; }
+[ "$(strip_time "$tmp/d_full")" = "$(strip_time "$tmp/d_killed")" ] && ok || bad "resumed records differ"
+[ "$(strip_time "$tmp/d_full")" = "$(strip_time "$tmp/d_merged")" ] && ok || bad "merged shards differ"
+for a in states controls durations path_offsets path_world path_problem path_cost; do
+  cmp -s "$tmp/d_full/arrays/$a.npy" "$tmp/d_merged/arrays/$a.npy" && ok || bad "array $a differs after merge"
+done
+expect 0 "total" -- "$bin" data stats --data "$tmp/d_full"
+first=$(find "$tmp/d_full/records" -name '*.json' | sort | head -1)
+head -c 100 "$first" >"$first.cut" && mv "$first.cut" "$first"
+expect 2 "$(basename "$first")" -- "$bin" data stats --data "$tmp/d_full"
+expect 2 "different configuration" -- gen --out "$tmp/d_killed" --seed 9
+
+echo "$passed passed, $failed failed"
+[ "$failed" = 0 ]
