@@ -1,0 +1,73 @@
+#pragma once
+// The MPC-MPNet networks behind a torch-free interface (pimpl): planners and the CLI include
+// this header without libtorch. SPEC §8: encoder on the voxel grid, generator G (dropout kept
+// on when sampling: it is G's randomness), discriminator D (time-to-go, no dropout).
+// Callers pass and receive REAL states; normalisation (SPEC §1) happens inside, and outputs
+// are projected with S::project (angles wrapped, quaternion unit). docs/NETWORKS.md has the
+// file formats.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mpcmpnet/core/io.hpp"
+#include "mpcmpnet/world/world.hpp"
+
+namespace mpcmpnet {
+
+inline constexpr const char* kModelFormat = "mpcmpnet-model-v1";
+
+// Default architecture of a system (SPEC §8) as JSON; `overrides` is merged on top
+// (JSON merge-patch: {"generator":{"hidden":[64,32]}} replaces just that list).
+Json default_architecture(const std::string& system);
+Json resolve_architecture(const std::string& system, const Json& overrides);
+
+// libtorch threads: intra-op threads and OpenBLAS threads (1 avoids oversubscription).
+void set_torch_threads(int intra_op_threads);
+
+class NeuralModels {
+ public:
+  // `path`: a model folder (model.json + weights.pt, or model.json naming a TorchScript
+  // module), or a TorchScript file (.pt / .ts) with methods encode/generate/score (see
+  // docs/NETWORKS.md). Checks the model fits `system` (state dim, voxel shape, normalisation)
+  // and fails with an mpcmpnet::Error naming the file and what does not match.
+  static NeuralModels load(const std::string& path, const std::string& system);
+  // Randomly initialised networks (tests, benchmarks); the seed fixes the weights.
+  static NeuralModels create_untrained(const std::string& system, const Json& architecture_overrides = {},
+                                       std::uint64_t seed = 1);
+  NeuralModels(NeuralModels&&) noexcept;
+  NeuralModels& operator=(NeuralModels&&) noexcept;
+  ~NeuralModels();
+
+  const std::string& system() const;
+  int state_dim() const;
+  std::size_t voxel_cells() const;
+  const Json& metadata() const;  // model.json contents
+  bool is_torchscript() const;
+
+  // Encodes the world once; later calls use the cached encoding. Layout of world/voxel.hpp.
+  void set_world(const std::vector<float>& voxels);
+  void set_world(const World& w);  // rasterised over the system's workspace
+
+  // G: n states (n × state_dim, row-major), one goal → n next states in `out`, dropout on with
+  // a mask drawn from our own RNG: deterministic given `seed`.
+  void sample_next(const double* states, int n, const double* goal, double* out, std::uint64_t seed);
+  // G with dropout off (its mean prediction).
+  void predict_next(const double* states, int n, const double* goal, double* out);
+  // D: predicted time-to-go (s) of each state to the goal.
+  void score(const double* states, int n, const double* goal, double* out_time_to_go);
+
+  // libtorch backend only: model.json + weights.pt into `dir` (atomic writes).
+  void save(const std::string& dir, const Json& extra_metadata = {}) const;
+  // libtorch backend only: a TorchScript module with the same inputs/outputs, made in C++
+  // (methods encode, generate, score; see docs/NETWORKS.md). dropout_p < 0: the model's own.
+  void export_torchscript(const std::string& file, double dropout_p = -1) const;
+
+  struct Impl;
+
+ private:
+  explicit NeuralModels(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mpcmpnet

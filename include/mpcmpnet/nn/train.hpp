@@ -1,0 +1,44 @@
+#pragma once
+// `mpcmpnet train`: encoder + G end to end (MSE on normalised states, angle differences
+// wrapped) and a second encoder + D (smooth-L1 on scaled time-to-go, goal augmentation and
+// penalty samples), split by path, validation every epoch, best weights kept, resumable
+// (checkpoint each epoch, atomically), fixed seeds. Torch-free header.
+#include <cstdint>
+#include <string>
+
+#include "mpcmpnet/core/io.hpp"
+#include "mpcmpnet/data/pairs.hpp"
+
+namespace mpcmpnet {
+
+struct TrainOptions {
+  std::string system, data_dir, out_dir;
+  int epochs = 30;
+  int batch = 256;
+  double lr = 1e-3;           // Adam; ×0.9 every `lr_step_epochs` epochs
+  int lr_step_epochs = 100;
+  std::uint64_t seed = 1;
+  int threads = 2;
+  Json architecture;          // overrides of default_architecture(system)
+  PairOptions pairs;
+  int max_d_steps_per_epoch = 0;  // 0 = one pass over the D pairs
+  bool progress = true;
+  bool fresh = false;         // ignore an existing checkpoint
+  std::string command_line;   // recorded in metrics.json / model.json
+};
+
+struct TrainSummary {
+  int epochs_done = 0, epochs_run = 0;
+  bool resumed = false;
+  double seconds = 0;
+  Json metrics;
+};
+
+TrainSummary train_models(const TrainOptions& o);
+
+// A simple SVG line plot of the per-epoch losses in `metrics` (metrics.json layout).
+std::string loss_curve_svg(const Json& metrics);
+// Spearman rank correlation (average ranks for ties).
+double spearman(const std::vector<double>& a, const std::vector<double>& b);
+
+}  // namespace mpcmpnet

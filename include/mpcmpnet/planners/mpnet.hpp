@@ -1,0 +1,294 @@
+#pragma once
+// MPC-MPNetPath and MPC-MPNetTree — Li, Miao, Qureshi, Yip, "MPC-MPNet: Model-Predictive
+// Motion Planning Networks", IEEE RA-L 2021 (Alg. 2 and 3), with the stage-wise exploration
+// of its discussion (SPEC §7): for iterations ≤ N1 steer towards the generator's targets with
+// CEM, for N1 < i ≤ N2 with random shooting, and after N2 explore like SST, so both planners
+// find a solution whenever SST would, given time. Both grow one SST tree (witnesses,
+// δ_near/δ_drain pruning, cost-from-root). The networks come in through LearnedSampler, so the
+// planners compile without libtorch and are tested with stand-in samplers.
+#include <algorithm>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "mpcmpnet/core/thread_pool.hpp"
+#include "mpcmpnet/core/timer.hpp"
+#include "mpcmpnet/planners/planner.hpp"
+#include "mpcmpnet/planners/sst.hpp"
+#include "mpcmpnet/planners/tree.hpp"
+#include "mpcmpnet/steer/cem.hpp"
+#include "mpcmpnet/steer/settings.hpp"
+
+namespace mpcmpnet {
+
+// What the planners need from the generator G and the discriminator D (one world, set by the
+// owner before planning). Calls are batched: one virtual call per batch, never per step.
+template <System S>
+class LearnedSampler {
+ public:
+  using State = typename S::State;
+  virtual ~LearnedSampler() = default;
+  // out[i] = G(x[i], goal), one dropout sample each; deterministic in `seed`.
+  virtual void sample(std::span<const State> x, const State& goal, std::span<State> out,
+                      std::uint64_t seed) = 0;
+  // out[i] = D(x[i], goal): predicted time-to-go in seconds.
+  virtual void score(std::span<const State> x, const State& goal, std::span<double> out) = 0;
+  virtual bool has_discriminator() const { return true; }
+};
+
+struct MpnetSettings {
+  CemSettings cem;               // steering (SPEC §6 table, Path or Tree column)
+  double delta_near = 0.1;
+  double delta_drain = 0.05;
+  double goal_bias = 0.05;       // probability that the target is the goal itself
+  int generator_samples = 5;     // Path: samples scored by D (1 = no discriminator)
+  bool use_discriminator = true;
+  int restart_after = 100;       // Path: jump after this many advances in a row
+  int batch = 1;                 // Tree: NP pairs per iteration
+  // Stage-wise exploration (iteration counts; Tree iterations are batches).
+  std::int64_t stage1_iterations = 0;  // CEM towards G targets while it ≤ N1
+  std::int64_t stage2_iterations = 0;  // random shooting towards G targets while it ≤ N2
+  int shooting_rollouts = 32;          // rollouts per random-shooting steer
+  SstSettings exploration;             // stage 3: SST-like random controls
+  int threads = 0;                     // Tree: steering threads (0 = all cores)
+};
+
+// Per-system defaults: the SPEC §6 table for the mode, stage limits of ours (docs/PLANNERS.md).
+template <System S>
+MpnetSettings mpnet_defaults(SteerMode mode) {
+  MpnetSettings m;
+  m.cem = cem_defaults<S>(mode);
+  const bool path = mode == SteerMode::Path;
+  m.batch = m.cem.batch_np;
+  m.generator_samples = path ? 5 : 1;
+  if constexpr (std::is_same_v<S, Acrobot>) {
+    m.delta_near = path ? 0.4 : 1.0;
+    m.delta_drain = path ? 0.2 : 0.1;
+    m.goal_bias = path ? 0.05 : 0.08;
+    m.restart_after = 1;
+  } else if constexpr (std::is_same_v<S, CartPole>) {
+    m.delta_near = path ? 0.6 : 0.001;
+    m.delta_drain = path ? 0.3 : 0.0005;
+    m.goal_bias = path ? 0.05 : 0.08;
+    m.restart_after = 40;
+  } else if constexpr (std::is_same_v<S, Car>) {
+    m.delta_near = path ? 0.5 : 0.1;
+    m.delta_drain = path ? 0.3 : 0.05;
+    m.goal_bias = 0.05;
+    m.restart_after = 100;
+  } else {
+    m.delta_near = 0.1;
+    m.delta_drain = path ? 0.0 : 0.01;
+    m.goal_bias = path ? 0.0 : 0.02;
+    m.restart_after = 100;
+  }
+  m.stage1_iterations = path ? 3000 : 300;
+  m.stage2_iterations = path ? 6000 : 600;
+  return m;
+}
+
+namespace mpnet_detail {
+
+enum class Stage { Cem, Shooting, Explore };
+
+inline Stage stage_of(std::int64_t it, const MpnetSettings& s) {
+  if (it < s.stage1_iterations) return Stage::Cem;
+  if (it < s.stage2_iterations) return Stage::Shooting;
+  return Stage::Explore;
+}
+
+// Shared bookkeeping of both planners: tree, best solution, termination.
+template <System S>
+struct Search {
+  using State = typename S::State;
+  const World& world;
+  const State goal;
+  const Termination& term;
+  const MpnetSettings& settings;
+  Rng rng;
+  SstTree<S> tree;
+  PlanResult result;
+  Stopwatch clock;
+  double best_cost = std::numeric_limits<double>::infinity();
+  std::vector<EdgeSegment<S>> edge;
+  SstSettings explore;
+
+  Search(const World& w, const State& start, const State& g, const Termination& t,
+         const MpnetSettings& s, std::uint64_t seed)
+      : world(w), goal(g), term(t), settings(s), rng(seed),
+        tree(s.delta_near, s.delta_drain, S::kDt), explore(resolve_sst_settings<S>(s.exploration)) {
+    tree.reset(start);
+  }
+
+  bool out_of_budget(std::int64_t it) const {
+    return (term.max_iterations > 0 && it >= term.max_iterations) ||
+           clock.seconds() >= term.time_limit_s;
+  }
+
+  // Offers an edge from `parent`; returns the new node (−1 = rejected) and records solutions.
+  // `stop` is set when the termination asks to stop.
+  int offer(int parent, const SteerEdge<S>& e, std::int64_t it, bool& stop) {
+    if (!e.valid) return -1;
+    const double cost = tree.node(parent).cost + e.duration();
+    if (!(cost < best_cost)) return -1;
+    edge.clear();
+    for (const auto& s : e.segments) edge.push_back({s.control, s.steps, s.state});
+    return accept(parent, e.end_state, cost, it, stop);
+  }
+
+  int accept(int parent, const State& x, double cost, std::int64_t it, bool& stop) {
+    const int id = tree.add_if_better(parent, x, cost, edge);
+    if (id >= 0 && S::distance(x, goal) <= S::kGoalRadius) {
+      best_cost = cost;
+      result.segments = to_plan_segments<S>(tree.path_to(id), S::kDt);
+      if (record_solution(result, term, cost, clock.seconds(), it)) stop = true;
+    }
+    return id;
+  }
+
+  // One SST iteration (stage 3).
+  int explore_once(std::int64_t it, bool& stop) {
+    const int parent = tree.best_near(S::sample_state(rng));
+    EdgeSegment<S> seg;
+    seg.control = sample_control<S>(rng);
+    seg.steps = static_cast<int>(rng.uniform_int(explore.min_steps, explore.max_steps));
+    State x = tree.node(parent).x;
+    if (propagate<S>(x, seg.control, seg.steps, world) < seg.steps) return -1;
+    const double cost = tree.node(parent).cost + seg.steps * S::kDt;
+    if (!(cost < best_cost)) return -1;
+    seg.end = x;
+    edge.assign(1, seg);
+    return accept(parent, x, cost, it, stop);
+  }
+
+  PlanResult finish(std::int64_t iterations) {
+    result.iterations = iterations;
+    result.tree_size = static_cast<std::int64_t>(tree.alive_count());
+    result.time_s = clock.seconds();
+    return result;
+  }
+};
+
+}  // namespace mpnet_detail
+
+// MPC-MPNetPath (Alg. 2). With use_discriminator = false and generator_samples = 1 this is the
+// paper's "w/o D" ablation.
+template <System S>
+PlanResult solve_mpnet_path(const World& world, const typename S::State& start,
+                            const typename S::State& goal, LearnedSampler<S>& sampler,
+                            const Termination& term, std::uint64_t seed, MpnetSettings s) {
+  using namespace mpnet_detail;
+  using State = typename S::State;
+  validate_cem_settings(s.cem, S::kStateDim, S::kControlDim, "mpnet-path");
+  if (!s.use_discriminator || !sampler.has_discriminator()) s.generator_samples = 1;
+  s.generator_samples = std::max(1, s.generator_samples);
+  Search<S> search(world, start, goal, term, s, seed);
+  if (S::distance(start, goal) <= S::kGoalRadius) {
+    record_solution(search.result, term, 0.0, search.clock.seconds(), 0);
+    return search.finish(0);
+  }
+  SteerScratch<S> scratch;
+  SteerEdge<S> e;
+  std::vector<State> batch_x(s.generator_samples), batch_out(s.generator_samples);
+  std::vector<double> scores(s.generator_samples);
+  int current = 0, advances = 0;
+  bool stop = false;
+  std::int64_t it = 0;
+  auto jump = [&] {
+    current = search.tree.best_near(S::sample_state(search.rng));
+    advances = 0;
+  };
+  for (; !stop && !search.out_of_budget(it); ++it) {
+    const Stage stage = stage_of(it, s);
+    if (stage == Stage::Explore) {
+      search.explore_once(it, stop);
+      continue;
+    }
+    State target;
+    if (search.rng.uniform01() < s.goal_bias) {
+      target = goal;
+    } else {
+      std::fill(batch_x.begin(), batch_x.end(), search.tree.node(current).x);
+      sampler.sample(batch_x, goal, batch_out, search.rng.next());
+      int pick = 0;
+      if (s.generator_samples > 1) {
+        sampler.score(batch_out, goal, scores);
+        pick = static_cast<int>(std::min_element(scores.begin(), scores.end()) - scores.begin());
+      }
+      target = batch_out[pick];
+    }
+    if (!is_valid<S>(target, world)) {
+      jump();
+      continue;
+    }
+    const int parent = search.tree.best_near(search.tree.node(current).x);
+    if (stage == Stage::Cem)
+      cem_steer<S>(world, search.tree.node(parent).x, target, s.cem, search.rng, scratch, e);
+    else
+      random_shooting<S>(world, search.tree.node(parent).x, target, s.cem, s.shooting_rollouts,
+                         search.rng, scratch, e);
+    const int id = search.offer(parent, e, it, stop);
+    if (id < 0) {
+      jump();
+      continue;
+    }
+    current = id;
+    if (++advances >= s.restart_after) jump();
+  }
+  return search.finish(it);
+}
+
+// MPC-MPNetTree (Alg. 3): NP random states → their BestNear nodes → one batched generator call
+// → batched steering on all cores → the valid edges join the tree. The batch's start nodes are
+// pinned so that pruning cannot delete a node another edge of the batch starts from.
+template <System S>
+PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
+                            const typename S::State& goal, LearnedSampler<S>& sampler,
+                            const Termination& term, std::uint64_t seed, MpnetSettings s,
+                            ThreadPool* pool = nullptr) {
+  using namespace mpnet_detail;
+  using State = typename S::State;
+  validate_cem_settings(s.cem, S::kStateDim, S::kControlDim, "mpnet-tree");
+  const int np = std::max(1, s.batch);
+  std::unique_ptr<ThreadPool> own_pool;
+  if (!pool) {
+    own_pool = std::make_unique<ThreadPool>(s.threads);
+    pool = own_pool.get();
+  }
+  BatchSteer<S> steer(*pool);
+  Search<S> search(world, start, goal, term, s, seed);
+  if (S::distance(start, goal) <= S::kGoalRadius) {
+    record_solution(search.result, term, 0.0, search.clock.seconds(), 0);
+    return search.finish(0);
+  }
+  std::vector<int> parents(np);
+  std::vector<State> from(np), targets(np);
+  std::vector<SteerEdge<S>> edges;
+  bool stop = false;
+  std::int64_t it = 0;
+  for (; !stop && !search.out_of_budget(it); ++it) {
+    const Stage stage = stage_of(it, s);
+    if (stage == Stage::Explore) {
+      for (int k = 0; k < np && !stop; ++k) search.explore_once(it, stop);
+      continue;
+    }
+    for (int i = 0; i < np; ++i) {
+      parents[i] = search.tree.best_near(S::sample_state(search.rng));
+      from[i] = search.tree.node(parents[i]).x;
+    }
+    sampler.sample(from, goal, targets, search.rng.next());
+    for (int i = 0; i < np; ++i)
+      if (search.rng.uniform01() < s.goal_bias) targets[i] = goal;
+    const std::uint64_t steer_seed = search.rng.next();
+    if (stage == Stage::Cem)
+      steer.cem(world, from, targets, s.cem, steer_seed, edges);
+    else
+      steer.shoot(world, from, targets, s.cem, s.shooting_rollouts, steer_seed, edges);
+    for (int p : parents) search.tree.pin(p);
+    for (int i = 0; i < np && !stop; ++i) search.offer(parents[i], edges[i], it, stop);
+    for (int p : parents) search.tree.unpin(p);
+  }
+  return search.finish(it);
+}
+
+}  // namespace mpcmpnet
