@@ -225,10 +225,12 @@ std::string world_file(const std::string& dir, int id) {
   return (fs::path(dir) / buf).string();
 }
 
+// The folder as given, lexically normalised ("./data/x/" → "data/x"): stable across clones
+// (unlike an absolute path) and across spellings of the same relative path.
 std::string canonical(const std::string& p) {
-  std::error_code ec;
-  const fs::path c = fs::weakly_canonical(fs::path(p), ec);
-  return ec ? p : c.string();
+  std::string s = fs::path(p).lexically_normal().string();
+  while (s.size() > 1 && s.back() == '/') s.pop_back();
+  return s;
 }
 
 struct RefProblem {

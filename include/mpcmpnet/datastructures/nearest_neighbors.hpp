@@ -65,14 +65,22 @@ class NearestNeighbors {
     if (live_ == 0) return -1;
     std::array<double, kDim> e;
     S::embed(x, e.data());
-    std::size_t slot = 0;
-    double d2 = 0;
-    nanoflann::KNNResultSet<double, std::size_t> knn(1);
-    knn.init(&slot, &d2);
+    // The true distance of the few embedded nearest bounds the true nearest distance from
+    // above; every state within that distance has its embedding within it too. Taking the
+    // best of several embedded neighbours keeps that bound (and the scan below) tight when
+    // the embedding is loose (the quadrotor's sum of norms).
+    constexpr std::size_t kProbe = kDim > 4 ? 8 : 1;
+    std::size_t slots[kProbe];
+    double d2s[kProbe];
+    nanoflann::KNNResultSet<double, std::size_t> knn(kProbe);
+    knn.init(slots, d2s);
     index_->findNeighbors(knn, e.data(), nanoflann::SearchParams(32, 0.0, false));
-    // The embedded nearest bounds the true nearest distance from above; every state within
-    // that true distance has an embedding within it too.
-    const double bound = S::distance(x, states_[slot]);
+    std::size_t slot = slots[0];
+    double bound = S::distance(x, states_[slot]);
+    for (std::size_t k = 1; k < knn.size(); ++k) {
+      const double d = S::distance(x, states_[slots[k]]);
+      if (d < bound || (d == bound && ids_[slots[k]] < ids_[slot])) bound = d, slot = slots[k];
+    }
     int best = ids_[slot];
     double best_d = bound;
     scan_within(e, x, bound, [&](int id, double d) {
@@ -119,8 +127,13 @@ class NearestNeighbors {
     nanoflann::RadiusResultSet<double, std::size_t> rs(r2, scratch_);
     index_->findNeighbors(rs, e.data(), nanoflann::SearchParams(32, 0.0, false));
     for (const auto& [slot, d2] : scratch_) {
-      const double d = S::distance(x, states_[slot]);
-      if (d <= radius) visit(ids_[slot], d);
+      if constexpr (requires { S::distance_within(x, x, radius); }) {
+        const double d = S::distance_within(x, states_[slot], radius);  // skips costly terms
+        if (d <= radius) visit(ids_[slot], d);
+      } else {
+        const double d = S::distance(x, states_[slot]);
+        if (d <= radius) visit(ids_[slot], d);
+      }
     }
   }
 

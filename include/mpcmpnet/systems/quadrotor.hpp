@@ -149,6 +149,19 @@ struct Quadrotor {
     for (int i = 7; i < 13; ++i) e[k++] = 0.3 * x[i];
   }
 
+  // distance(a, b) when it is ≤ bound, else any value > bound: skips the acos once the
+  // cheaper terms already exceed the bound (nearest-neighbour scans).
+  static double distance_within(const State& a, const State& b, double bound) {
+    double dp = 0, dv = 0;
+    for (int i = 0; i < 3; ++i) dp += (a[i] - b[i]) * (a[i] - b[i]);
+    for (int i = 7; i < 13; ++i) dv += (a[i] - b[i]) * (a[i] - b[i]);
+    const double pos = std::sqrt(dp), vel = 0.3 * std::sqrt(dv);
+    if (pos + vel > bound) return pos + vel;
+    double dot = std::fabs(a[3] * b[3] + a[4] * b[4] + a[5] * b[5] + a[6] * b[6]);
+    const double dq = dot > 1.0 - 1e-9 ? 0.0 : std::acos(dot);
+    return pos + dq + vel;  // the same operations, in the same order, as distance()
+  }
+
   // Uniform position/velocities; quaternion uniform on SO(3) (Shoemake's method).
   static State sample_state(Rng& r) {
     State x{};

@@ -1,0 +1,309 @@
+// Networks, model files, TorchScript and a tiny training run (docs/NETWORKS.md).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "../../src/nn/networks.hpp"
+#include "mpcmpnet/core/npy.hpp"
+#include "mpcmpnet/data/expert.hpp"
+#include "mpcmpnet/nn/models.hpp"
+#include "mpcmpnet/nn/train.hpp"
+#include "mpcmpnet/propagate/propagate.hpp"
+#include "mpcmpnet/systems/registry.hpp"
+#include "mpcmpnet/world/voxel.hpp"
+
+using namespace mpcmpnet;
+namespace fs = std::filesystem;
+
+namespace {
+
+const Json kSmall = Json::parse(R"({
+  "encoder": {"convs": [{"out": 4, "kernel": 6, "stride": 2}], "fc": [16, 8]},
+  "generator": {"type": "mlp", "hidden": [32, 32], "activation": "prelu", "dropout": 0.5, "dropout_layers": [0, 1]},
+  "discriminator": {"type": "residual", "hidden": [32, 16], "activation": "leaky_relu"}})");
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / "mpcmpnet_nn_tests" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string expect_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no mpcmpnet::Error";
+  return "";
+}
+
+World car_world() { return make_world("car", 8.0, {{15.0, 25.0, 0.0}, {-15.0, -20.0, 0.0}}); }
+
+// A packed car dataset of random valid paths (2 worlds, `n` paths each).
+std::string tiny_dataset(int n) {
+  const fs::path dir = temp_dir("dataset");
+  fs::create_directories(dir / "worlds");
+  const World worlds[2] = {car_world(), make_world("car", 8.0, {{0.0, 0.0, 0.0}})};
+  for (int wi = 0; wi < 2; ++wi) {
+    char name[64];
+    std::snprintf(name, sizeof name, "world_%02d", wi);
+    save_world((dir / "worlds" / (std::string(name) + ".json")).string(), worlds[wi]);
+    write_npy((dir / "worlds" / (std::string(name) + ".voxels.npy")).string(), {32, 32},
+              voxelize(worlds[wi], voxel_spec_for("car")));
+  }
+  ExpertConfig cfg;
+  cfg.system = "car";
+  write_file_atomic((dir / "config.json").string(), cfg.to_json().dump());
+  Rng r(5);
+  for (int wi = 0; wi < 2; ++wi)
+    for (int k = 0; k < n; ++k) {
+      Car::State x;
+      do x = Car::sample_state(r);
+      while (!is_valid<Car>(x, worlds[wi]));
+      Json states = Json::array(), controls = Json::array(), durations = Json::array();
+      states.push_back(x);
+      double cost = 0;
+      for (int s = 0, tries = 0; s < 5 && tries < 100; ++tries) {
+        const Car::Control u{r.uniform(0.5, 2.0), r.uniform(-0.5, 0.5)};
+        const int steps = static_cast<int>(r.uniform_int(200, 1000));
+        Car::State y = x;
+        if (propagate<Car>(y, u, steps, worlds[wi]) != steps) continue;
+        x = y;
+        states.push_back(x);
+        controls.push_back(u);
+        durations.push_back(steps * Car::kDt);
+        cost += steps * Car::kDt;
+        ++s;
+      }
+      Json rec{{"world", wi}, {"problem", 1000 + k}, {"role", "train"}, {"solved", true}, {"states", states},
+               {"controls", controls}, {"durations", durations}, {"cost", cost}, {"start", states.front()},
+               {"goal", states.back()}};
+      char name[64];
+      std::snprintf(name, sizeof name, "records/train/w%02d/p%05d.json", wi, 1000 + k);
+      fs::create_directories((dir / name).parent_path());
+      write_file_atomic((dir / name).string(), rec.dump());
+    }
+  pack_dataset(dir.string());
+  return dir.string();
+}
+
+}  // namespace
+
+TEST(Networks, DefaultArchitecturesBuildWithSpecShapes) {
+  // SPEC §8: encoder flatten sizes 343 (car/cart-pole), 256 (acrobot), 4608 (quadrotor).
+  for (const char* s : kSystemNames) {
+    const nnimpl::SystemInfo si = nnimpl::system_info(s);
+    nnimpl::Net net = nnimpl::make_net(si, default_architecture(s));
+    const auto params = net->named_parameters(true);
+    const auto fc0 = params["enc_g.fc0.weight"].sizes();
+    const int flat = std::string(s) == "acrobot" ? 256 : std::string(s) == "quadrotor" ? 4608 : 343;
+    EXPECT_EQ(fc0[1], flat) << s;
+    torch::NoGradGuard ng;
+    torch::Tensor v = torch::zeros({3, si.channels, si.height, si.width});
+    torch::Tensor z = net->enc_g->forward(v);
+    EXPECT_EQ(z.size(1), std::string(s) == "quadrotor" ? 64 : 32);
+    torch::Tensor x = torch::zeros({3, si.nx});
+    EXPECT_EQ(net->generate(z, x, x).sizes(), (std::vector<std::int64_t>{3, si.nx}));
+    EXPECT_EQ(net->score(net->enc_d->forward(v), x, x).sizes(), (std::vector<std::int64_t>{3}));
+  }
+  EXPECT_NE(expect_error([] { resolve_architecture("car", Json{{"decoder", 1}}); }).find("decoder"), std::string::npos);
+}
+
+TEST(Networks, NormalisationRoundTripAndVoxelLayout) {
+  for (const char* s : kSystemNames) {
+    visit_system(s, [&](auto sys) {
+      using S = decltype(sys);
+      const nnimpl::SystemInfo si = nnimpl::system_info(s);
+      Rng r(3);
+      for (int k = 0; k < 20; ++k) {
+        typename S::State x = S::sample_state(r);
+        float f[S::kStateDim];
+        double back[S::kStateDim];
+        nnimpl::normalize_rows(si, x.data(), 1, f);
+        for (int i = 0; i < S::kStateDim; ++i) EXPECT_LE(std::fabs(f[i]), 1.0f + 1e-6f);
+        nnimpl::denormalize_rows(si, f, 1, back);
+        double sign = 1;
+        if constexpr (requires { S::kQuatOffset; }) sign = x[6] < 0 ? -1 : 1;
+        for (int i = 0; i < S::kStateDim; ++i) {
+          const double expect = (S::kStateDim == 13 && i >= 3 && i < 7) ? sign * x[i] : x[i];
+          EXPECT_NEAR(back[i], expect, 1e-5 * S::kNormScale[i]) << s << " " << i;
+        }
+      }
+    });
+  }
+  // Quadrotor grid [ix][iy][iz] → channels iz, rows ix, columns iy.
+  const nnimpl::SystemInfo q = nnimpl::system_info("quadrotor");
+  std::vector<float> v(32 * 32 * 32, 0.0f);
+  v[(3 * 32 + 5) * 32 + 7] = 1.0f;  // ix 3, iy 5, iz 7
+  const torch::Tensor t = nnimpl::voxels_to_tensor(q, v);
+  EXPECT_EQ(t.sizes(), (std::vector<std::int64_t>{32, 32, 32}));
+  EXPECT_EQ(t[7][3][5].item<float>(), 1.0f);
+  EXPECT_EQ(t.sum().item<float>(), 1.0f);
+}
+
+TEST(Models, OutputsAreProjectedAndDropoutVaries) {
+  for (const char* s : {"acrobot", "quadrotor"}) {
+    NeuralModels m = NeuralModels::create_untrained(s, {}, 2);
+    const int nx = m.state_dim();
+    EXPECT_NE(expect_error([&] {
+                double x[13] = {}, o[13];
+                m.score(x, 1, x, o);
+              }).find("set_world"),
+              std::string::npos);
+    m.set_world(std::vector<float>(m.voxel_cells(), 0.0f));
+    std::vector<double> x(static_cast<std::size_t>(nx) * 5, 0.3), goal(static_cast<std::size_t>(nx), -0.2),
+        a(x.size()), b(x.size()), c(x.size());
+    m.sample_next(x.data(), 5, goal.data(), a.data(), 11);
+    m.sample_next(x.data(), 5, goal.data(), b.data(), 11);
+    m.sample_next(x.data(), 5, goal.data(), c.data(), 12);
+    EXPECT_EQ(a, b);  // deterministic given the seed
+    EXPECT_NE(a, c);  // dropout: other seeds, other samples
+    // Rows of one call differ too (independent masks), although their inputs are identical.
+    EXPECT_FALSE(std::equal(a.begin(), a.begin() + nx, a.begin() + nx));
+    m.predict_next(x.data(), 5, goal.data(), b.data());
+    for (int i = 0; i < nx; ++i) EXPECT_NEAR(b[i], b[nx + i], 1e-6);  // same input, no dropout
+    for (int r = 0; r < 5; ++r) {
+      const double* y = a.data() + r * nx;
+      if (std::string(s) == "quadrotor") {
+        EXPECT_NEAR(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6], 1.0, 1e-9);
+      } else {
+        EXPECT_LE(std::fabs(y[0]), kPi);
+        EXPECT_LE(std::fabs(y[1]), kPi);
+      }
+    }
+    std::vector<double> sc(5);
+    m.score(x.data(), 5, goal.data(), sc.data());
+    EXPECT_NEAR(sc[0], sc[4], 1e-5);  // rows may differ in the last bits (GEMM blocking)
+  }
+}
+
+TEST(Models, SaveLoadIdenticalAndBadFilesRefused) {
+  const fs::path dir = temp_dir("model");
+  NeuralModels m = NeuralModels::create_untrained("car", kSmall, 4);
+  m.save(dir.string());
+  NeuralModels l = NeuralModels::load(dir.string(), "car");
+  const World w = car_world();
+  m.set_world(w);
+  l.set_world(w);
+  const double x[6] = {1, 2, 0.5, -3, 4, -2}, g[3] = {10, -20, 1};
+  double a[6], b[6], sa[2], sb[2];
+  m.predict_next(x, 2, g, a);
+  l.predict_next(x, 2, g, b);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(a[i], b[i]);
+  m.sample_next(x, 2, g, a, 9);
+  l.sample_next(x, 2, g, b, 9);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(a[i], b[i]);
+  m.score(x, 2, g, sa);
+  l.score(x, 2, g, sb);
+  EXPECT_EQ(sa[0], sb[0]);
+  EXPECT_EQ(sa[1], sb[1]);
+
+  // Wrong system.
+  EXPECT_NE(expect_error([&] { NeuralModels::load(dir.string(), "acrobot"); }).find("model is for system 'car'"),
+            std::string::npos);
+  // Architecture in model.json that does not match the weights.
+  const std::string mj = (dir / "model.json").string();
+  const std::string good = read_text_file(mj);
+  Json j = Json::parse(good);
+  j["architecture"]["generator"]["hidden"] = {32, 16};
+  write_file_atomic(mj, j.dump());
+  const std::string e1 = expect_error([&] { NeuralModels::load(dir.string(), "car"); });
+  EXPECT_NE(e1.find("weights.pt"), std::string::npos) << e1;
+  EXPECT_NE(e1.find("gen."), std::string::npos) << e1;
+  // Mismatched state dimension.
+  j = Json::parse(good);
+  j["state_dim"] = 4;
+  write_file_atomic(mj, j.dump());
+  EXPECT_NE(expect_error([&] { NeuralModels::load(dir.string(), "car"); }).find("state_dim 4"), std::string::npos);
+  // Corrupt weights and corrupt JSON.
+  write_file_atomic(mj, good);
+  write_file_atomic((dir / "weights.pt").string(), "not a zip archive");
+  EXPECT_NE(expect_error([&] { NeuralModels::load(dir.string(), "car"); }).find("weights.pt"), std::string::npos);
+  write_file_atomic(mj, "{ truncated");
+  EXPECT_NE(expect_error([&] { NeuralModels::load(dir.string(), "car"); }).find("model.json"), std::string::npos);
+  EXPECT_NE(expect_error([&] { NeuralModels::load((dir / "missing").string(), "car"); }).find("missing"),
+            std::string::npos);
+}
+
+TEST(Models, TorchScriptModuleMadeInCppPlansLikeTheOriginal) {
+  const fs::path dir = temp_dir("jit");
+  NeuralModels m = NeuralModels::create_untrained("acrobot", kSmall, 6);
+  m.export_torchscript((dir / "model.ts").string());
+  m.export_torchscript((dir / "mean.ts").string(), 0.0);
+  NeuralModels j = NeuralModels::load((dir / "model.ts").string(), "acrobot");
+  NeuralModels jm = NeuralModels::load((dir / "mean.ts").string(), "acrobot");
+  EXPECT_TRUE(j.is_torchscript());
+  std::vector<float> vox(m.voxel_cells(), 0.0f);
+  for (std::size_t i = 0; i < vox.size(); i += 7) vox[i] = 0.5f;
+  for (auto* n : {&m, &j, &jm}) n->set_world(vox);
+  const double x[8] = {0.1, -0.2, 1, 2, 3, 2, -1, -4}, g[4] = {3, 0.5, 0, 0};
+  double a[8], b[8], c[8], sa[2], sb[2];
+  m.predict_next(x, 2, g, a);
+  jm.sample_next(x, 2, g, b, 1);  // dropout 0: the mean
+  for (int i = 0; i < 8; ++i) EXPECT_NEAR(a[i], b[i], 1e-5);
+  j.predict_next(x, 2, g, c);  // generate_mean
+  for (int i = 0; i < 8; ++i) EXPECT_NEAR(a[i], c[i], 1e-5);
+  m.score(x, 2, g, sa);
+  j.score(x, 2, g, sb);
+  EXPECT_NEAR(sa[0], sb[0], 1e-5);
+  EXPECT_NEAR(sa[1], sb[1], 1e-5);
+  j.sample_next(x, 2, g, b, 1);
+  j.sample_next(x, 2, g, c, 1);
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(b[i], c[i]);  // torch's generator seeded per call
+  j.sample_next(x, 2, g, c, 2);
+  EXPECT_FALSE(std::equal(b, b + 8, c));
+  // A TorchScript module for another system is refused at load time.
+  const std::string e = expect_error([&] { NeuralModels::load((dir / "model.ts").string(), "car"); });
+  EXPECT_NE(e.find("does not fit system car"), std::string::npos) << e;
+  write_file_atomic((dir / "bad.ts").string(), "junk");
+  EXPECT_NE(expect_error([&] { NeuralModels::load((dir / "bad.ts").string(), "acrobot"); }).find("bad.ts"),
+            std::string::npos);
+}
+
+TEST(Training, TinyRunLowersLossAndResumes) {
+  const std::string data = tiny_dataset(15);
+  const fs::path out = temp_dir("trained");
+  TrainOptions o;
+  o.system = "car";
+  o.data_dir = data;
+  o.out_dir = out.string();
+  o.epochs = 4;
+  o.batch = 64;
+  o.lr = 3e-3;
+  o.threads = 2;
+  o.architecture = kSmall;
+  o.pairs.val_fraction = 0.2;
+  o.progress = false;
+  const TrainSummary s = train_models(o);
+  EXPECT_EQ(s.epochs_done, 4);
+  const Json& m = s.metrics;
+  EXPECT_LT(m["best"]["g_val"].get<double>(), m["initial"]["g_val"].get<double>());
+  EXPECT_LT(m["best"]["d_val"].get<double>(), m["initial"]["d_val"].get<double>());
+  EXPECT_LT(m["epochs"].back()["g_train"].get<double>(), m["epochs"].front()["g_train"].get<double>());
+  EXPECT_GT(m["baselines"]["g_val_next_equals_current"].get<double>(), 0.0);
+  for (const char* f : {"model.json", "weights.pt", "metrics.json", "loss.svg", "checkpoint.pt"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  EXPECT_NE(read_text_file((out / "loss.svg").string()).find("<polyline"), std::string::npos);
+  NeuralModels model = NeuralModels::load(out.string(), "car");
+  EXPECT_EQ(model.metadata()["dataset"]["hash"].get<std::string>().size(), 16u);
+
+  // Resume: two more epochs continue from the checkpoint.
+  o.epochs = 6;
+  const TrainSummary r = train_models(o);
+  EXPECT_TRUE(r.resumed);
+  EXPECT_EQ(r.epochs_run, 2);
+  EXPECT_EQ(r.epochs_done, 6);
+  EXPECT_EQ(r.metrics["epochs"][0], m["epochs"][0]);
+  // Different settings: refused with a clear message.
+  o.batch = 32;
+  EXPECT_NE(expect_error([&] { train_models(o); }).find("--fresh"), std::string::npos);
+}
+
+TEST(Training, Spearman) {
+  EXPECT_NEAR(spearman({1, 2, 3, 4}, {10, 20, 30, 40}), 1.0, 1e-12);
+  EXPECT_NEAR(spearman({1, 2, 3, 4}, {4, 3, 2, 1}), -1.0, 1e-12);
+  EXPECT_NEAR(spearman({1, 2, 2, 3}, {1, 2, 2, 3}), 1.0, 1e-12);
+}
