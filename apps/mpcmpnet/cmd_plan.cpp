@@ -15,7 +15,7 @@ namespace {
 void register_plan(CLI::App& app) {
   auto* c = app.add_subcommand("plan", "Plan from a start to a goal in a world and write the plan");
   static std::string world_path, start_text, goal_text, problems_path, planner = "sst", out,
-                     params_text;
+                     params_text, model;
   static int problem_id = -1;
   static double time_limit = 10.0, cost_bound = 0.0;
   static std::int64_t max_iterations = 0;
@@ -33,6 +33,7 @@ void register_plan(CLI::App& app) {
   c->add_flag("--anytime", anytime, "keep improving until the time limit (default: first solution)");
   c->add_option("--seed", seed, "random seed")->capture_default_str();
   c->add_option("--params", params_text, "planner parameters as JSON, e.g. '{\"goal_bias\":0.05}'");
+  c->add_option("--model", model, "learned planners: model folder or TorchScript file (default: shipped models/<system>)");
   c->add_option("--out", out, "plan JSON to write");
   c->add_flag("--inline-world", inline_world, "embed the world in the plan file");
   c->callback([] {
@@ -62,6 +63,7 @@ void register_plan(CLI::App& app) {
     q.termination.stop_at_first_solution = !anytime;
     q.termination.cost_bound = cost_bound;
     q.seed = seed;
+    q.model = model;
     if (!params_text.empty()) {
       try {
         q.params = Json::parse(params_text);

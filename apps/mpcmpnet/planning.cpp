@@ -6,6 +6,16 @@
 #ifdef MPCMPNET_HAVE_OMPL
 #include "mpcmpnet/ompl/ompl_planners.hpp"
 #endif
+#ifdef MPCMPNET_HAVE_NN
+#include <unistd.h>
+
+#include <filesystem>
+#include <map>
+#include <memory>
+
+#include "mpcmpnet/nn/models.hpp"
+#include "mpcmpnet/planners/mpnet.hpp"
+#endif
 
 namespace mpcmpnet::cli {
 
@@ -29,10 +39,118 @@ typename S::State to_state(const std::vector<double>& v) {
   return x;
 }
 
+#ifdef MPCMPNET_HAVE_NN
+// The trained networks as the planners' sampler.
+template <System S>
+class NeuralSampler final : public LearnedSampler<S> {
+ public:
+  using State = typename S::State;
+  explicit NeuralSampler(NeuralModels& m) : models_(m) {}
+  void sample(std::span<const State> x, const State& goal, std::span<State> out,
+              std::uint64_t seed) override {
+    models_.sample_next(x.data()->data(), static_cast<int>(x.size()), goal.data(),
+                        out.data()->data(), seed);
+  }
+  void score(std::span<const State> x, const State& goal, std::span<double> out) override {
+    models_.score(x.data()->data(), static_cast<int>(x.size()), goal.data(), out.data());
+  }
+
+ private:
+  NeuralModels& models_;
+};
+
+// Loaded models stay cached for the process (bench runs many queries with the same model).
+NeuralModels& cached_models(const std::string& path, const std::string& system) {
+  static std::map<std::string, std::unique_ptr<NeuralModels>> cache;
+  auto& slot = cache[path + "|" + system];
+  if (!slot) {
+    set_torch_threads(1);
+    slot = std::make_unique<NeuralModels>(NeuralModels::load(path, system));
+  }
+  return *slot;
+}
+
+template <class T>
+void override_from(const Json& p, const char* key, T& field) {
+  if (auto it = p.find(key); it != p.end()) {
+    try {
+      field = it->get<T>();
+    } catch (const std::exception&) {
+      fail("--params", std::string("\"") + key + "\" has the wrong type");
+    }
+  }
+}
+
+template <System S>
+MpnetSettings mpnet_settings_from(const std::string& name, const Json& p) {
+  MpnetSettings m = mpnet_defaults<S>(name == "mpnet-tree" ? SteerMode::Tree : SteerMode::Path);
+  if (name == "mpnet-path-nod") m.use_discriminator = false;
+  override_from(p, "delta_near", m.delta_near);
+  override_from(p, "delta_drain", m.delta_drain);
+  override_from(p, "goal_bias", m.goal_bias);
+  override_from(p, "generator_samples", m.generator_samples);
+  override_from(p, "use_discriminator", m.use_discriminator);
+  override_from(p, "restart_after", m.restart_after);
+  override_from(p, "batch", m.batch);
+  override_from(p, "stage1_iterations", m.stage1_iterations);
+  override_from(p, "stage2_iterations", m.stage2_iterations);
+  override_from(p, "shooting_rollouts", m.shooting_rollouts);
+  override_from(p, "threads", m.threads);
+  override_from(p, "n_sample", m.cem.n_sample);
+  override_from(p, "n_elite", m.cem.n_elite);
+  override_from(p, "n_t", m.cem.n_t);
+  override_from(p, "max_it", m.cem.max_it);
+  override_from(p, "converge_r", m.cem.converge_r);
+  override_from(p, "t_max", m.cem.t_max);
+  override_from(p, "step_size", m.cem.step_size);
+  override_from(p, "mu_t", m.cem.mu_t);
+  override_from(p, "sigma_t", m.cem.sigma_t);
+  return m;
+}
+#endif
+
 }  // namespace
+
+std::string resolve_model_path(const std::string& system, const std::string& requested) {
+  namespace fs = std::filesystem;
+  if (!requested.empty()) {
+    if (!fs::exists(requested)) fail("--model", requested + " does not exist");
+    return requested;
+  }
+  std::vector<fs::path> candidates = {fs::path("models") / system};
+  char exe[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n > 0) {
+    exe[n] = 0;
+    candidates.push_back(fs::path(exe).parent_path().parent_path() / "models" / system);
+  }
+  for (const auto& c : candidates)
+    if (fs::exists(c / "model.json")) return c.string();
+  fail("--model", "no shipped model for " + system + " (looked in " + candidates.front().string() +
+                      (candidates.size() > 1 ? " and " + candidates.back().string() : "") +
+                      "); train one with `mpcmpnet train` or pass --model");
+}
+
+bool shipped_model_exists(const std::string& system) {
+#ifdef MPCMPNET_HAVE_NN
+  try {
+    resolve_model_path(system, "");
+    return true;
+  } catch (const Error&) {
+    return false;
+  }
+#else
+  return false;
+#endif
+}
 
 std::vector<std::string> planner_names() {
   std::vector<std::string> names = {"sst"};
+#ifdef MPCMPNET_HAVE_NN
+  names.push_back("mpnet-path");
+  names.push_back("mpnet-path-nod");
+  names.push_back("mpnet-tree");
+#endif
 #ifdef MPCMPNET_HAVE_OMPL
   names.push_back("ompl-sst");
   names.push_back("ompl-rrt");
@@ -88,6 +206,22 @@ PlanResult run_planner(const std::string& name, const PlanQuery& q) {
                           q.seed, s);
     });
   }
+#ifdef MPCMPNET_HAVE_NN
+  if (name == "mpnet-path" || name == "mpnet-path-nod" || name == "mpnet-tree") {
+    NeuralModels& models = cached_models(resolve_model_path(q.world->system, q.model), q.world->system);
+    models.set_world(*q.world);
+    return visit_system(q.world->system, [&](auto sys) {
+      using S = decltype(sys);
+      NeuralSampler<S> sampler(models);
+      const MpnetSettings m = mpnet_settings_from<S>(name, q.params);
+      if (name == "mpnet-tree")
+        return solve_mpnet_tree<S>(*q.world, to_state<S>(q.start), to_state<S>(q.goal), sampler,
+                                   q.termination, q.seed, m);
+      return solve_mpnet_path<S>(*q.world, to_state<S>(q.start), to_state<S>(q.goal), sampler,
+                                 q.termination, q.seed, m);
+    });
+  }
+#endif
 #ifdef MPCMPNET_HAVE_OMPL
   if (name == "ompl-sst" || name == "ompl-rrt") {
     OmplSettings s;

@@ -16,7 +16,15 @@ struct PlanQuery {
   Termination termination;
   std::uint64_t seed = 1;
   Json params = Json::object();  // planner-specific settings (e.g. {"min_steps": 5})
+  std::string model;             // learned planners: model folder or TorchScript file
+                                 // ("" = the shipped models/<system>)
 };
+
+// The model a learned planner uses for `system`: `requested` if given, else the shipped
+// models/<system> (looked up in the working directory, then next to the executable). Fails
+// with a clear message when there is none.
+std::string resolve_model_path(const std::string& system, const std::string& requested);
+bool shipped_model_exists(const std::string& system);
 
 std::vector<std::string> planner_names();
 bool is_known_planner(const std::string& name);

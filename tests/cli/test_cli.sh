@@ -63,6 +63,11 @@ expect 2 "time-limit" -- "$bin" plan --world "$W/acrobot/world_00.json" --start 
 expect 2 "is not a number" -- "$bin" plan --world "$W/acrobot/world_00.json" --start 0,0,x,0 --goal 1,1,0,0
 expect 2 "has 3 entries" -- "$bin" plan --world "$W/acrobot/world_00.json" --start 0,0,0 --goal 1,1,0,0
 
+# Learned planners: a missing or mismatched model is a clear error.
+expect 2 "does not exist" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --model "$tmp/no_model"
+mkdir -p "$tmp/fake_model"; echo '{"format":"mpcmpnet-model-v1","system":"car"}' >"$tmp/fake_model/model.json"
+expect 2 "model" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --model "$tmp/fake_model"
+
 # Render: SVG and PNG.
 expect 0 "wrote" -- "$bin" render --plan "$tmp/plan.json" --out "$tmp/plan.svg"
 grep -q "</svg>" "$tmp/plan.svg" && ok || bad "render: not an SVG"
