@@ -51,6 +51,17 @@ std::vector<double> parse_numbers(const std::string& text, const std::string& wh
 
 }  // namespace mpcmpnet::cli
 
+namespace {
+// Errors are one line: libraries (libtorch) sometimes append stack traces after a newline.
+std::string one_line(const char* what) {
+  std::string s(what);
+  const auto nl = s.find('\n');
+  if (nl != std::string::npos) s = s.substr(0, nl);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '(')) s.pop_back();
+  return s;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"mpcmpnet: near-optimal kinodynamic motion planning with MPC-MPNet"};
   app.require_subcommand(1);
@@ -63,11 +74,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "mpcmpnet: error: %s\n", e.what());
     return 2;
-  } catch (const mpcmpnet::Error& e) {
-    std::fprintf(stderr, "mpcmpnet: error: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "mpcmpnet: error: %s\n", e.what());
+  } catch (const std::exception& e) {  // mpcmpnet::Error and anything a library throws
+    std::fprintf(stderr, "mpcmpnet: error: %s\n", one_line(e.what()).c_str());
     return 2;
   }
   return mpcmpnet::cli::exit_code;

@@ -61,36 +61,16 @@ class NearestNeighbors {
   }
 
   // Nearest live id (ties: smallest id), or -1 when empty. `distance` receives its distance.
+  // One k-d tree traversal whose pruning radius is the best TRUE distance found so far: since
+  // embedded distances are lower bounds, nothing closer can be pruned.
   int nearest(const State& x, double* distance = nullptr) const {
     if (live_ == 0) return -1;
     std::array<double, kDim> e;
     S::embed(x, e.data());
-    // The true distance of the few embedded nearest bounds the true nearest distance from
-    // above; every state within that distance has its embedding within it too. Taking the
-    // best of several embedded neighbours keeps that bound (and the scan below) tight when
-    // the embedding is loose (the quadrotor's sum of norms).
-    constexpr std::size_t kProbe = kDim > 4 ? 8 : 1;
-    std::size_t slots[kProbe];
-    double d2s[kProbe];
-    nanoflann::KNNResultSet<double, std::size_t> knn(kProbe);
-    knn.init(slots, d2s);
-    index_->findNeighbors(knn, e.data(), nanoflann::SearchParams(32, 0.0, false));
-    std::size_t slot = slots[0];
-    double bound = S::distance(x, states_[slot]);
-    for (std::size_t k = 1; k < knn.size(); ++k) {
-      const double d = S::distance(x, states_[slots[k]]);
-      if (d < bound || (d == bound && ids_[slots[k]] < ids_[slot])) bound = d, slot = slots[k];
-    }
-    int best = ids_[slot];
-    double best_d = bound;
-    scan_within(e, x, bound, [&](int id, double d) {
-      if (d < best_d || (d == best_d && id < best)) {
-        best = id;
-        best_d = d;
-      }
-    });
-    if (distance) *distance = best_d;
-    return best;
+    NearestResult r{this, &x};
+    index_->findNeighbors(r, e.data(), nanoflann::SearchParams(32, 0.0, false));
+    if (distance) *distance = r.best_d;
+    return r.best_id;
   }
 
   // Calls visit(id, distance) for every live state with S::distance(x, ·) ≤ radius.
@@ -99,7 +79,8 @@ class NearestNeighbors {
     if (live_ == 0) return;
     std::array<double, kDim> e;
     S::embed(x, e.data());
-    scan_within(e, x, radius, visit);
+    WithinResult<Visit> r{this, &x, radius, inflate(radius), visit};
+    index_->findNeighbors(r, e.data(), nanoflann::SearchParams(32, 0.0, false));
   }
 
   const State& state_of(int id) const { return states_[slot_of_id_[id]]; }
@@ -117,25 +98,60 @@ class NearestNeighbors {
   using Index = nanoflann::KDTreeSingleIndexDynamicAdaptor<
       nanoflann::L2_Simple_Adaptor<double, Dataset>, Dataset, kDim, std::size_t>;
 
-  template <class Visit>
-  void scan_within(const std::array<double, kDim>& e, const State& x, double radius,
-                   Visit&& visit) const {
-    // Squared embedded radius, slightly inflated so floating-point rounding never drops a
-    // state that the true metric accepts.
-    const double r2 = radius * radius * (1.0 + 1e-9) + 1e-12;
-    scratch_.clear();
-    nanoflann::RadiusResultSet<double, std::size_t> rs(r2, scratch_);
-    index_->findNeighbors(rs, e.data(), nanoflann::SearchParams(32, 0.0, false));
-    for (const auto& [slot, d2] : scratch_) {
-      if constexpr (requires { S::distance_within(x, x, radius); }) {
-        const double d = S::distance_within(x, states_[slot], radius);  // skips costly terms
-        if (d <= radius) visit(ids_[slot], d);
-      } else {
-        const double d = S::distance(x, states_[slot]);
-        if (d <= radius) visit(ids_[slot], d);
-      }
-    }
+  // Squared embedded radius for a true radius, slightly inflated so floating-point rounding
+  // never prunes a state that the true metric accepts.
+  static double inflate(double radius) { return radius * radius * (1.0 + 1e-9) + 1e-12; }
+
+  double true_distance(const State& x, std::size_t slot, double bound) const {
+    if constexpr (requires { S::distance_within(x, x, bound); })
+      return S::distance_within(x, states_[slot], bound);  // skips costly terms beyond bound
+    else
+      return S::distance(x, states_[slot]);
   }
+
+  // nanoflann result sets: addPoint(embedded d², slot) sees every unpruned candidate;
+  // worstDist() is the squared pruning radius.
+  struct NearestResult {
+    using DistanceType = double;
+    using IndexType = std::size_t;
+    const NearestNeighbors* self;
+    const State* x;
+    double best_d = std::numeric_limits<double>::infinity();
+    double best_d2 = std::numeric_limits<double>::infinity();
+    int best_id = -1;
+    void init() {}
+    std::size_t size() const { return best_id >= 0 ? 1 : 0; }
+    bool full() const { return best_id >= 0; }
+    double worstDist() const { return best_d2; }
+    bool addPoint(double, std::size_t slot) {
+      const double d = self->true_distance(*x, slot, best_d);
+      const int id = self->ids_[slot];
+      if (d < best_d || (d == best_d && id < best_id)) {
+        best_d = d;
+        best_id = id;
+        best_d2 = inflate(d);
+      }
+      return true;
+    }
+  };
+  template <class Visit>
+  struct WithinResult {
+    using DistanceType = double;
+    using IndexType = std::size_t;
+    const NearestNeighbors* self;
+    const State* x;
+    double radius, radius2;
+    Visit& visit;
+    void init() {}
+    std::size_t size() const { return 0; }
+    bool full() const { return true; }
+    double worstDist() const { return radius2; }
+    bool addPoint(double, std::size_t slot) {
+      const double d = self->true_distance(*x, slot, radius);
+      if (d <= radius) visit(self->ids_[slot], d);
+      return true;
+    }
+  };
 
   void reset_index() {
     dataset_.points = &points_;
@@ -173,7 +189,6 @@ class NearestNeighbors {
   std::size_t live_ = 0, dead_ = 0;
   Dataset dataset_;
   std::unique_ptr<Index> index_;
-  mutable std::vector<std::pair<std::size_t, double>> scratch_;
 };
 
 }  // namespace mpcmpnet
