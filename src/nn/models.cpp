@@ -38,6 +38,7 @@ Json default_architecture(const std::string& system) {
     gen = {{"type", "mlp"}, {"hidden", {512, 256, 128, 64}}, {"activation", "prelu"},
            {"dropout", 0.5}, {"dropout_layers", {0, 1, 2}}};
   }
+  gen["predict_delta"] = true;
   return Json{{"encoder", enc}, {"generator", gen}, {"discriminator", disc}};
 }
 
@@ -453,6 +454,15 @@ void NeuralModels::export_torchscript(const std::string& file, double dropout_p)
     src += std::string("def ") + name + "(self, z: Tensor, x: Tensor, goal: Tensor) -> Tensor:\n";
     src += "    v = torch.cat([z[:, 0:" + zg + "], x, goal], 1)\n";
     src += I.net->gen->torchscript("gen_", "v", "y", std::string(name) == "generate" ? p : 0.0);
+    if (I.net->predict_delta) {
+      src += "    y = y + x\n";
+      if (I.net->quat >= 0) {
+        const std::string a = std::to_string(I.net->quat), b = std::to_string(I.net->quat + 4);
+        src += "    q = y[:, " + a + ":" + b + "]\n";
+        src += "    q = q / torch.clamp_min(torch.norm(q, 2, 1, True), 1e-6)\n";
+        src += "    y = torch.cat([y[:, 0:" + a + "], q, y[:, " + b + ":]], 1)\n";
+      }
+    }
     src += "    return y\n\n";
   }
   std::ostringstream ts;

@@ -218,12 +218,26 @@ class NetImpl : public torch::nn::Module {
     enc_g = register_module("enc_g", Encoder(arch.at("encoder"), channels, height, width));
     const Json& de = arch.contains("discriminator_encoder") ? arch.at("discriminator_encoder") : arch.at("encoder");
     enc_d = register_module("enc_d", Encoder(de, channels, height, width));
-    gen = register_module("gen", Mlp(arch.at("generator"), enc_g->out_dim + 2 * nx, nx, quat_offset));
+    // predict_delta: G outputs the step x_next − x (normalised) and the network adds x; the
+    // quaternion is renormalised after the addition. Next waypoints lie close to the current
+    // state, so learning the step is far easier than learning the absolute state.
+    predict_delta = arch.at("generator").value("predict_delta", false);
+    quat = quat_offset;
+    gen = register_module("gen", Mlp(arch.at("generator"), enc_g->out_dim + 2 * nx, nx,
+                                     predict_delta ? -1 : quat_offset));
     disc = register_module("disc", Mlp(arch.at("discriminator"), enc_d->out_dim + 2 * nx, 1, -1));
   }
   torch::Tensor generate(const torch::Tensor& z, const torch::Tensor& x, const torch::Tensor& g,
                          DropMode mode = DropMode::kOff, Rng* rng = nullptr) {
-    return gen->forward(torch::cat({z, x, g}, 1), mode, rng);
+    torch::Tensor y = gen->forward(torch::cat({z, x, g}, 1), mode, rng);
+    if (!predict_delta) return y;
+    y = y + x;
+    if (quat >= 0) {
+      torch::Tensor q = y.slice(1, quat, quat + 4);
+      q = q / q.norm(2, 1, true).clamp_min(1e-6);
+      y = torch::cat({y.slice(1, 0, quat), q, y.slice(1, quat + 4)}, 1);
+    }
+    return y;
   }
   // Scaled time-to-go (× time_scale = seconds), shape [B].
   torch::Tensor score(const torch::Tensor& z, const torch::Tensor& x, const torch::Tensor& g) {
@@ -231,6 +245,8 @@ class NetImpl : public torch::nn::Module {
   }
   Encoder enc_g{nullptr}, enc_d{nullptr};
   Mlp gen{nullptr}, disc{nullptr};
+  bool predict_delta = false;
+  int quat = -1;
 };
 TORCH_MODULE(Net);
 

@@ -18,7 +18,7 @@ struct TrainOptions {
   double lr = 1e-3;           // Adam; ×0.9 every `lr_step_epochs` epochs
   int lr_step_epochs = 100;
   std::uint64_t seed = 1;
-  int threads = 2;
+  int threads = 1;  // 1 measured 7× faster than 2 on our 2-core machines (batch-256 ops are too small to split)
   Json architecture;          // overrides of default_architecture(system)
   PairOptions pairs;
   int max_d_steps_per_epoch = 0;  // 0 = one pass over the D pairs
