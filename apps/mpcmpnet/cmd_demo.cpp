@@ -18,7 +18,7 @@ namespace {
 
 void register_demo(CLI::App& app) {
   auto* c = app.add_subcommand("demo", "Plan a shipped problem (acrobot, world 0) and write the plan and its picture");
-  static std::string out = "demo", system = "acrobot", planner = "sst";
+  static std::string out = "demo", system = "acrobot", planner = "auto";
   static int world_id = 0, problem_id = 0;
   static double time_limit = 30;
   static std::uint64_t seed = 1;
@@ -26,7 +26,7 @@ void register_demo(CLI::App& app) {
   c->add_option("--system", system, "system")->capture_default_str();
   c->add_option("--world-id", world_id, "standard world id (0-11)")->capture_default_str();
   c->add_option("--problem", problem_id, "problem id")->capture_default_str();
-  c->add_option("--planner", planner, "planner")->capture_default_str();
+  c->add_option("--planner", planner, "planner (auto: mpnet-tree with the shipped model, else sst)")->capture_default_str();
   c->add_option("--time-limit", time_limit, "seconds")->capture_default_str();
   c->add_option("--seed", seed, "seed")->capture_default_str();
   c->callback([] {
@@ -37,6 +37,7 @@ void register_demo(CLI::App& app) {
     save_world(world_path, w);
     if (problem_id < 0) fail("--problem", "must be non-negative");
     const Problem p = generate_problems(w, problem_id + 1, kDefaultProblemSeed)[problem_id];
+    if (planner == "auto") planner = shipped_model_exists(system) ? "mpnet-tree" : "sst";
     PlanQuery q;
     q.world = &w;
     q.start = p.start;
