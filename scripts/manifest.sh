@@ -36,7 +36,7 @@ if ls models/*/model.json >/dev/null 2>&1; then
       echo
       echo "| file | bytes | sha256 |"
       echo "|---|---|---|"
-      for f in "$m"/*; do echo "| ${f#models/} | $(stat -c %s "$f") | $(sha256sum "$f" | cut -c1-64) |"; done
+      for f in "$m"/*; do [ "$(basename "$f")" = checkpoint.pt ] && continue; echo "| ${f#models/} | $(stat -c %s "$f") | $(sha256sum "$f" | cut -c1-64) |"; done
       echo
     done
   } > models/MANIFEST.md

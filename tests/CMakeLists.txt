@@ -21,6 +21,7 @@ if(NOT MPCMPNET_CORE_ONLY)
     add_executable(mpcmpnet_nn_tests ${MPCMPNET_NN_TEST_SOURCES})
     target_link_libraries(mpcmpnet_nn_tests PRIVATE mpcmpnet_nn GTest::gtest GTest::gtest_main)
     target_include_directories(mpcmpnet_nn_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(mpcmpnet_nn_tests PRIVATE MPCMPNET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     gtest_discover_tests(mpcmpnet_nn_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
   endif()
   # End-to-end CLI tests: exit codes, error lines, file formats.

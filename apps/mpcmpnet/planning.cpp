@@ -14,6 +14,7 @@
 #include <memory>
 
 #include "mpcmpnet/nn/models.hpp"
+#include "mpcmpnet/nn/sampler.hpp"
 #include "mpcmpnet/planners/mpnet.hpp"
 #endif
 
@@ -40,25 +41,6 @@ typename S::State to_state(const std::vector<double>& v) {
 }
 
 #ifdef MPCMPNET_HAVE_NN
-// The trained networks as the planners' sampler.
-template <System S>
-class NeuralSampler final : public LearnedSampler<S> {
- public:
-  using State = typename S::State;
-  explicit NeuralSampler(NeuralModels& m) : models_(m) {}
-  void sample(std::span<const State> x, const State& goal, std::span<State> out,
-              std::uint64_t seed) override {
-    models_.sample_next(x.data()->data(), static_cast<int>(x.size()), goal.data(),
-                        out.data()->data(), seed);
-  }
-  void score(std::span<const State> x, const State& goal, std::span<double> out) override {
-    models_.score(x.data()->data(), static_cast<int>(x.size()), goal.data(), out.data());
-  }
-
- private:
-  NeuralModels& models_;
-};
-
 // Loaded models stay cached for the process (bench runs many queries with the same model).
 NeuralModels& cached_models(const std::string& path, const std::string& system) {
   static std::map<std::string, std::unique_ptr<NeuralModels>> cache;

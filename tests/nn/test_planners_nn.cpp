@@ -1,0 +1,98 @@
+// The learned planners with real networks: an untrained model on every system (stage-wise
+// exploration must still solve), and the shipped acrobot model on a standard problem.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "mpcmpnet/nn/sampler.hpp"
+#include "mpcmpnet/plan/verify.hpp"
+#include "mpcmpnet/problems/problems.hpp"
+#include "mpcmpnet/world/generate.hpp"
+#include "systems_fixture.hpp"
+
+using namespace mpcmpnet;
+
+namespace {
+
+template <class S>
+std::pair<typename S::State, typename S::State> reachable(const World& w, std::uint64_t seed) {
+  Rng r(seed);
+  while (true) {
+    auto start = S::sample_state(r);
+    if constexpr (S::kWorkspaceDim == 3)
+      for (int i = 7; i < 13; ++i) start[i] = 0;
+    if (!is_valid<S>(start, w)) continue;
+    auto goal = start;
+    for (int k = 0; k < 40; ++k) {
+      auto next = goal;
+      if (propagate<S>(next, sample_control<S>(r), S::kSstMaxSteps, w) < S::kSstMaxSteps) continue;
+      goal = next;
+      if (S::distance(start, goal) > 3 * S::kGoalRadius) return {start, goal};
+    }
+  }
+}
+
+template <class S>
+void expect_verified(const World& w, const typename S::State& a, const typename S::State& b,
+                     const PlanResult& r, const char* planner) {
+  ASSERT_TRUE(r.solved) << S::kName << " " << planner << " iterations " << r.iterations;
+  const Plan p = make_plan(S::kName, w, "", std::vector<double>(a.begin(), a.end()),
+                           std::vector<double>(b.begin(), b.end()), S::kGoalRadius, S::kDt, r,
+                           planner, 1);
+  const VerifyResult v = verify_plan(p);
+  EXPECT_TRUE(v.valid) << S::kName << " " << planner << ": " << v.message;
+}
+
+}  // namespace
+
+template <class S>
+class LearnedPlannerTest : public ::testing::Test {};
+TYPED_TEST_SUITE(LearnedPlannerTest, AllSystems, SystemNames);
+
+TYPED_TEST(LearnedPlannerTest, UntrainedModelStillSolvesThroughStagewiseExploration) {
+  using S = TypeParam;
+  set_torch_threads(1);
+  // Small networks keep the test fast; an untrained generator is useless by construction.
+  const Json small = {{"generator", {{"hidden", {32, 16}}, {"dropout_layers", {0}}}},
+                      {"discriminator", {{"hidden", {32, 16}}}}};
+  NeuralModels m = NeuralModels::create_untrained(S::kName, small, 3);
+  const World w = generate_world(S::kName, 0);
+  m.set_world(w);
+  NeuralSampler<S> sampler(m);
+  const auto [a, b] = reachable<S>(w, 11);
+  Termination t;
+  t.time_limit_s = 120;
+  t.max_iterations = 300000;
+  auto ps = mpnet_defaults<S>(SteerMode::Path);
+  ps.stage1_iterations = 20;
+  ps.stage2_iterations = 40;
+  expect_verified<S>(w, a, b, solve_mpnet_path<S>(w, a, b, sampler, t, 1, ps), "mpnet-path");
+  auto ts = mpnet_defaults<S>(SteerMode::Tree);
+  ts.batch = 8;
+  ts.threads = 1;
+  ts.stage1_iterations = 3;
+  ts.stage2_iterations = 6;
+  t.max_iterations = 50000;
+  expect_verified<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, sampler, t, 1, ts), "mpnet-tree");
+}
+
+TEST(LearnedPlanner, ShippedAcrobotModelSolvesAStandardProblem) {
+  const std::string dir = std::string(MPCMPNET_SOURCE_DIR) + "/models/acrobot";
+  if (!std::filesystem::exists(dir + "/model.json")) GTEST_SKIP() << "no shipped acrobot model";
+  set_torch_threads(1);
+  NeuralModels m = NeuralModels::load(dir, "acrobot");
+  const World w = generate_world("acrobot", 0);
+  m.set_world(w);
+  NeuralSampler<Acrobot> sampler(m);
+  const Problem p = generate_problems(w, 1, 1)[0];
+  Acrobot::State a, b;
+  for (int i = 0; i < 4; ++i) a[i] = p.start[i], b[i] = p.goal[i];
+  Termination t;
+  t.time_limit_s = 120;
+  auto ts = mpnet_defaults<Acrobot>(SteerMode::Tree);
+  ts.threads = 2;
+  expect_verified<Acrobot>(w, a, b, solve_mpnet_tree<Acrobot>(w, a, b, sampler, t, 1, ts), "mpnet-tree");
+  expect_verified<Acrobot>(w, a, b,
+                           solve_mpnet_path<Acrobot>(w, a, b, sampler, t, 1, mpnet_defaults<Acrobot>(SteerMode::Path)),
+                           "mpnet-path");
+}
