@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/data/expert.hpp"
+#include "mpcmpnet/data/pairs.hpp"
 #include "mpcmpnet/problems/problems.hpp"
 #include "mpcmpnet/systems/registry.hpp"
 
@@ -147,6 +148,26 @@ void register_data(CLI::App& app) {
   static std::string stats_dir;
   stats->add_option("--data", stats_dir, "dataset folder")->required();
   stats->callback([] { std::printf("%s", dataset_stats(stats_dir).c_str()); });
+
+  auto* pairs = data->add_subcommand("pairs", "Training pairs (SPEC §5) from a dataset's training paths, as .npy");
+  static std::string pairs_data, pairs_out, pairs_options;
+  pairs->add_option("--data", pairs_data, "dataset folder")->required();
+  pairs->add_option("--out", pairs_out, "output folder")->required();
+  pairs->add_option("--pairs", pairs_options, "pair options as JSON (docs/NETWORKS.md), e.g. '{\"generator_interval\":0.4}'");
+  pairs->callback([] {
+    Json j = Json::object();
+    if (!pairs_options.empty()) {
+      try {
+        j = Json::parse(pairs_options);
+      } catch (const std::exception& e) {
+        fail("--pairs", std::string("malformed JSON: ") + e.what());
+      }
+    }
+    const ExpertDataset d = load_expert_dataset(pairs_data);
+    const TrainingPairs p = make_training_pairs(d, PairOptions::from_json(j, "--pairs"));
+    write_pairs_npy(p, pairs_out);
+    std::printf("wrote training pairs of %s to %s\n", pairs_data.c_str(), pairs_out.c_str());
+  });
 
   auto* budget = data->add_subcommand("budget", "Measure expert cost versus SST iteration budget on sample problems");
   static std::string b_worlds, b_system;
