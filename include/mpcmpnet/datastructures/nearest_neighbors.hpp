@@ -2,8 +2,10 @@
 // Exact nearest-neighbour and radius queries under a system's own metric, over a dynamic set
 // of states (insert, remove). A nanoflann k-d tree indexes each state's embedding S::embed,
 // whose Euclidean distance is a lower bound of S::distance; candidates from the tree are then
-// filtered with the true metric, so results equal brute force. Removed points are dropped
-// lazily and the tree is rebuilt when they outnumber the live ones.
+// filtered with the true metric, so results equal brute force. Layout: one static k-d tree
+// over the first `built_` points plus a short buffer of newer points scanned linearly; the
+// tree is rebuilt (without removed points) when the buffer outgrows a quarter of it, which
+// costs O(log n) amortised per insertion and keeps every query to a single tree traversal.
 #include <nanoflann.hpp>
 
 #include <array>
@@ -47,13 +49,12 @@ class NearestNeighbors {
     states_.push_back(x);
     ids_.push_back(id);
     ++live_;
-    index_->addPoints(slot, slot);
+    if (points_.size() - built_ > std::max<std::size_t>(kBufferMin, built_ / 4)) rebuild();
   }
 
   void remove(int id) {
     if (id < 0 || static_cast<std::size_t>(id) >= slot_of_id_.size() || slot_of_id_[id] < 0) return;
-    index_->removePoint(static_cast<std::size_t>(slot_of_id_[id]));
-    ids_[slot_of_id_[id]] = -1;
+    ids_[slot_of_id_[id]] = -1;  // result sets skip removed slots
     slot_of_id_[id] = -1;
     --live_;
     ++dead_;
@@ -68,7 +69,7 @@ class NearestNeighbors {
     std::array<double, kDim> e;
     S::embed(x, e.data());
     NearestResult r{this, &x};
-    index_->findNeighbors(r, e.data(), nanoflann::SearchParams(32, 0.0, false));
+    search(r, e);
     if (distance) *distance = r.best_d;
     return r.best_id;
   }
@@ -80,23 +81,39 @@ class NearestNeighbors {
     std::array<double, kDim> e;
     S::embed(x, e.data());
     WithinResult<Visit> r{this, &x, radius, inflate(radius), visit};
-    index_->findNeighbors(r, e.data(), nanoflann::SearchParams(32, 0.0, false));
+    search(r, e);
   }
 
   const State& state_of(int id) const { return states_[slot_of_id_[id]]; }
 
  private:
+  static constexpr std::size_t kBufferMin = 32;
+
   struct Dataset {
     const std::vector<std::array<double, kDim>>* points;
-    std::size_t kdtree_get_point_count() const { return points->size(); }
+    const std::size_t* built;  // the tree indexes points [0, *built)
+    std::size_t kdtree_get_point_count() const { return *built; }
     double kdtree_get_pt(std::size_t i, std::size_t d) const { return (*points)[i][d]; }
     template <class BBox>
     bool kdtree_get_bbox(BBox&) const {
       return false;
     }
   };
-  using Index = nanoflann::KDTreeSingleIndexDynamicAdaptor<
+  using Index = nanoflann::KDTreeSingleIndexAdaptor<
       nanoflann::L2_Simple_Adaptor<double, Dataset>, Dataset, kDim, std::size_t>;
+
+  // The tree, then the buffer: every live candidate reaches `r.addPoint` unless pruned by
+  // the current bound.
+  template <class Result>
+  void search(Result& r, const std::array<double, kDim>& e) const {
+    if (built_ > 0) index_->findNeighbors(r, e.data(), nanoflann::SearchParams(32, 0.0, false));
+    for (std::size_t slot = built_; slot < points_.size(); ++slot) {
+      if (ids_[slot] < 0) continue;
+      double d2 = 0;
+      for (int k = 0; k < kDim; ++k) d2 += (points_[slot][k] - e[k]) * (points_[slot][k] - e[k]);
+      if (d2 <= r.worstDist()) r.addPoint(d2, slot);
+    }
+  }
 
   // Squared embedded radius for a true radius, slightly inflated so floating-point rounding
   // never prunes a state that the true metric accepts.
@@ -124,8 +141,9 @@ class NearestNeighbors {
     bool full() const { return best_id >= 0; }
     double worstDist() const { return best_d2; }
     bool addPoint(double, std::size_t slot) {
-      const double d = self->true_distance(*x, slot, best_d);
       const int id = self->ids_[slot];
+      if (id < 0) return true;  // removed
+      const double d = self->true_distance(*x, slot, best_d);
       if (d < best_d || (d == best_d && id < best_id)) {
         best_d = d;
         best_id = id;
@@ -147,6 +165,7 @@ class NearestNeighbors {
     bool full() const { return true; }
     double worstDist() const { return radius2; }
     bool addPoint(double, std::size_t slot) {
+      if (self->ids_[slot] < 0) return true;  // removed
       const double d = self->true_distance(*x, slot, radius);
       if (d <= radius) visit(self->ids_[slot], d);
       return true;
@@ -155,8 +174,9 @@ class NearestNeighbors {
 
   void reset_index() {
     dataset_.points = &points_;
-    index_ = std::make_unique<Index>(kDim, dataset_, nanoflann::KDTreeSingleIndexAdaptorParams(16),
-                                     std::size_t{1} << 26);
+    dataset_.built = &built_;
+    built_ = 0;
+    index_ = std::make_unique<Index>(kDim, dataset_, nanoflann::KDTreeSingleIndexAdaptorParams(16));
   }
 
   // Compacts away removed points: slots are renumbered in id order of insertion.
@@ -179,14 +199,15 @@ class NearestNeighbors {
     ids_.swap(ids);
     dead_ = 0;
     reset_index();
-    if (!points_.empty()) index_->addPoints(0, points_.size() - 1);
+    built_ = points_.size();
+    if (built_ > 0) index_->buildIndex();
   }
 
   std::vector<std::array<double, kDim>> points_;
   std::vector<State> states_;
   std::vector<int> ids_;         // slot → id (−1 = removed)
   std::vector<int> slot_of_id_;  // id → slot (−1 = not present)
-  std::size_t live_ = 0, dead_ = 0;
+  std::size_t live_ = 0, dead_ = 0, built_ = 0;
   Dataset dataset_;
   std::unique_ptr<Index> index_;
 };
