@@ -62,6 +62,13 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
   m.batch = m.cem.batch_np;
   m.generator_samples = path ? 5 : 1;
   if constexpr (std::is_same_v<S, Acrobot>) {
+    if (!path) {
+      // Tuned on a CPU (docs/PLANNERS.md): small batches grow the tree in more, cheaper steps
+      // (SPEC table: NP 64, 32 samples, 3 segments).
+      m.batch = 16;
+      m.cem.n_sample = 16;
+      m.cem.n_t = 2;
+    }
     m.delta_near = path ? 0.4 : 1.0;
     m.delta_drain = path ? 0.2 : 0.1;
     m.goal_bias = path ? 0.05 : 0.08;
