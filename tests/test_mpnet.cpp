@@ -5,6 +5,7 @@
 #include "mpcmpnet/plan/verify.hpp"
 #include "mpcmpnet/planners/mpnet.hpp"
 #include "mpcmpnet/world/generate.hpp"
+#include "planning_fixture.hpp"
 #include "systems_fixture.hpp"
 
 using namespace mpcmpnet;
@@ -49,35 +50,6 @@ class UselessSampler : public LearnedSampler<S> {
   bool has_discriminator() const override { return false; }
 };
 
-template <class S>
-std::pair<typename S::State, typename S::State> reachable(const World& w, std::uint64_t seed) {
-  Rng r(seed);
-  while (true) {
-    auto start = S::sample_state(r);
-    if constexpr (S::kWorkspaceDim == 3)
-      for (int i = 7; i < 13; ++i) start[i] = 0;
-    if (!is_valid<S>(start, w)) continue;
-    auto goal = start;
-    for (int k = 0; k < 40; ++k) {
-      auto next = goal;
-      if (propagate<S>(next, sample_control<S>(r), S::kSstMaxSteps, w) < S::kSstMaxSteps) continue;
-      goal = next;
-      if (S::distance(start, goal) > 3 * S::kGoalRadius) return {start, goal};
-    }
-  }
-}
-
-template <class S>
-void expect_verified(const World& w, const typename S::State& a, const typename S::State& b,
-                     const PlanResult& r, const char* planner) {
-  ASSERT_TRUE(r.solved) << S::kName << " " << planner << " iterations " << r.iterations;
-  const Plan p = make_plan(S::kName, w, "", std::vector<double>(a.begin(), a.end()),
-                           std::vector<double>(b.begin(), b.end()), S::kGoalRadius, S::kDt, r,
-                           planner, 1);
-  const VerifyResult v = verify_plan(p);
-  EXPECT_TRUE(v.valid) << S::kName << " " << planner << ": " << v.message;
-}
-
 }  // namespace
 
 template <class S>
@@ -87,27 +59,27 @@ TYPED_TEST_SUITE(MpnetTest, AllSystems, SystemNames);
 TYPED_TEST(MpnetTest, BothPlannersSolveWithAGoalDirectedSampler) {
   using S = TypeParam;
   const World w = generate_world(S::kName, 0);
-  const auto [a, b] = reachable<S>(w, 5);
+  const auto [a, b] = reachable_problem<S>(w, 5);
   TowardsGoalSampler<S> g;
   Termination t;
   t.time_limit_s = 60;
   t.max_iterations = 20000;
   auto ps = mpnet_defaults<S>(SteerMode::Path);
-  expect_verified<S>(w, a, b, solve_mpnet_path<S>(w, a, b, g, t, 1, ps), "mpnet-path");
+  expect_verified_plan<S>(w, a, b, solve_mpnet_path<S>(w, a, b, g, t, 1, ps), "mpnet-path");
   auto nod = ps;
   nod.use_discriminator = false;
-  expect_verified<S>(w, a, b, solve_mpnet_path<S>(w, a, b, g, t, 1, nod), "mpnet-path-nod");
+  expect_verified_plan<S>(w, a, b, solve_mpnet_path<S>(w, a, b, g, t, 1, nod), "mpnet-path-nod");
   auto ts = mpnet_defaults<S>(SteerMode::Tree);
   ts.batch = 16;
   ts.threads = 2;
   t.max_iterations = 2000;
-  expect_verified<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts), "mpnet-tree");
+  expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts), "mpnet-tree");
 }
 
 TYPED_TEST(MpnetTest, StagewiseExplorationSolvesWhenTheGeneratorIsUseless) {
   using S = TypeParam;
   const World w = generate_world(S::kName, 0);
-  const auto [a, b] = reachable<S>(w, 6);
+  const auto [a, b] = reachable_problem<S>(w, 6);
   UselessSampler<S> g;
   Termination t;
   t.time_limit_s = 120;
@@ -115,19 +87,19 @@ TYPED_TEST(MpnetTest, StagewiseExplorationSolvesWhenTheGeneratorIsUseless) {
   auto ps = mpnet_defaults<S>(SteerMode::Path);
   ps.stage1_iterations = 20;
   ps.stage2_iterations = 40;
-  expect_verified<S>(w, a, b, solve_mpnet_path<S>(w, a, b, g, t, 1, ps), "mpnet-path");
+  expect_verified_plan<S>(w, a, b, solve_mpnet_path<S>(w, a, b, g, t, 1, ps), "mpnet-path");
   auto ts = mpnet_defaults<S>(SteerMode::Tree);
   ts.batch = 8;
   ts.threads = 1;
   ts.stage1_iterations = 5;
   ts.stage2_iterations = 10;
   t.max_iterations = 50000;
-  expect_verified<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts), "mpnet-tree");
+  expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts), "mpnet-tree");
 }
 
 TEST(Mpnet, TreeResultDoesNotDependOnThreadCount) {
   const World w = generate_world("car", 1);
-  const auto [a, b] = reachable<Car>(w, 9);
+  const auto [a, b] = reachable_problem<Car>(w, 9);
   TowardsGoalSampler<Car> g;
   Termination t;
   t.time_limit_s = 60;

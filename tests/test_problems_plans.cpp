@@ -10,14 +10,11 @@
 #include "mpcmpnet/world/generate.hpp"
 #include "systems_fixture.hpp"
 
+#include "planning_fixture.hpp"
+
 using namespace mpcmpnet;
 
 namespace {
-std::string temp_path(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "mpcmpnet_tests";
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
-}
 
 template <class S>
 typename S::State to_state(const std::vector<double>& v) {
@@ -109,7 +106,7 @@ TYPED_TEST(ProblemTest, ProblemsFileRoundTrip) {
   using S = TypeParam;
   const World w = generate_world(S::kName, 0);
   const auto ps = generate_problems(w, 5, 1);
-  const std::string path = temp_path(std::string("p_") + S::kName + ".jsonl");
+  const std::string path = test_temp_path(std::string("p_") + S::kName + ".jsonl");
   save_problems(path, ps, w);
   const auto back = load_problems(path, S::kName);
   ASSERT_EQ(back.size(), ps.size());
@@ -127,7 +124,7 @@ TYPED_TEST(ProblemTest, ReplayedPlanVerifiesAndRoundTrips) {
   const VerifyResult v = verify_plan(p);
   EXPECT_TRUE(v.valid) << v.message;
   EXPECT_NEAR(v.replay_cost, p.cost, 1e-9);
-  const std::string path = temp_path(std::string("plan_") + S::kName + ".json");
+  const std::string path = test_temp_path(std::string("plan_") + S::kName + ".json");
   save_plan(path, p, /*inline_world=*/true);
   const Plan back = load_plan(path);
   EXPECT_EQ(back.segments.size(), p.segments.size());
@@ -209,7 +206,7 @@ TEST(Verify, CollisionIsReportedWithTheSegment) {
 
 TEST(Plans, BadInputIsAClearError) {
   const World w = generate_world("car", 0);
-  const std::string wp = temp_path("car_world.json");
+  const std::string wp = test_temp_path("car_world.json");
   save_world(wp, w);
   auto base = [&] {
     Json j;
@@ -242,6 +239,6 @@ TEST(Plans, BadInputIsAClearError) {
   j["segments"] = Json::array({Json{{"control", {1.0}}, {"duration", 0.1}, {"state", {0, 0, 0}}}});
   expect_error(j, "segment 0");
   j = base();
-  j["world"] = temp_path("missing_world.json");
+  j["world"] = test_temp_path("missing_world.json");
   expect_error(j, "cannot open");
 }

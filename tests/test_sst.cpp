@@ -8,6 +8,7 @@
 #include "mpcmpnet/planners/sst.hpp"
 #include "mpcmpnet/problems/problems.hpp"
 #include "mpcmpnet/world/generate.hpp"
+#include "planning_fixture.hpp"
 #include "systems_fixture.hpp"
 
 using namespace mpcmpnet;
@@ -79,39 +80,13 @@ TYPED_TEST(SstTest, NearestNeighboursEqualBruteForce) {
   }
 }
 
-// A goal reached from a valid start by random controls through `w`: solvable by construction.
-template <class S>
-std::pair<typename S::State, typename S::State> reachable_problem(const World& w, std::uint64_t seed) {
-  Rng r(seed);
-  while (true) {
-    auto start = S::sample_state(r);
-    if constexpr (S::kWorkspaceDim == 3)
-      for (int i = 7; i < 13; ++i) start[i] = 0;
-    if (!is_valid<S>(start, w)) continue;
-    auto goal = start;
-    for (int k = 0; k < 40; ++k) {
-      auto next = goal;
-      if (propagate<S>(next, sample_control<S>(r), S::kSstMaxSteps, w) < S::kSstMaxSteps) continue;
-      goal = next;
-      if (S::distance(start, goal) > 2.5 * S::kGoalRadius) return {start, goal};
-    }
-  }
-}
-
 template <class S>
 void expect_sst_solves(const World& w, std::uint64_t problem_seed, std::int64_t iterations) {
-  const auto [start, goal] = reachable_problem<S>(w, problem_seed);
+  const auto [start, goal] = reachable_problem<S>(w, problem_seed, 2.5);
   Termination t;
   t.time_limit_s = 120;
   t.max_iterations = iterations;
-  const PlanResult res = solve_sst<S>(w, start, goal, t, 1);
-  ASSERT_TRUE(res.solved) << S::kName << " iterations " << res.iterations;
-  const Plan plan = make_plan(S::kName, w, "", std::vector<double>(start.begin(), start.end()),
-                              std::vector<double>(goal.begin(), goal.end()), S::kGoalRadius,
-                              S::kDt, res, "sst", 1);
-  const VerifyResult v = verify_plan(plan);
-  EXPECT_TRUE(v.valid) << v.message;
-  EXPECT_NEAR(v.replay_cost, res.cost, 1e-9);
+  expect_verified_plan<S>(w, start, goal, solve_sst<S>(w, start, goal, t, 1), "sst");
 }
 
 TYPED_TEST(SstTest, SolvesAnObstacleFreeProblemAndThePlanVerifies) {

@@ -9,14 +9,11 @@
 #include "mpcmpnet/world/generate.hpp"
 #include "mpcmpnet/world/voxel.hpp"
 
+#include "planning_fixture.hpp"
+
 using namespace mpcmpnet;
 
 namespace {
-std::string temp_path(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "mpcmpnet_tests";
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
-}
 double min_pair_distance(const World& w) {
   double m = 1e9;
   for (std::size_t i = 0; i < w.centers.size(); ++i)
@@ -85,7 +82,7 @@ TEST(Worlds, SeedChangesTheWorld) {
 
 TEST(Worlds, JsonRoundTripAndExtraKeys) {
   const World w = generate_world("cartpole", 3);
-  const std::string path = temp_path("w.json");
+  const std::string path = test_temp_path("w.json");
   save_world(path, w);
   const World r = load_world(path);
   EXPECT_EQ(r.centers, w.centers);
@@ -118,12 +115,12 @@ TEST(Worlds, BadInputIsAClearError) {
   expect_error(Json::parse(R"({"system":"car","obstacle_width":8,"obstacles":{}})"), "list");
   expect_error(Json::parse(R"([1,2])"), "object");
   try {
-    load_world(temp_path("does_not_exist.json"));
+    load_world(test_temp_path("does_not_exist.json"));
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
   }
-  const std::string broken = temp_path("broken.json");
+  const std::string broken = test_temp_path("broken.json");
   write_file_atomic(broken, "{\"system\": \"car\", ");
   try {
     load_world(broken);
@@ -191,7 +188,7 @@ TEST(Voxels, ObstacleOutsideTheWorkspaceIsClipped) {
 }
 
 TEST(Npy, RoundTrip) {
-  const std::string path = temp_path("a.npy");
+  const std::string path = test_temp_path("a.npy");
   std::vector<float> data = {1, 2, 3, 4, 5, 6};
   write_npy(path, {2, 3}, data);
   const NpyArray a = read_npy(path);

@@ -8,42 +8,11 @@
 #include "mpcmpnet/plan/verify.hpp"
 #include "mpcmpnet/problems/problems.hpp"
 #include "mpcmpnet/world/generate.hpp"
+#include "planning_fixture.hpp"
 #include "systems_fixture.hpp"
 
 using namespace mpcmpnet;
 
-namespace {
-
-template <class S>
-std::pair<typename S::State, typename S::State> reachable(const World& w, std::uint64_t seed) {
-  Rng r(seed);
-  while (true) {
-    auto start = S::sample_state(r);
-    if constexpr (S::kWorkspaceDim == 3)
-      for (int i = 7; i < 13; ++i) start[i] = 0;
-    if (!is_valid<S>(start, w)) continue;
-    auto goal = start;
-    for (int k = 0; k < 40; ++k) {
-      auto next = goal;
-      if (propagate<S>(next, sample_control<S>(r), S::kSstMaxSteps, w) < S::kSstMaxSteps) continue;
-      goal = next;
-      if (S::distance(start, goal) > 3 * S::kGoalRadius) return {start, goal};
-    }
-  }
-}
-
-template <class S>
-void expect_verified(const World& w, const typename S::State& a, const typename S::State& b,
-                     const PlanResult& r, const char* planner) {
-  ASSERT_TRUE(r.solved) << S::kName << " " << planner << " iterations " << r.iterations;
-  const Plan p = make_plan(S::kName, w, "", std::vector<double>(a.begin(), a.end()),
-                           std::vector<double>(b.begin(), b.end()), S::kGoalRadius, S::kDt, r,
-                           planner, 1);
-  const VerifyResult v = verify_plan(p);
-  EXPECT_TRUE(v.valid) << S::kName << " " << planner << ": " << v.message;
-}
-
-}  // namespace
 
 template <class S>
 class LearnedPlannerTest : public ::testing::Test {};
@@ -59,21 +28,21 @@ TYPED_TEST(LearnedPlannerTest, UntrainedModelStillSolvesThroughStagewiseExplorat
   const World w = generate_world(S::kName, 0);
   m.set_world(w);
   NeuralSampler<S> sampler(m);
-  const auto [a, b] = reachable<S>(w, 11);
+  const auto [a, b] = reachable_problem<S>(w, 11);
   Termination t;
   t.time_limit_s = 120;
   t.max_iterations = 300000;
   auto ps = mpnet_defaults<S>(SteerMode::Path);
   ps.stage1_iterations = 20;
   ps.stage2_iterations = 40;
-  expect_verified<S>(w, a, b, solve_mpnet_path<S>(w, a, b, sampler, t, 1, ps), "mpnet-path");
+  expect_verified_plan<S>(w, a, b, solve_mpnet_path<S>(w, a, b, sampler, t, 1, ps), "mpnet-path");
   auto ts = mpnet_defaults<S>(SteerMode::Tree);
   ts.batch = 8;
   ts.threads = 1;
   ts.stage1_iterations = 3;
   ts.stage2_iterations = 6;
   t.max_iterations = 50000;
-  expect_verified<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, sampler, t, 1, ts), "mpnet-tree");
+  expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, sampler, t, 1, ts), "mpnet-tree");
 }
 
 TEST(LearnedPlanner, ShippedAcrobotModelSolvesAStandardProblem) {
@@ -91,8 +60,8 @@ TEST(LearnedPlanner, ShippedAcrobotModelSolvesAStandardProblem) {
   t.time_limit_s = 120;
   auto ts = mpnet_defaults<Acrobot>(SteerMode::Tree);
   ts.threads = 2;
-  expect_verified<Acrobot>(w, a, b, solve_mpnet_tree<Acrobot>(w, a, b, sampler, t, 1, ts), "mpnet-tree");
-  expect_verified<Acrobot>(w, a, b,
+  expect_verified_plan<Acrobot>(w, a, b, solve_mpnet_tree<Acrobot>(w, a, b, sampler, t, 1, ts), "mpnet-tree");
+  expect_verified_plan<Acrobot>(w, a, b,
                            solve_mpnet_path<Acrobot>(w, a, b, sampler, t, 1, mpnet_defaults<Acrobot>(SteerMode::Path)),
                            "mpnet-path");
 }
