@@ -190,7 +190,11 @@ PlanResult run_planner(const std::string& name, const PlanQuery& q) {
   }
 #ifdef MPCMPNET_HAVE_NN
   if (name == "mpnet-path" || name == "mpnet-path-nod" || name == "mpnet-tree") {
-    NeuralModels& models = cached_models(resolve_model_path(q.world->system, q.model), q.world->system);
+    // The model comes from --model, or from the planner parameters ({"model": PATH}, which the
+    // bench records in its configuration), or is the shipped one.
+    std::string model = q.model;
+    if (model.empty()) model = param_or(q.params, "model", std::string());
+    NeuralModels& models = cached_models(resolve_model_path(q.world->system, model), q.world->system);
     models.set_world(*q.world);
     return visit_system(q.world->system, [&](auto sys) {
       using S = decltype(sys);
