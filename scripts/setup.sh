@@ -10,7 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libtorch-dev libopenblas0-pthread
-  librsvg2-bin
+  librsvg2-bin python3
 )
 missing=()
 for p in "${packages[@]}"; do
