@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "mpcmpnet/bench/bench.hpp"
+#include "mpcmpnet/bench/suites.hpp"
 #include "mpcmpnet/core/error.hpp"
 
 namespace mpcmpnet::bench {
@@ -395,3 +396,52 @@ TEST(Bench, CsvAndJsonRowsAgree) {
 
 }  // namespace
 }  // namespace mpcmpnet::bench
+
+// ---- standard suites (SPEC §9, §10) --------------------------------------------------------
+
+TEST(BenchSuites, PaperSuiteCoversAllTestProblemsWithTheSpecTimeLimits) {
+  const auto parts = mpcmpnet::bench::make_suite("paper", {"acrobot", "car", "quadrotor"}, {});
+  ASSERT_EQ(parts.size(), 15u);  // 3 systems × 5 planners
+  for (const auto& p : parts) {
+    EXPECT_EQ(p.spec.world_ids.size(), 12u) << p.subdir;  // 10 seen + 2 unseen
+    EXPECT_EQ(p.spec.problems_per_world, 0) << p.subdir;  // every test record
+    EXPECT_EQ(p.spec.role, "test");
+    EXPECT_EQ(p.subdir, p.system + "/" + p.planner);
+    ASSERT_EQ(p.spec.planners.size(), 1u);
+    const bool sst = p.planner == "sst" || p.planner == "ompl-sst";
+    EXPECT_EQ(p.spec.anytime, sst) << p.subdir;
+    EXPECT_EQ(p.spec.stop_at_reference, sst) << p.subdir;
+  }
+  auto limit = [&](const std::string& system, const std::string& planner) {
+    for (const auto& p : parts)
+      if (p.system == system && p.planner == planner) return p.spec.time_limit_s;
+    return -1.0;
+  };
+  EXPECT_EQ(limit("acrobot", "mpnet-path"), 50);
+  EXPECT_EQ(limit("car", "mpnet-path"), 100);
+  EXPECT_EQ(limit("quadrotor", "mpnet-path-nod"), 500);
+  EXPECT_EQ(limit("car", "mpnet-tree"), 50);
+  EXPECT_EQ(limit("quadrotor", "sst"), 500);
+  EXPECT_EQ(limit("acrobot", "ompl-sst"), 100);
+}
+
+TEST(BenchSuites, QuickSuiteIsASmallSubsetOfTheSameShape) {
+  const auto parts = mpcmpnet::bench::make_suite("quick", {"cartpole"}, {"w", "d"});
+  ASSERT_EQ(parts.size(), 5u);
+  for (const auto& p : parts) {
+    EXPECT_EQ(p.spec.world_ids, (std::vector<int>{0, 1, 2, 3, 10, 11}));
+    EXPECT_EQ(p.spec.problems_per_world, 1);
+    EXPECT_EQ(p.spec.worlds_dirs, (std::vector<std::string>{"w/cartpole"}));
+    EXPECT_EQ(p.spec.datasets, (std::vector<std::string>{"d/cartpole"}));
+    EXPECT_LE(p.spec.time_limit_s, 20);
+  }
+}
+
+TEST(BenchSuites, UnknownSuiteIsAnError) {
+  try {
+    (void)mpcmpnet::bench::make_suite("huge", {"acrobot"}, {});
+    FAIL() << "expected an error";
+  } catch (const mpcmpnet::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown suite 'huge'"), std::string::npos) << e.what();
+  }
+}

@@ -2,10 +2,17 @@
 // and an OMPL benchmark log (docs/BENCHMARKS.md).
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "commands.hpp"
 #include "mpcmpnet/bench/bench.hpp"
+#include "mpcmpnet/bench/suites.hpp"
+#include "mpcmpnet/core/io.hpp"
+#include "mpcmpnet/plan/plan.hpp"
+#include "mpcmpnet/systems/registry.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "planning.hpp"
 
@@ -13,71 +20,259 @@ namespace mpcmpnet::cli {
 
 namespace {
 
+namespace fs = std::filesystem;
+
+struct BenchCli {
+  std::vector<std::string> worlds, datasets, params;
+  std::string world_ids = "0-9", planners = "sst", seeds = "1", role = "test", out, suite, systems;
+  int problems_per_world = 0, jobs = 2, save_plans = 0;
+  double time_limit = 10.0, reference_factor = 0.0;
+  bool anytime = false, stop_at_reference = false, in_process = false, quiet = false;
+};
+
+std::vector<std::string> split_names(const std::string& text) {
+  std::string s = text;
+  for (char& ch : s)
+    if (ch == ',') ch = ' ';
+  std::istringstream in(s);
+  std::vector<std::string> out;
+  std::string name;
+  while (in >> name)
+    if (std::find(out.begin(), out.end(), name) == out.end()) out.push_back(name);
+  return out;
+}
+
+void check_planner_name(const std::string& name) {
+  if (is_known_planner(name)) return;
+  std::string known;
+  for (const auto& n : planner_names()) known += (known.empty() ? "" : ", ") + n;
+  fail("--planners", "unknown planner '" + name + "' (known: " + known + ")");
+}
+
+bool is_learned(const std::string& planner) { return planner.rfind("mpnet", 0) == 0; }
+
+// Runs one bench folder. Plans of solved runs on problems with id < save_plans are written to
+// OUT/plans/ (for pictures and for checking them with `mpcmpnet verify`).
+bench::BenchOutcome run_spec(const bench::SuiteSpec& spec, const std::string& out, const BenchCli& o) {
+  const bench::Suite suite = bench::build_suite(spec);
+  // Fail fast on a bad start/goal instead of recording it once per planner and seed.
+  for (const auto& t : suite.tasks) {
+    const std::string what = "problem " + std::to_string(t.problem) + " of world " + std::to_string(t.world);
+    check_query_state(*t.world_data, t.start, what + ": start");
+    check_query_state(*t.world_data, t.goal, what + ": goal");
+  }
+  bench::RunOptions opt;
+  opt.out_dir = out;
+  opt.jobs = o.jobs;
+  opt.isolate = !o.in_process;
+  opt.progress = !o.quiet;
+  const Json worlds_by_system = suite.config.at("conditions").at("worlds");
+  const int save_plans = o.save_plans;
+  const bench::RunFn fn = [worlds_by_system, save_plans, out](const bench::BenchTask& t) {
+    PlanQuery q;
+    q.world = t.world_data;
+    q.start = t.start;
+    q.goal = t.goal;
+    q.termination = t.termination;
+    q.seed = t.seed;
+    q.params = t.params;
+    PlanResult r = run_planner(t.planner, q);
+    if (r.solved && t.problem < save_plans) {
+      char name[160];
+      std::snprintf(name, sizeof name, "%s_%s_w%02d_p%05d_s%llu.json", t.system.c_str(), t.planner.c_str(),
+                    t.world, t.problem, static_cast<unsigned long long>(t.seed));
+      char wfile[32];
+      std::snprintf(wfile, sizeof wfile, "world_%02d.json", t.world);
+      const std::string world_path =
+          (fs::path(worlds_by_system.at(t.system).get<std::string>()) / wfile).string();
+      const auto [dt, radius] = visit_system(t.system, [](auto s) {
+        return std::pair<double, double>(decltype(s)::kDt, decltype(s)::kGoalRadius);
+      });
+      fs::create_directories(fs::path(out) / "plans");
+      save_plan((fs::path(out) / "plans" / name).string(),
+                make_plan(t.system, *t.world_data, world_path, t.start, t.goal, radius, dt, r, t.planner, t.seed));
+    }
+    return r;
+  };
+  return bench::run_bench(suite.config, suite.tasks, fn, opt);
+}
+
+void print_errors(const std::vector<bench::BenchRow>& rows) {
+  int errors = 0;
+  for (const auto& r : rows)
+    if (!r.error.empty()) ++errors;
+  if (errors) std::printf("%d runs ended in an error (see the error column)\n", errors);
+}
+
+std::string first_line_of(const char* command) {
+  std::string s;
+  if (FILE* p = ::popen(command, "r")) {
+    char buf[256];
+    if (std::fgets(buf, sizeof buf, p)) s = buf;
+    ::pclose(p);
+  }
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+  return s;
+}
+
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      return colon == std::string::npos ? line : line.substr(colon + 2);
+    }
+  return "unknown";
+}
+
+// `bench --suite NAME`: every (system, planner) part of the suite in OUT/<system>/<planner>,
+// skipping (and saying so) systems without a test set and learned planners without a model.
+void run_suite(BenchCli& o, CLI::App* c) {
+  std::vector<std::string> systems =
+      o.systems.empty() ? std::vector<std::string>{"acrobot", "cartpole", "quadrotor", "car"} : split_names(o.systems);
+  for (const auto& s : systems)
+    if (!is_known_system(s)) fail("--systems", "unknown system '" + s + "'");
+  std::vector<std::string> only;
+  if (c->count("--planners"))
+    for (const auto& p : split_names(o.planners)) {
+      check_planner_name(p);
+      only.push_back(p);
+    }
+  std::vector<std::string> skipped;
+  std::vector<bench::SuitePart> parts;
+  for (auto& part : bench::make_suite(o.suite, systems, bench::SuiteRoots{})) {
+    const std::string& ds = part.spec.datasets.at(0);
+    if (!only.empty() && std::find(only.begin(), only.end(), part.planner) == only.end()) continue;
+    if (!fs::exists(fs::path(ds) / "config.json") || !fs::is_directory(fs::path(ds) / "records" / "test")) {
+      const std::string why = part.system + ": no expert test set in " + ds;
+      if (std::find(skipped.begin(), skipped.end(), why) == skipped.end()) skipped.push_back(why);
+      continue;
+    }
+    if (!is_known_planner(part.planner)) {
+      skipped.push_back(part.system + " " + part.planner + ": planner not built in");
+      continue;
+    }
+    if (is_learned(part.planner) && !shipped_model_exists(part.system)) {
+      skipped.push_back(part.system + " " + part.planner + ": no trained model models/" + part.system);
+      continue;
+    }
+    if (c->count("--time-limit")) part.spec.time_limit_s = o.time_limit;
+    parts.push_back(std::move(part));
+  }
+  for (const auto& s : skipped) std::printf("skipped %s\n", s.c_str());
+  if (parts.empty()) fail("--suite", "nothing to run (no system has a test set and a model)");
+  if (o.save_plans == 0 && c->count("--save-plans") == 0) o.save_plans = 1;
+
+  fs::create_directories(o.out);
+  Json info = Json::object();
+  info["suite"] = o.suite;
+  info["command"] = command_line;
+  info["commit"] = first_line_of("git rev-parse HEAD 2>/dev/null");
+  info["host"] = first_line_of("hostname 2>/dev/null");
+  info["cpu"] = cpu_model();
+  info["cores"] = static_cast<int>(std::thread::hardware_concurrency());
+  info["jobs"] = o.jobs;
+  info["date"] = first_line_of("date -u +%Y-%m-%dT%H:%M:%SZ");
+  Json jparts = Json::array();
+  for (const auto& p : parts)
+    jparts.push_back({{"system", p.system},
+                      {"planner", p.planner},
+                      {"folder", p.subdir},
+                      {"time_limit_s", p.spec.time_limit_s},
+                      {"mode", p.spec.anytime ? "anytime, stop at reference" : "first solution"}});
+  info["parts"] = jparts;
+  info["skipped"] = skipped;
+  write_file_atomic((fs::path(o.out) / "suite.json").string(), info.dump(1) + "\n");
+
+  std::vector<bench::BenchRow> all;
+  double seconds = 0;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const auto& p = parts[i];
+    if (!o.quiet)
+      std::fprintf(stderr, "[%zu/%zu] %s %s (%s, %g s)\n", i + 1, parts.size(), p.system.c_str(), p.planner.c_str(),
+                   p.spec.anytime ? "anytime to reference" : "first solution", p.spec.time_limit_s);
+    const auto outcome = run_spec(p.spec, (fs::path(o.out) / p.subdir).string(), o);
+    seconds += outcome.seconds;
+    all.insert(all.end(), outcome.rows.begin(), outcome.rows.end());
+  }
+  std::printf("suite %s: %zu runs in %zu folders (%.1f s this invocation), jobs %d\n", o.suite.c_str(), all.size(),
+              parts.size(), seconds, o.jobs);
+  std::fputs(bench::format_summary(bench::summarize(all)).c_str(), stdout);
+  print_errors(all);
+  std::printf("wrote %s/suite.json and %s/<system>/<planner>/; report: mpcmpnet report %s --out docs/RESULTS.md\n",
+              o.out.c_str(), o.out.c_str(), o.out.c_str());
+}
+
 void register_bench(CLI::App& app) {
   auto* c = app.add_subcommand(
       "bench", "Benchmark planners over worlds x problems x seeds (resumable; see docs/BENCHMARKS.md)");
-  static std::vector<std::string> worlds, datasets, params;
-  static std::string world_ids = "0-9", planners = "sst", seeds = "1", role = "test", out;
-  static int problems_per_world = 0, jobs = 2;
-  static double time_limit = 10.0, reference_factor = 0.0;
-  static bool anytime = false, stop_at_reference = false, in_process = false, quiet = false;
-  c->add_option("--worlds", worlds, "folder(s) of world_XX.json, one per system (repeat or comma-separate)")
-      ->required()
+  static BenchCli o;
+  c->add_option("--suite", o.suite,
+                "a standard suite instead of --worlds/--planners: paper (SPEC 9, all test problems) or quick (<= 15 min)");
+  c->add_option("--systems", o.systems, "with --suite: comma-separated systems (default: all four)");
+  c->add_option("--worlds", o.worlds, "folder(s) of world_XX.json, one per system (repeat or comma-separate)")
       ->delimiter(',');
-  c->add_option("--world-ids", world_ids, "world ids: list and ranges, e.g. 0-9 or 0,3,5-7")
+  c->add_option("--world-ids", o.world_ids, "world ids: list and ranges, e.g. 0-9 or 0,3,5-7")
       ->capture_default_str();
-  c->add_option("--problems-per-world", problems_per_world,
+  c->add_option("--problems-per-world", o.problems_per_world,
                 "generated problems 0..N-1 per world (problem seed 1); with --dataset: at most N per world");
-  c->add_option("--dataset", datasets,
+  c->add_option("--dataset", o.datasets,
                 "dataset folder(s) data/<system>: use its --role records (start, goal, expert cost = reference)")
       ->delimiter(',');
-  c->add_option("--role", role, "dataset role whose records are the problems")->capture_default_str();
-  c->add_option("--planners", planners, "comma-separated planner names")->capture_default_str();
-  c->add_option("--seeds", seeds, "seeds: N means 1..N; or a list/ranges, e.g. 1,2 or 4-6")
+  c->add_option("--role", o.role, "dataset role whose records are the problems")->capture_default_str();
+  c->add_option("--planners", o.planners, "comma-separated planner names (with --suite: a subset of its planners)")
       ->capture_default_str();
-  c->add_option("--time-limit", time_limit, "seconds per run")->capture_default_str();
-  c->add_flag("--anytime", anytime, "keep improving until the time limit (default: stop at the first solution)");
-  c->add_option("--reference-factor", reference_factor,
+  c->add_option("--seeds", o.seeds, "seeds: N means 1..N; or a list/ranges, e.g. 1,2 or 4-6")
+      ->capture_default_str();
+  c->add_option("--time-limit", o.time_limit, "seconds per run (with --suite: overrides every part's limit)")
+      ->capture_default_str();
+  c->add_flag("--anytime", o.anytime, "keep improving until the time limit (default: stop at the first solution)");
+  c->add_option("--reference-factor", o.reference_factor,
                 "record the time to reach <= factor x reference cost (default: 1.2, quadrotor 1.4)");
-  c->add_flag("--stop-at-reference", stop_at_reference,
+  c->add_flag("--stop-at-reference", o.stop_at_reference,
               "with --anytime: stop a run once it reaches factor x reference cost");
-  c->add_option("--jobs", jobs, "concurrent runs, each single-threaded")->capture_default_str();
-  c->add_option("--out", out, "results folder (created; an existing one is resumed)")->required();
-  c->add_option("--params", params, "planner parameters, PLANNER=JSON, e.g. 'sst={\"goal_bias\":0.05}' (repeatable)");
-  c->add_flag("--in-process", in_process,
+  c->add_option("--jobs", o.jobs, "concurrent runs, each single-threaded")->capture_default_str();
+  c->add_option("--out", o.out, "results folder (created; an existing one is resumed)");
+  c->add_option("--params", o.params,
+                "planner parameters, PLANNER=JSON, e.g. 'sst={\"goal_bias\":0.05}' (repeatable)");
+  c->add_option("--save-plans", o.save_plans,
+                "write the plans of solved runs on problems with id < N to OUT/plans/ (suites: 1)");
+  c->add_flag("--in-process", o.in_process,
               "run in threads of this process instead of one forked child per run (peak memory is then approximate)");
-  c->add_flag("--quiet", quiet, "no progress bar");
-  c->callback([] {
-    bench::SuiteSpec spec;
-    spec.worlds_dirs = worlds;
-    spec.world_ids = bench::parse_id_list(world_ids, "--world-ids");
-    spec.problems_per_world = problems_per_world;
-    spec.datasets = datasets;
-    spec.role = role;
-    {
-      std::string s = planners;
-      for (char& ch : s)
-        if (ch == ',') ch = ' ';
-      std::istringstream in(s);
-      std::string name;
-      while (in >> name) {
-        if (!is_known_planner(name)) {
-          std::string known;
-          for (const auto& n : planner_names()) known += (known.empty() ? "" : ", ") + n;
-          fail("--planners", "unknown planner '" + name + "' (known: " + known + ")");
-        }
-        if (std::find(spec.planners.begin(), spec.planners.end(), name) == spec.planners.end())
-          spec.planners.push_back(name);
-      }
+  c->add_flag("--quiet", o.quiet, "no progress bar");
+  c->callback([c] {
+    if (o.jobs < 1) fail("--jobs", "must be at least 1");
+    if (!(o.time_limit > 0)) fail("--time-limit", "must be positive");
+    if (o.save_plans < 0) fail("--save-plans", "must not be negative");
+    if (!o.suite.empty()) {
+      for (const char* flag : {"--worlds", "--world-ids", "--problems-per-world", "--dataset", "--role", "--seeds",
+                               "--anytime", "--reference-factor", "--stop-at-reference", "--params"})
+        if (c->count(flag)) fail(flag, std::string("not used with --suite (the suite fixes it)"));
+      if (o.out.empty()) o.out = "results/" + o.suite;
+      run_suite(o, c);
+      return;
     }
-    spec.seeds = bench::parse_seeds(seeds, "--seeds");
-    if (!(time_limit > 0)) fail("--time-limit", "must be positive");
-    spec.time_limit_s = time_limit;
-    spec.anytime = anytime;
-    spec.reference_factor = reference_factor;
-    if (stop_at_reference && !anytime) fail("--stop-at-reference", "needs --anytime");
-    spec.stop_at_reference = stop_at_reference;
-    for (const auto& p : params) {
+    if (c->count("--systems")) fail("--systems", "only with --suite");
+    if (o.worlds.empty()) fail("--worlds", "required (or give --suite)");
+    if (o.out.empty()) fail("--out", "required (or give --suite)");
+    bench::SuiteSpec spec;
+    spec.worlds_dirs = o.worlds;
+    spec.world_ids = bench::parse_id_list(o.world_ids, "--world-ids");
+    spec.problems_per_world = o.problems_per_world;
+    spec.datasets = o.datasets;
+    spec.role = o.role;
+    for (const auto& name : split_names(o.planners)) {
+      check_planner_name(name);
+      spec.planners.push_back(name);
+    }
+    spec.seeds = bench::parse_seeds(o.seeds, "--seeds");
+    spec.time_limit_s = o.time_limit;
+    spec.anytime = o.anytime;
+    spec.reference_factor = o.reference_factor;
+    if (o.stop_at_reference && !o.anytime) fail("--stop-at-reference", "needs --anytime");
+    spec.stop_at_reference = o.stop_at_reference;
+    for (const auto& p : o.params) {
       const auto eq = p.find('=');
       if (eq == std::string::npos || eq == 0) fail("--params", "expected PLANNER=JSON (got '" + p + "')");
       Json j;
@@ -89,41 +284,13 @@ void register_bench(CLI::App& app) {
       if (!j.is_object()) fail("--params", p.substr(0, eq) + ": must be a JSON object");
       spec.params[p.substr(0, eq)] = j;
     }
-    if (jobs < 1) fail("--jobs", "must be at least 1");
-
-    const bench::Suite suite = bench::build_suite(spec);
-    // Fail fast on a bad start/goal instead of recording it once per planner and seed.
-    for (const auto& t : suite.tasks) {
-      check_query_state(*t.world_data, t.start, "problem " + std::to_string(t.problem) + " of world " +
-                                                    std::to_string(t.world) + ": start");
-      check_query_state(*t.world_data, t.goal, "problem " + std::to_string(t.problem) + " of world " +
-                                                   std::to_string(t.world) + ": goal");
-    }
-    bench::RunOptions opt;
-    opt.out_dir = out;
-    opt.jobs = jobs;
-    opt.isolate = !in_process;
-    opt.progress = !quiet;
-    const bench::RunFn fn = [](const bench::BenchTask& t) {
-      PlanQuery q;
-      q.world = t.world_data;
-      q.start = t.start;
-      q.goal = t.goal;
-      q.termination = t.termination;
-      q.seed = t.seed;
-      q.params = t.params;
-      return run_planner(t.planner, q);
-    };
-    const bench::BenchOutcome o = bench::run_bench(suite.config, suite.tasks, fn, opt);
-    std::printf("%zu runs (%d resumed, %d run now in %.1f s), %s, time limit %g s, jobs %d%s\n",
-                o.rows.size(), o.resumed, o.ran, o.seconds, anytime ? "anytime" : "first solution",
-                time_limit, jobs, in_process ? ", in-process" : "");
-    std::fputs(bench::format_summary(bench::summarize(o.rows)).c_str(), stdout);
-    int errors = 0;
-    for (const auto& r : o.rows)
-      if (!r.error.empty()) ++errors;
-    if (errors) std::printf("%d runs ended in an error (see the error column)\n", errors);
-    std::printf("wrote %s/{rows.csv,rows.jsonl,config.json,summary.txt,ompl.log}\n", out.c_str());
+    const bench::BenchOutcome out = run_spec(spec, o.out, o);
+    std::printf("%zu runs (%d resumed, %d run now in %.1f s), %s, time limit %g s, jobs %d%s\n", out.rows.size(),
+                out.resumed, out.ran, out.seconds, o.anytime ? "anytime" : "first solution", o.time_limit, o.jobs,
+                o.in_process ? ", in-process" : "");
+    std::fputs(bench::format_summary(bench::summarize(out.rows)).c_str(), stdout);
+    print_errors(out.rows);
+    std::printf("wrote %s/{rows.csv,rows.jsonl,config.json,summary.txt,ompl.log}\n", o.out.c_str());
   });
 }
 

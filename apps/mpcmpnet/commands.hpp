@@ -9,6 +9,8 @@ namespace mpcmpnet::cli {
 
 // Exit code of the command that ran (verify sets 1 for an invalid plan, plan for a failure).
 extern int exit_code;
+// The command line as typed (for records such as a bench suite's suite.json).
+extern std::string command_line;
 
 // Subcommands register themselves: a file defines `static const Registrar reg(order, fn);` and
 // main() adds every registered subcommand in `order`, so new commands need no edit elsewhere.

@@ -10,6 +10,7 @@
 namespace mpcmpnet::cli {
 
 int exit_code = 0;
+std::string command_line;
 
 namespace {
 std::vector<std::pair<int, RegisterFn>>& registry() {
@@ -67,6 +68,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "mpcmpnet 0.1.0");
   mpcmpnet::cli::register_all(app);
+  for (int i = 0; i < argc; ++i)
+    mpcmpnet::cli::command_line += (i ? " " : "") + std::string(i ? argv[i] : "mpcmpnet");
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

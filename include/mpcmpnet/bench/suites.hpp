@@ -1,0 +1,37 @@
+#pragma once
+// The standard benchmark suites behind `mpcmpnet bench --suite NAME` (SPEC §9, §10;
+// docs/RESULTS.md). A suite is a list of parts, one per (system, planner), because planners are
+// measured under different conditions: the MPC-MPNet planners stop at their first solution; SST
+// and OMPL's SST run anytime until they reach factor × the expert cost (the paper's SST time)
+// and also report their time to first solution. Each part is an ordinary bench results folder
+// (OUT/<system>/<planner>), so every part resumes on its own.
+#include <string>
+#include <vector>
+
+#include "mpcmpnet/bench/bench.hpp"
+
+namespace mpcmpnet::bench {
+
+struct SuitePart {
+  std::string system, planner;
+  std::string subdir;  // relative to the suite's results folder
+  SuiteSpec spec;
+};
+
+struct SuiteRoots {
+  std::string worlds = "data/worlds";  // <worlds>/<system>/world_XX.json
+  std::string data = "data";           // <data>/<system>: expert dataset, test records
+};
+
+// "paper": every test problem of the 10 seen and 2 unseen worlds; SPEC §10's time limits
+// (MP-Path 50 s, car 100 s, quadrotor 500 s; MP-Tree 50 s; SST anytime until ≤ 1.2× (quadrotor
+// 1.4×) the expert cost, capped at 100 s, quadrotor 500 s).
+// "quick": the same shape on the first test problem of seen worlds 0–3 and unseen worlds 10–11,
+// with 10 s for the learned planners and a 20 s cap for SST (≤ 15 min on 2 cores).
+std::vector<std::string> suite_names();
+std::vector<std::string> suite_planners(const std::string& suite);
+// Parts for `systems` (in that order) × the suite's planners. Throws Error for an unknown suite.
+std::vector<SuitePart> make_suite(const std::string& suite, const std::vector<std::string>& systems,
+                                  const SuiteRoots& roots);
+
+}  // namespace mpcmpnet::bench
