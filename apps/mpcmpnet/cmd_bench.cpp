@@ -53,7 +53,8 @@ bool is_learned(const std::string& planner) { return planner.rfind("mpnet", 0) =
 
 // Runs one bench folder. Plans of solved runs on problems with id < save_plans are written to
 // OUT/plans/ (for pictures and for checking them with `mpcmpnet verify`).
-bench::BenchOutcome run_spec(const bench::SuiteSpec& spec, const std::string& out, const BenchCli& o) {
+bench::BenchOutcome run_spec(const bench::SuiteSpec& spec, const std::string& out, const BenchCli& o,
+                             int jobs) {
   const bench::Suite suite = bench::build_suite(spec);
   // Fail fast on a bad start/goal instead of recording it once per planner and seed.
   for (const auto& t : suite.tasks) {
@@ -63,7 +64,7 @@ bench::BenchOutcome run_spec(const bench::SuiteSpec& spec, const std::string& ou
   }
   bench::RunOptions opt;
   opt.out_dir = out;
-  opt.jobs = o.jobs;
+  opt.jobs = jobs;
   opt.isolate = !o.in_process;
   opt.progress = !o.quiet;
   const Json worlds_by_system = suite.config.at("conditions").at("worlds");
@@ -158,6 +159,7 @@ void run_suite(BenchCli& o, CLI::App* c) {
       continue;
     }
     if (c->count("--time-limit")) part.spec.time_limit_s = o.time_limit;
+    if (c->count("--jobs") || part.jobs == 0) part.jobs = o.jobs;
     parts.push_back(std::move(part));
   }
   for (const auto& s : skipped) std::printf("skipped %s\n", s.c_str());
@@ -172,7 +174,6 @@ void run_suite(BenchCli& o, CLI::App* c) {
   info["host"] = first_line_of("hostname 2>/dev/null");
   info["cpu"] = cpu_model();
   info["cores"] = static_cast<int>(std::thread::hardware_concurrency());
-  info["jobs"] = o.jobs;
   info["date"] = first_line_of("date -u +%Y-%m-%dT%H:%M:%SZ");
   Json jparts = Json::array();
   for (const auto& p : parts)
@@ -180,6 +181,7 @@ void run_suite(BenchCli& o, CLI::App* c) {
                       {"planner", p.planner},
                       {"folder", p.subdir},
                       {"time_limit_s", p.spec.time_limit_s},
+                      {"jobs", p.jobs},
                       {"mode", p.spec.anytime ? "anytime, stop at reference" : "first solution"}});
   info["parts"] = jparts;
   info["skipped"] = skipped;
@@ -190,14 +192,15 @@ void run_suite(BenchCli& o, CLI::App* c) {
   for (std::size_t i = 0; i < parts.size(); ++i) {
     const auto& p = parts[i];
     if (!o.quiet)
-      std::fprintf(stderr, "[%zu/%zu] %s %s (%s, %g s)\n", i + 1, parts.size(), p.system.c_str(), p.planner.c_str(),
-                   p.spec.anytime ? "anytime to reference" : "first solution", p.spec.time_limit_s);
-    const auto outcome = run_spec(p.spec, (fs::path(o.out) / p.subdir).string(), o);
+      std::fprintf(stderr, "[%zu/%zu] %s %s (%s, %g s, jobs %d)\n", i + 1, parts.size(), p.system.c_str(),
+                   p.planner.c_str(), p.spec.anytime ? "anytime to reference" : "first solution", p.spec.time_limit_s,
+                   p.jobs);
+    const auto outcome = run_spec(p.spec, (fs::path(o.out) / p.subdir).string(), o, p.jobs);
     seconds += outcome.seconds;
     all.insert(all.end(), outcome.rows.begin(), outcome.rows.end());
   }
-  std::printf("suite %s: %zu runs in %zu folders (%.1f s this invocation), jobs %d\n", o.suite.c_str(), all.size(),
-              parts.size(), seconds, o.jobs);
+  std::printf("suite %s: %zu runs in %zu folders (%.1f s this invocation)\n", o.suite.c_str(), all.size(),
+              parts.size(), seconds);
   std::fputs(bench::format_summary(bench::summarize(all)).c_str(), stdout);
   print_errors(all);
   std::printf("wrote %s/suite.json and %s/<system>/<planner>/; report: mpcmpnet report %s --out docs/RESULTS.md\n",
@@ -232,7 +235,7 @@ void register_bench(CLI::App& app) {
                 "record the time to reach <= factor x reference cost (default: 1.2, quadrotor 1.4)");
   c->add_flag("--stop-at-reference", o.stop_at_reference,
               "with --anytime: stop a run once it reaches factor x reference cost");
-  c->add_option("--jobs", o.jobs, "concurrent runs, each single-threaded")->capture_default_str();
+  c->add_option("--jobs", o.jobs, "concurrent runs (with --suite: mpnet-tree parts run one at a time on all cores unless --jobs is given)")->capture_default_str();
   c->add_option("--out", o.out, "results folder (created; an existing one is resumed)");
   c->add_option("--params", o.params,
                 "planner parameters, PLANNER=JSON, e.g. 'sst={\"goal_bias\":0.05}' (repeatable)");
@@ -284,7 +287,7 @@ void register_bench(CLI::App& app) {
       if (!j.is_object()) fail("--params", p.substr(0, eq) + ": must be a JSON object");
       spec.params[p.substr(0, eq)] = j;
     }
-    const bench::BenchOutcome out = run_spec(spec, o.out, o);
+    const bench::BenchOutcome out = run_spec(spec, o.out, o, o.jobs);
     std::printf("%zu runs (%d resumed, %d run now in %.1f s), %s, time limit %g s, jobs %d%s\n", out.rows.size(),
                 out.resumed, out.ran, out.seconds, o.anytime ? "anytime" : "first solution", o.time_limit, o.jobs,
                 o.in_process ? ", in-process" : "");

@@ -74,6 +74,22 @@ grep -q "</svg>" "$tmp/plan.svg" && ok || bad "render: not an SVG"
 expect 0 "wrote" -- "$bin" render --world "$W/quadrotor/world_03.json" --out "$tmp/q.png"
 [ "$(head -c 4 "$tmp/q.png" | od -An -c | tr -d ' ')" = "211PNG" ] && ok || bad "render: not a PNG"
 
+# Report: tables and box plots from a results folder; a missing folder is one error line.
+expect 0 "wrote" -- "$bin" report "$root/tests/data/results_fixture" --out "$tmp/report/RESULTS.md"
+grep -q "Table I" "$tmp/report/RESULTS.md" && ok || bad "report: no Table I"
+grep -q "</svg>" "$tmp/report/results/time_acrobot.svg" && ok || bad "report: no box plot SVG"
+expect 2 "no such folder" -- "$bin" report /nonexistent
+
+# Standard suites: a tiny quick suite (SST only, short limit) writes suite.json, per-part folders
+# and plans; flags the suite fixes are refused.
+expect 2 "unknown suite 'huge'" -- "$bin" bench --suite huge --out "$tmp/suite_x"
+expect 2 "not used with --suite" -- "$bin" bench --suite quick --worlds "$W/acrobot" --out "$tmp/suite_x"
+(cd "$root" && "$bin" bench --suite quick --systems acrobot --planners sst --time-limit 2 --out "$tmp/suite_q" --quiet >"$tmp/out" 2>"$tmp/err") \
+  && ok || bad "bench --suite quick: $(head -c 300 "$tmp/err")"
+[ -s "$tmp/suite_q/suite.json" ] && [ "$(wc -l <"$tmp/suite_q/acrobot/sst/rows.jsonl")" = 6 ] && ok || bad "quick suite: suite.json or 6 acrobot sst rows missing"
+p=$(ls "$tmp"/suite_q/acrobot/sst/plans/*.json 2>/dev/null | head -1)
+(cd "$root" && [ -n "$p" ] && "$bin" verify --plan "$p" >/dev/null) && ok || bad "quick suite: saved plan missing or not valid"
+
 # Steering.
 expect 0 '"valid"' -- "$bin" steer --world "$W/acrobot/world_00.json" --start 0,0,0,0 --target 0.5,0.3,2,1 --seed 3
 expect 2 "" -- "$bin" steer --world "$W/car/world_00.json" --start 0,0 --target 1,1,0

@@ -16,6 +16,9 @@ struct SuitePart {
   std::string system, planner;
   std::string subdir;  // relative to the suite's results folder
   SuiteSpec spec;
+  // Concurrent runs: 1 for mpnet-tree, whose batched steering uses every core in one query
+  // (the paper's protocol: one query at a time); 0 = the caller's choice (one run per core).
+  int jobs = 0;
 };
 
 struct SuiteRoots {

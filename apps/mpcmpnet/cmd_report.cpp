@@ -1,0 +1,56 @@
+// mpcmpnet report RESULTS_DIR [--out FILE.md]: bench results → markdown tables in the paper's
+// layout, SVG box plots and example plans (docs/BENCHMARKS.md, "Reports").
+#include <cstdio>
+#include <filesystem>
+
+#include "commands.hpp"
+#include "mpcmpnet/bench/results_report.hpp"
+#include "mpcmpnet/core/error.hpp"
+
+namespace mpcmpnet::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+void register_report(CLI::App& app) {
+  auto* c = app.add_subcommand(
+      "report",
+      "Markdown report from bench results: Tables I and II, path costs, box plots, example plans");
+  static std::string dir, out, images, title;
+  static bool no_plots = false, no_plans = false;
+  c->add_option("RESULTS_DIR", dir,
+                "folder holding bench results folders (at any depth) and optionally suite.json")
+      ->required();
+  c->add_option("--out", out, "markdown file to write (default: RESULTS_DIR/RESULTS.md)");
+  c->add_option("--images", images, "folder for the SVG images (default: results/ next to --out)");
+  c->add_option("--title", title, "report title");
+  c->add_flag("--no-plots", no_plots, "no box plots");
+  c->add_flag("--no-plans", no_plans, "no example plans");
+  c->callback([] {
+    const bench::ReportInput input = bench::load_results(dir);
+    if (out.empty()) out = (fs::path(dir) / "RESULTS.md").string();
+    if (images.empty()) images = (fs::path(out).parent_path() / "results").string();
+    bench::ReportOptions options;
+    if (!title.empty()) options.title = title;
+    options.images_link = bench::relative_link(out, images);
+    options.plots = !no_plots;
+    options.example_plans = !no_plans;
+    const bench::Report report = bench::build_report(input, options);
+    for (const auto& w : report.warnings)
+      std::fprintf(stderr, "mpcmpnet report: warning: %s\n", w.c_str());
+    bench::write_report(report, out, images);
+    std::size_t rows = 0;
+    for (const auto& f : input.folders) rows += f.rows.size();
+    std::printf("wrote %s (%zu runs from %zu folders)", out.c_str(), rows, input.folders.size());
+    if (!report.images.empty())
+      std::printf(" and %zu images in %s", report.images.size(), images.c_str());
+    std::printf("\n");
+  });
+}
+
+const Registrar registrar(95, register_report);
+
+}  // namespace
+
+}  // namespace mpcmpnet::cli

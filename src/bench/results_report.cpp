@@ -1,0 +1,1110 @@
+// `mpcmpnet report`: results folders → markdown tables in the paper's layout, SVG box plots and
+// example plans (docs/BENCHMARKS.md, "Reports").
+#include "mpcmpnet/bench/results_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "mpcmpnet/core/error.hpp"
+#include "mpcmpnet/plan/plan.hpp"
+#include "mpcmpnet/viz/render.hpp"
+
+namespace mpcmpnet::bench {
+
+namespace fs = std::filesystem;
+
+// ---- loading -----------------------------------------------------------------------------------
+namespace {
+
+// Like read_rows, but never writes: a torn last line (no newline) is skipped, not truncated away,
+// because a report may run while a bench is still appending to the file.
+std::vector<BenchRow> read_rows_readonly(const std::string& path, bool& dropped_torn_line) {
+  const std::string text = read_text_file(path);
+  std::vector<BenchRow> rows;
+  std::size_t pos = 0;
+  int line_no = 0;
+  while (pos < text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    ++line_no;
+    if (nl == std::string::npos) {
+      dropped_torn_line = true;
+      break;
+    }
+    const std::string line = text.substr(pos, nl - pos);
+    pos = nl + 1;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = path + ":" + std::to_string(line_no);
+    Json j;
+    try {
+      j = Json::parse(line);
+    } catch (const std::exception& e) {
+      fail(where, std::string("malformed JSON: ") + e.what());
+    }
+    rows.push_back(row_from_json(j, where));
+  }
+  return rows;
+}
+
+}  // namespace
+
+ReportInput load_results(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) fail(dir, "no such folder");
+  ReportInput in;
+  in.dir = dir;
+  const fs::path suite = fs::path(dir) / "suite.json";
+  if (fs::is_regular_file(suite, ec)) in.suite = read_json_file(suite.string());
+
+  std::vector<fs::path> found;
+  auto it =
+      fs::recursive_directory_iterator(dir, fs::directory_options::skip_permission_denied, ec);
+  if (ec) fail(dir, "cannot list: " + ec.message());
+  for (; it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (ec) fail(dir, "cannot list: " + ec.message());
+    if (it->path().filename() == "rows.jsonl" && it->is_regular_file(ec))
+      found.push_back(it->path());
+  }
+  if (found.empty()) fail("", "no rows.jsonl under " + dir);
+
+  std::size_t total = 0;
+  for (const auto& rows_path : found) {
+    ResultsFolder f;
+    const fs::path folder = rows_path.parent_path();
+    f.path = folder.string();
+    f.name = folder.lexically_relative(fs::path(dir)).generic_string();
+    if (f.name.empty()) f.name = ".";
+    f.rows = read_rows_readonly(rows_path.string(), f.dropped_torn_line);
+    const fs::path config = folder / "config.json";
+    if (fs::is_regular_file(config, ec)) f.config = read_json_file(config.string());
+    const fs::path plans = folder / "plans";
+    if (fs::is_directory(plans, ec))
+      for (const auto& e : fs::directory_iterator(plans, ec))
+        if (e.path().extension() == ".json" && e.is_regular_file(ec))
+          f.plan_files.push_back(e.path().string());
+    std::sort(f.plan_files.begin(), f.plan_files.end());
+    total += f.rows.size();
+    in.folders.push_back(std::move(f));
+  }
+  std::sort(in.folders.begin(), in.folders.end(),
+            [](const ResultsFolder& a, const ResultsFolder& b) { return a.name < b.name; });
+  if (total == 0)
+    fail("", "no rows in the " + std::to_string(found.size()) + " rows.jsonl file(s) under " + dir);
+  return in;
+}
+
+// ---- numbers and markdown ----------------------------------------------------------------------
+namespace {
+
+constexpr const char* kDash = "–";
+
+// Times and costs (seconds): 2 decimals from 1 up, 3 significant digits below.
+std::string fmt_num(double x) {
+  if (!std::isfinite(x)) return kDash;
+  const double a = std::fabs(x);
+  int decimals = 2;
+  if (a > 0 && a < 1) {
+    const int exponent = static_cast<int>(std::floor(std::log10(a)));
+    decimals = std::clamp(2 - exponent, 3, 9);
+    // 0.09996 rounds to 0.1000: one digit fewer keeps 3 significant digits.
+    const double scale = std::pow(10.0, decimals);
+    if (std::round(a * scale) / scale >= std::pow(10.0, exponent + 1)) --decimals;
+    if (std::round(a * std::pow(10.0, decimals)) >= std::pow(10.0, decimals)) decimals = 2;
+  }
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
+  return buf;
+}
+
+std::string mean_pm_std(const Stat& s) {
+  if (s.n == 0) return kDash;
+  return fmt_num(s.mean) + " ± " + fmt_num(s.std);
+}
+
+std::string fraction(int k, int n) {
+  if (n == 0) return kDash;
+  const double pct = 100.0 * k / n;
+  // Whole percents, but never "100 %" for 249/250 nor "0 %" for 1/300.
+  const bool rounds_to_end = (k != n && pct > 99.5) || (k != 0 && pct < 0.5);
+  const double shown = rounds_to_end ? std::clamp(pct, 0.1, 99.9) : pct;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%d/%d = %.*f %%", k, n, rounds_to_end ? 1 : 0, shown);
+  return buf;
+}
+
+// "seen (unseen)"; one dash when both are missing.
+std::string seen_unseen(const std::string& seen, const std::string& unseen) {
+  if (seen == kDash && unseen == kDash) return kDash;
+  return seen + " (" + unseen + ")";
+}
+
+std::string md_cell(std::string s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '|') out += '\\';
+    if (c == '\n') c = ' ';
+    out += c;
+  }
+  return out;
+}
+
+std::string md_table(const std::vector<std::string>& header,
+                     const std::vector<std::vector<std::string>>& rows) {
+  std::ostringstream o;
+  o << "|";
+  for (const auto& h : header) o << " " << md_cell(h) << " |";
+  o << "\n|";
+  for (std::size_t i = 0; i < header.size(); ++i) o << "---|";
+  o << "\n";
+  for (const auto& r : rows) {
+    o << "|";
+    for (const auto& c : r) o << " " << md_cell(c) << " |";
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::string json_text(const Json& j) {
+  return j.is_string() ? j.get<std::string>() : j.dump();
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+// ---- labels and orders -------------------------------------------------------------------------
+const std::vector<std::string> kPaperSystems = {"acrobot", "cartpole", "quadrotor", "car"};
+const std::vector<std::string> kKnownPlanners = {"mpnet-path", "mpnet-tree", "mpnet-path-nod",
+                                                 "sst",        "ompl-sst",   "ompl-rrt"};
+// Rows Table I always shows (the paper's methods), with dashes where there is no data.
+const std::vector<std::string> kCorePlanners = {"mpnet-path", "mpnet-tree", "sst"};
+
+std::string planner_label(const std::string& planner) {
+  static const std::map<std::string, std::string> labels = {{"mpnet-path", "MP-Path"},
+                                                            {"mpnet-tree", "MP-Tree"},
+                                                            {"mpnet-path-nod", "MP-Path w/o D"},
+                                                            {"sst", "SST"},
+                                                            {"ompl-sst", "OMPL SST"},
+                                                            {"ompl-rrt", "OMPL RRT"}};
+  const auto it = labels.find(planner);
+  return it == labels.end() ? planner : it->second;
+}
+
+std::string system_label(const std::string& system) {
+  return system == "cartpole" ? "cart-pole" : system;
+}
+
+// Planners whose paper time is the time to reach factor × the expert cost.
+bool is_anytime_baseline(const std::string& planner) {
+  return planner == "sst" || planner == "ompl-sst";
+}
+
+// SPEC §9 (the paper's Table I and II), copied verbatim: seen (unseen), GTX 1080 + i7 ×8.
+struct PaperRow {
+  const char* method;
+  const char* cells[4];  // acrobot, cart-pole, quadrotor, car
+};
+constexpr PaperRow kPaperTableI[] = {
+    {"MP-Path",
+     {"5.09±6.87 (9.88±8.70)", "4.74±7.37 (7.93±9.13)", "0.46±2.12 (0.41±1.12)",
+      "8.96±12.33 (19.10±21.25)"}},
+    {"MP-Tree",
+     {"4.19±6.03 (6.13±7.90)", "4.43±6.07 (4.36±5.55)", "2.26±3.26 (1.78±2.45)",
+      "7.51±8.72 (8.40±11.48)"}},
+    {"SST (to ≤1.2× expert)",
+     {"28.32±20.53 (21.37±23.02)", "14.99±14.29 (12.21±10.11)", "143.69±143.43 (251.03±197.83)",
+      "41.69±70.31 (28.16±40.00)"}},
+    {"MP-Path w/o D", {"8.14±10.37", "5.43±8.59", "0.81±4.11", "13.29±13.36"}},
+};
+constexpr const char* kPaperSuccess = "MP-Tree 90–100 %, MP-Path 85–95 %";
+constexpr const char* kPaperHardware = "GTX 1080 + i7×8";
+
+std::string paper_seen_time(const std::string& planner, const std::string& system) {
+  const auto col = std::find(kPaperSystems.begin(), kPaperSystems.end(), system);
+  if (col == kPaperSystems.end()) return kDash;
+  const char* method = planner == "mpnet-path"       ? "MP-Path"
+                       : planner == "mpnet-path-nod" ? "MP-Path w/o D"
+                                                     : "";
+  for (const auto& row : kPaperTableI)
+    if (std::string(row.method) == method) {
+      const std::string cell = row.cells[col - kPaperSystems.begin()];
+      return cell.substr(0, cell.find(" ("));
+    }
+  return kDash;
+}
+
+// ---- the rows, indexed -------------------------------------------------------------------------
+enum class Split { kSeen, kUnseen };
+bool in_split(const BenchRow& r, Split s) {
+  return (r.world >= 10) == (s == Split::kUnseen);
+}
+
+enum class TimeMetric { kFirstSolution, kToReference };
+
+struct Method {
+  std::string planner;
+  TimeMetric metric = TimeMetric::kFirstSolution;
+  std::string label;
+};
+
+struct TimeSample {
+  int runs = 0, successes = 0;
+  std::vector<double> times;  // over successes
+};
+
+struct Data {
+  const ReportInput* input = nullptr;
+  std::vector<const BenchRow*> rows;
+  std::map<const BenchRow*, const ResultsFolder*> folder_of;
+  std::vector<std::string> systems;                       // paper order, then others sorted
+  std::vector<std::string> planners;                      // known order, then others sorted
+  std::set<std::pair<std::string, std::string>> present;  // (system, planner) with rows
+
+  bool has(const std::string& system, const std::string& planner) const {
+    return present.count({system, planner}) > 0;
+  }
+  template <class Fn>
+  void each(const std::string& planner, const std::string& system, Fn fn) const {
+    for (const BenchRow* r : rows)
+      if (r->planner == planner && r->system == system) fn(*r);
+  }
+};
+
+Data index_rows(const ReportInput& in) {
+  Data d;
+  d.input = &in;
+  std::set<std::string> systems, planners;
+  for (const auto& f : in.folders)
+    for (const auto& r : f.rows) {
+      d.rows.push_back(&r);
+      d.folder_of[&r] = &f;
+      systems.insert(r.system);
+      planners.insert(r.planner);
+      d.present.insert({r.system, r.planner});
+    }
+  d.systems = kPaperSystems;
+  for (const auto& s : systems)
+    if (std::find(kPaperSystems.begin(), kPaperSystems.end(), s) == kPaperSystems.end())
+      d.systems.push_back(s);
+  for (const auto& p : kKnownPlanners)
+    if (planners.count(p)) d.planners.push_back(p);
+  for (const auto& p : planners)
+    if (std::find(kKnownPlanners.begin(), kKnownPlanners.end(), p) == kKnownPlanners.end())
+      d.planners.push_back(p);
+  return d;
+}
+
+TimeSample time_sample(const Data& d, const Method& m, const std::string& system, Split split) {
+  TimeSample s;
+  d.each(m.planner, system, [&](const BenchRow& r) {
+    if (!in_split(r, split)) return;
+    if (m.metric == TimeMetric::kToReference) {
+      // Only a run with an expert cost can reach (or miss) the reference.
+      if (!std::isfinite(r.reference_cost)) return;
+      ++s.runs;
+      if (std::isfinite(r.time_to_reference)) {
+        ++s.successes;
+        s.times.push_back(r.time_to_reference);
+      }
+    } else {
+      ++s.runs;
+      if (r.success) {
+        ++s.successes;
+        if (std::isfinite(r.time_to_first_solution)) s.times.push_back(r.time_to_first_solution);
+      }
+    }
+  });
+  return s;
+}
+
+std::vector<double> costs(const Data& d, const std::string& planner, const std::string& system,
+                          Split split) {
+  std::vector<double> v;
+  d.each(planner, system, [&](const BenchRow& r) {
+    if (in_split(r, split) && r.success && std::isfinite(r.final_cost)) v.push_back(r.final_cost);
+  });
+  return v;
+}
+
+std::vector<double> cost_ratios(const Data& d, const std::string& planner,
+                                const std::string& system, Split split) {
+  std::vector<double> v;
+  d.each(planner, system, [&](const BenchRow& r) {
+    if (in_split(r, split) && r.success && std::isfinite(r.final_cost) &&
+        std::isfinite(r.reference_cost) && r.reference_cost > 0)
+      v.push_back(r.final_cost / r.reference_cost);
+  });
+  return v;
+}
+
+// The reference factor a folder used for a system: config.json's "spec" or a number.
+std::optional<double> reference_factor(const ResultsFolder& f, const std::string& system) {
+  if (!f.config.is_object() || !f.config.contains("conditions")) return std::nullopt;
+  const Json& c = f.config["conditions"];
+  if (!c.contains("reference_factor")) return std::nullopt;
+  const Json& rf = c["reference_factor"];
+  if (rf.is_number()) return rf.get<double>();
+  if (rf.is_string() && rf.get<std::string>() == "spec") return default_reference_factor(system);
+  return std::nullopt;
+}
+
+std::string condition_text(const ResultsFolder& f, const char* key) {
+  if (!f.config.is_object() || !f.config.contains("conditions") ||
+      !f.config["conditions"].contains(key))
+    return "?";
+  return json_text(f.config["conditions"][key]);
+}
+
+// Folders (name → factor per system) behind the to-reference rows.
+struct ReferenceInfo {
+  std::map<std::string, std::set<std::string>> factors_by_system;  // "1.2", "?"
+  bool all_spec = true;
+  std::set<std::string> first_solution_folders;
+};
+
+std::string factor_text(double f) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", f);
+  return buf;
+}
+
+ReferenceInfo reference_info(const Data& d) {
+  ReferenceInfo info;
+  std::set<std::pair<const ResultsFolder*, std::string>> seen;
+  for (const BenchRow* r : d.rows) {
+    if (!is_anytime_baseline(r->planner)) continue;
+    const ResultsFolder* f = d.folder_of.at(r);
+    if (!seen.insert({f, r->system}).second) continue;
+    const auto factor = reference_factor(*f, r->system);
+    info.factors_by_system[r->system].insert(factor ? factor_text(*factor) : "?");
+    if (!factor || std::fabs(*factor - default_reference_factor(r->system)) > 1e-12)
+      info.all_spec = false;
+    if (condition_text(*f, "mode") == "first-solution") info.first_solution_folders.insert(f->name);
+  }
+  return info;
+}
+
+// The paper's planners always (dashes where there is no data), then whatever else has rows, in
+// the known order, unknown planners last.
+std::vector<std::string> report_planners(const Data& d) {
+  std::vector<std::string> planners = kCorePlanners;
+  for (const auto& p : d.planners)
+    if (std::find(planners.begin(), planners.end(), p) == planners.end()) planners.push_back(p);
+  auto rank = [](const std::string& p) {
+    return std::find(kKnownPlanners.begin(), kKnownPlanners.end(), p) - kKnownPlanners.begin();
+  };
+  std::stable_sort(planners.begin(), planners.end(),
+                   [&](const std::string& a, const std::string& b) { return rank(a) < rank(b); });
+  return planners;
+}
+
+// Table I's rows: SST and OMPL SST twice (to the reference, and to the first solution).
+std::vector<Method> table_methods(const Data& d, const ReferenceInfo& ref) {
+  const std::vector<std::string> planners = report_planners(d);
+  const std::string to_ref = ref.all_spec ? " (to ≤1.2× expert)" : " (to reference)";
+  std::vector<Method> out;
+  for (const auto& p : planners) {
+    if (is_anytime_baseline(p)) {
+      out.push_back({p, TimeMetric::kToReference, planner_label(p) + to_ref});
+      out.push_back({p, TimeMetric::kFirstSolution, planner_label(p) + " (first solution)"});
+    } else {
+      out.push_back({p, TimeMetric::kFirstSolution, planner_label(p)});
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> system_header(const Data& d, const std::string& first) {
+  std::vector<std::string> h = {first};
+  for (const auto& s : d.systems) h.push_back(system_label(s));
+  return h;
+}
+
+// ---- sections ----------------------------------------------------------------------------------
+std::string setup_section(const Data& d) {
+  const ReportInput& in = *d.input;
+  std::ostringstream o;
+  o << "## Setup\n\n";
+  o << "- Results: `" << in.dir << "`, " << d.rows.size() << " runs in " << in.folders.size()
+    << " folder(s).\n";
+  if (in.suite.is_object()) {
+    const Json& s = in.suite;
+    static const std::vector<std::pair<std::string, std::string>> known = {
+        {"suite", "Suite"},
+        {"commit", "Commit"},
+        {"date", "Date"},
+        {"host", "Host"},
+        {"cpu", "CPU"},
+        {"cores", "Cores"},
+        {"jobs", "Jobs (concurrent runs)"}};
+    for (const auto& [key, label] : known)
+      if (s.contains(key)) o << "- " << label << ": " << json_text(s[key]) << "\n";
+    for (const auto& [key, value] : s.items()) {
+      const bool shown =
+          std::any_of(known.begin(), known.end(), [&](const auto& k) { return k.first == key; });
+      if (shown || key == "command" || key == "commands" || key == "parts" || key == "skipped")
+        continue;
+      o << "- " << key << ": " << json_text(value) << "\n";
+    }
+    if (s.contains("skipped") && s["skipped"].is_array() && !s["skipped"].empty()) {
+      o << "- Skipped by the suite: ";
+      for (std::size_t i = 0; i < s["skipped"].size(); ++i)
+        o << (i ? "; " : "") << json_text(s["skipped"][i]);
+      o << ".\n";
+    }
+    std::vector<std::string> commands;
+    if (s.contains("command")) commands.push_back(json_text(s["command"]));
+    if (s.contains("commands") && s["commands"].is_array())
+      for (const auto& c : s["commands"]) commands.push_back(json_text(c));
+    if (!commands.empty()) {
+      o << "\nCommand" << (commands.size() > 1 ? "s" : "") << ":\n\n```\n";
+      for (const auto& c : commands) o << c << "\n";
+      o << "```\n";
+    }
+  } else {
+    o << "- No suite.json: hardware, commit and command are not recorded.\n";
+  }
+
+  o << "\nConditions per results folder (config.json):\n\n";
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& f : in.folders) {
+    std::set<std::string> systems, planners;
+    for (const auto& r : f.rows) {
+      systems.insert(r.system);
+      planners.insert(r.planner);
+    }
+    auto join = [](const std::set<std::string>& v) {
+      std::string s;
+      for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+      return s.empty() ? std::string(kDash) : s;
+    };
+    std::string stop = condition_text(f, "stop_at_reference");
+    rows.push_back({"`" + f.name + "`", std::to_string(f.rows.size()), join(systems),
+                    join(planners), condition_text(f, "mode"), condition_text(f, "time_limit_s"),
+                    condition_text(f, "reference_factor"), stop, condition_text(f, "problems")});
+  }
+  o << md_table({"folder", "runs", "systems", "planners", "mode", "time limit s",
+                 "reference factor", "stop at reference", "problems"},
+                rows);
+
+  o << "\nSeen worlds: ids 0–9; unseen: ids ≥ 10. Times and costs in seconds; mean ± std (sample "
+       "standard deviation) over successful runs; – = no data.\n";
+  std::map<std::string, int> keys;
+  for (const BenchRow* r : d.rows) ++keys[r->key()];
+  int repeated = 0;
+  for (const auto& [k, n] : keys)
+    if (n > 1) ++repeated;
+  if (repeated)
+    o << "\nNote: " << repeated
+      << " run key(s) (system/planner/world/problem/seed) appear in more than one folder; every "
+         "copy is counted.\n";
+  for (const auto& f : in.folders)
+    if (f.dropped_torn_line)
+      o << "\nNote: `" << f.name << "/rows.jsonl` ends in an incomplete line (a bench still "
+        << "running or interrupted); it was skipped.\n";
+  return o.str();
+}
+
+std::string table_one_section(const Data& d, const std::vector<Method>& methods,
+                              const ReferenceInfo& ref) {
+  std::ostringstream o;
+  o << "## Table I: planning time\n\n";
+  o << "Planning time in seconds, mean ± std over successful runs on seen worlds (unseen worlds in "
+       "parentheses). MPC-MPNet planners (MP-*) and \"first solution\" rows: time to the first "
+       "solution. \"to ≤ k× expert\" rows (the paper's SST time): time until the solution cost "
+       "first "
+       "drops to ≤ k × the expert (reference) cost; success there means reaching it, over runs "
+       "with an "
+       "expert cost.\n\n";
+  std::vector<std::vector<std::string>> means, medians, success;
+  for (const auto& m : methods) {
+    std::vector<std::string> mr = {m.label}, dr = {m.label}, sr = {m.label};
+    for (const auto& sys : d.systems) {
+      const TimeSample seen = time_sample(d, m, sys, Split::kSeen);
+      const TimeSample unseen = time_sample(d, m, sys, Split::kUnseen);
+      const Stat a = describe(seen.times), b = describe(unseen.times);
+      mr.push_back(seen_unseen(mean_pm_std(a), mean_pm_std(b)));
+      dr.push_back(seen_unseen(fmt_num(a.median), fmt_num(b.median)));
+      sr.push_back(seen_unseen(fraction(seen.successes, seen.runs),
+                               fraction(unseen.successes, unseen.runs)));
+    }
+    means.push_back(mr);
+    medians.push_back(dr);
+    success.push_back(sr);
+  }
+  o << md_table(system_header(d, "method"), means);
+  if (!ref.factors_by_system.empty()) {
+    o << "\nReference factor k (config.json `reference_factor`):";
+    bool first = true;
+    for (const auto& sys : d.systems) {
+      const auto it = ref.factors_by_system.find(sys);
+      if (it == ref.factors_by_system.end()) continue;
+      std::string f;
+      for (const auto& x : it->second) f += (f.empty() ? "" : "/") + x;
+      o << (first ? " " : ", ") << system_label(sys) << " " << f << "×";
+      first = false;
+    }
+    o << ".\n";
+  }
+  if (!ref.first_solution_folders.empty()) {
+    o << "\nCaution: ";
+    bool first = true;
+    for (const auto& f : ref.first_solution_folders) {
+      o << (first ? "" : ", ") << "`" << f << "`";
+      first = false;
+    }
+    o << " ran SST in first-solution mode, where a run records a time to reference only when its "
+         "first "
+         "solution already meets it; the \"to reference\" rows there understate what SST reaches "
+         "when "
+         "run on (`bench --anytime --stop-at-reference`).\n";
+  }
+  o << "\nMedian planning time (s) over successful runs, seen (unseen):\n\n";
+  o << md_table(system_header(d, "method"), medians);
+  o << "\nSuccess rate, seen (unseen):\n\n";
+  o << md_table(system_header(d, "method"), success);
+
+  o << "\nTable I as published, paper (" << kPaperHardware
+    << "): mean ± std s, seen (unseen), from SPEC §9:\n\n";
+  std::vector<std::vector<std::string>> paper;
+  for (const auto& row : kPaperTableI) {
+    std::vector<std::string> r = {std::string(row.method) + " — paper"};
+    for (const auto& sys : d.systems) {
+      const auto col = std::find(kPaperSystems.begin(), kPaperSystems.end(), sys);
+      r.push_back(col == kPaperSystems.end() ? kDash : row.cells[col - kPaperSystems.begin()]);
+    }
+    paper.push_back(r);
+  }
+  o << md_table(system_header(d, "method"), paper);
+  o << "\nPaper success rates: " << kPaperSuccess << ".\n";
+  return o.str();
+}
+
+std::string table_two_section(const Data& d) {
+  std::ostringstream o;
+  o << "## Table II: discriminator ablation (seen worlds)\n\n";
+  o << "MP-Path with and without the discriminator (MP-Path w/o D), seen worlds: planning time "
+       "(time to first solution) mean ± std and median over successes, success rate, mean path "
+       "cost "
+       "over successes; the paper's time ("
+    << kPaperHardware << ") alongside.\n\n";
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& sys : d.systems) {
+    for (const std::string planner : {"mpnet-path", "mpnet-path-nod"}) {
+      const Method m{planner, TimeMetric::kFirstSolution, planner_label(planner)};
+      const TimeSample t = time_sample(d, m, sys, Split::kSeen);
+      const Stat s = describe(t.times);
+      const Stat c = describe(costs(d, planner, sys, Split::kSeen));
+      rows.push_back({system_label(sys), m.label, mean_pm_std(s), fmt_num(s.median),
+                      fraction(t.successes, t.runs), fmt_num(c.mean),
+                      paper_seen_time(planner, sys)});
+    }
+  }
+  o << md_table({"system", "method", "time s", "median s", "success", "mean cost s",
+                 std::string("paper time s (") + kPaperHardware + ")"},
+                rows);
+  return o.str();
+}
+
+std::string cost_section(const Data& d) {
+  std::ostringstream o;
+  o << "## Path cost\n\n";
+  o << "Final path cost (s, sum of segment durations) of successful runs, mean ± std, seen "
+       "(unseen). "
+       "SST's final cost is the cost when its run ended (at the reference in stop-at-reference "
+       "mode).\n\n";
+  std::vector<std::vector<std::string>> cost_rows, ratio_rows;
+  for (const auto& p : report_planners(d)) {
+    std::vector<std::string> cr = {planner_label(p)}, rr = {planner_label(p)};
+    for (const auto& sys : d.systems) {
+      cr.push_back(seen_unseen(mean_pm_std(describe(costs(d, p, sys, Split::kSeen))),
+                               mean_pm_std(describe(costs(d, p, sys, Split::kUnseen)))));
+      auto ratio = [&](Split split) {
+        const Stat s = describe(cost_ratios(d, p, sys, split));
+        if (s.n == 0) return std::string(kDash);
+        char buf[48];
+        std::snprintf(buf, sizeof buf, "%.2f×", s.mean);
+        return std::string(buf);
+      };
+      rr.push_back(seen_unseen(ratio(Split::kSeen), ratio(Split::kUnseen)));
+    }
+    cost_rows.push_back(cr);
+    ratio_rows.push_back(rr);
+  }
+  o << md_table(system_header(d, "method"), cost_rows);
+  o << "\nMean ratio final cost / expert cost over successful runs with an expert cost, seen "
+       "(unseen):\n\n";
+  o << md_table(system_header(d, "method"), ratio_rows);
+  return o.str();
+}
+
+const std::vector<BoxSeries> kSplitSeries = {{"seen worlds", "#4c72b0"},
+                                             {"unseen worlds", "#dd8452"}};
+
+std::string plots_section(const Data& d, const std::vector<Method>& methods,
+                          const ReportOptions& opt, std::vector<ReportImage>& images) {
+  std::ostringstream o;
+  o << "## Box plots\n\n";
+  o << "Per system: planning time (log scale; the Table I metric of each method) and path cost of "
+       "successful runs; boxes span the quartiles, the bar is the median, whiskers reach the "
+       "furthest "
+       "run within 1.5 IQR, circles are the runs beyond; n = successful runs.\n\n";
+  for (const auto& sys : d.systems) {
+    BoxPlot time_plot, cost_plot;
+    time_plot.title = system_label(sys) + ": planning time";
+    time_plot.y_label = "time (s)";
+    time_plot.log_y = true;
+    time_plot.series = kSplitSeries;
+    time_plot.note = "whiskers 1.5 IQR · circles: outliers · n: successful runs";
+    cost_plot.title = system_label(sys) + ": path cost";
+    cost_plot.y_label = "path cost (s)";
+    cost_plot.series = kSplitSeries;
+    cost_plot.note = time_plot.note;
+    for (const auto& m : methods) {
+      BoxGroup g{m.label,
+                 {time_sample(d, m, sys, Split::kSeen).times,
+                  time_sample(d, m, sys, Split::kUnseen).times}};
+      // A method without one timed run (e.g. no expert costs for "to reference") only in the
+      // tables.
+      if (!g.values[0].empty() || !g.values[1].empty()) time_plot.groups.push_back(std::move(g));
+    }
+    for (const auto& p : d.planners) {
+      if (!d.has(sys, p)) continue;
+      cost_plot.groups.push_back(
+          {planner_label(p), {costs(d, p, sys, Split::kSeen), costs(d, p, sys, Split::kUnseen)}});
+    }
+    if (time_plot.groups.empty() && cost_plot.groups.empty()) continue;
+    o << "### " << system_label(sys) << "\n\n";
+    const std::string time_file = "time_" + sys + ".svg", cost_file = "cost_" + sys + ".svg";
+    images.push_back({time_file, box_plot_svg(time_plot)});
+    images.push_back({cost_file, box_plot_svg(cost_plot)});
+    o << "![" << time_plot.title << "](" << opt.images_link << "/" << time_file << ")\n";
+    o << "![" << cost_plot.title << "](" << opt.images_link << "/" << cost_file << ")\n\n";
+  }
+  return o.str();
+}
+
+struct PlanCandidate {
+  std::string path, folder, system, planner;
+  int world = -1, problem = -1;
+  long long seed = -1;
+  bool solved = false;
+};
+
+int planner_preference(const std::string& planner) {
+  static const std::vector<std::string> order = {"mpnet-tree", "mpnet-path", "mpnet-path-nod",
+                                                 "sst", "ompl-sst"};
+  const auto it = std::find(order.begin(), order.end(), planner);
+  return static_cast<int>(it - order.begin());
+}
+
+std::string examples_section(const Data& d, const ReportOptions& opt,
+                             std::vector<ReportImage>& images, std::vector<std::string>& warnings) {
+  std::ostringstream o;
+  o << "## Example plans\n\n";
+  // Bench names plans <system>_<planner>_wWW_pPPPPP_sS.json; system and planner come from the file.
+  static const std::regex ids(R"(_w(\d+)_p(\d+)_s(\d+)\.json$)");
+  std::map<std::string, std::vector<PlanCandidate>> by_system;
+  std::size_t plan_files = 0;
+  for (const auto& f : d.input->folders)
+    for (const auto& path : f.plan_files) {
+      ++plan_files;
+      PlanCandidate c;
+      c.path = path;
+      c.folder = f.name;
+      try {
+        const Json j = read_json_file(path);
+        c.system = j.value("system", std::string());
+        c.solved = j.value("solved", false);
+        if (j.contains("stats") && j["stats"].is_object())
+          c.planner = j["stats"].value("planner", std::string());
+      } catch (const std::exception& e) {
+        warnings.push_back(std::string("skipped plan: ") + e.what());
+        continue;
+      }
+      std::smatch m;
+      const std::string file = fs::path(path).filename().string();
+      if (std::regex_search(file, m, ids)) {
+        c.world = std::stoi(m[1]);
+        c.problem = std::stoi(m[2]);
+        c.seed = std::stoll(m[3]);
+      }
+      if (!c.system.empty()) by_system[c.system].push_back(c);
+    }
+  if (plan_files == 0) {
+    o << "No results folder has plans/*.json (`mpcmpnet bench --save-plans N` writes them).\n";
+    return o.str();
+  }
+  for (const auto& sys : d.systems) {
+    auto it = by_system.find(sys);
+    if (it == by_system.end()) continue;
+    auto& cands = it->second;
+    // Solved first, then MP-Tree, then the lowest world / problem / seed.
+    std::sort(cands.begin(), cands.end(), [](const PlanCandidate& a, const PlanCandidate& b) {
+      auto key = [](const PlanCandidate& c) {
+        return std::make_tuple(!c.solved, planner_preference(c.planner), c.world < 0, c.world,
+                               c.problem, c.seed, c.path);
+      };
+      return key(a) < key(b);
+    });
+    for (const auto& c : cands) {
+      try {
+        const Plan plan = load_plan(c.path);
+        if (!plan.world) fail(c.path, "the plan's world could not be loaded");
+        RenderOptions ro;
+        ro.title = system_label(sys) + ": " + planner_label(c.planner) +
+                   (c.world >= 0 ? ", world " + std::to_string(c.world) : "") +
+                   (c.problem >= 0 ? ", problem " + std::to_string(c.problem) : "");
+        const std::string file = "plan_" + sys + ".svg";
+        images.push_back({file, render_svg(*plan.world, &plan, ro)});
+        o << "### " << system_label(sys) << "\n\n";
+        o << "![" << ro.title << "](" << opt.images_link << "/" << file << ")\n\n";
+        o << planner_label(c.planner);
+        if (c.world >= 0) o << ", world " << c.world << (c.world >= 10 ? " (unseen)" : " (seen)");
+        if (c.problem >= 0) o << ", problem " << c.problem;
+        if (c.seed >= 0) o << ", seed " << c.seed;
+        o << ", cost " << fmt_num(plan.cost) << " s, " << plan.segments.size() << " segments (`"
+          << c.folder << "/plans/" << fs::path(c.path).filename().string() << "`).\n\n";
+        break;
+      } catch (const std::exception& e) {
+        warnings.push_back(std::string("could not render a plan: ") + e.what());
+      }
+    }
+  }
+  return o.str();
+}
+
+}  // namespace
+
+Report build_report(const ReportInput& input, const ReportOptions& options) {
+  const Data d = index_rows(input);
+  const ReferenceInfo ref = reference_info(d);
+  const std::vector<Method> methods = table_methods(d, ref);
+  Report report;
+  for (const auto& f : input.folders)
+    if (f.dropped_torn_line)
+      report.warnings.push_back(f.path + "/rows.jsonl: skipped an incomplete last line");
+  std::ostringstream o;
+  o << "# " << options.title << "\n\n";
+  o << "Made by `mpcmpnet report " << input.dir
+    << "` from the bench results folders under it "
+       "(docs/BENCHMARKS.md); the paper's figures are SPEC §9's.\n\n";
+  o << setup_section(d) << "\n";
+  o << table_one_section(d, methods, ref) << "\n";
+  o << table_two_section(d) << "\n";
+  o << cost_section(d) << "\n";
+  if (options.plots) o << plots_section(d, methods, options, report.images);
+  if (options.example_plans) o << examples_section(d, options, report.images, report.warnings);
+  report.markdown = o.str();
+  while (report.markdown.size() > 1 && report.markdown.back() == '\n' &&
+         report.markdown[report.markdown.size() - 2] == '\n')
+    report.markdown.pop_back();
+  return report;
+}
+
+void write_report(const Report& report, const std::string& out_path,
+                  const std::string& images_dir) {
+  std::error_code ec;
+  if (!report.images.empty()) {
+    fs::create_directories(images_dir, ec);
+    if (ec) fail(images_dir, "cannot create: " + ec.message());
+    for (const auto& img : report.images)
+      write_file_atomic((fs::path(images_dir) / img.file_name).string(), img.svg);
+  }
+  const fs::path parent = fs::path(out_path).parent_path();
+  if (!parent.empty()) {
+    fs::create_directories(parent, ec);
+    if (ec) fail(parent.string(), "cannot create: " + ec.message());
+  }
+  write_file_atomic(out_path, report.markdown);
+}
+
+std::string relative_link(const std::string& from_file, const std::string& target) {
+  const fs::path base = fs::absolute(fs::path(from_file)).parent_path().lexically_normal();
+  const fs::path to = fs::absolute(fs::path(target)).lexically_normal();
+  fs::path rel = to.lexically_relative(base);
+  if (rel.empty()) return to.generic_string();
+  std::string s = rel.generic_string();
+  while (s.size() > 1 && s.back() == '/') s.pop_back();
+  return s;
+}
+
+// ---- box plots ---------------------------------------------------------------------------------
+namespace {
+
+// Linear interpolation between order statistics (R type 7, numpy's default).
+double quantile(const std::vector<double>& sorted, double q) {
+  const double h = (sorted.size() - 1) * q;
+  const std::size_t lo = static_cast<std::size_t>(std::floor(h));
+  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
+  return sorted[lo] + (h - lo) * (sorted[hi] - sorted[lo]);
+}
+
+}  // namespace
+
+BoxStats box_stats(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  BoxStats b;
+  b.n = static_cast<int>(v.size());
+  if (v.empty()) return b;
+  std::sort(v.begin(), v.end());
+  b.q1 = quantile(v, 0.25);
+  b.median = quantile(v, 0.5);
+  b.q3 = quantile(v, 0.75);
+  const double iqr = b.q3 - b.q1;
+  const double lo_fence = b.q1 - 1.5 * iqr, hi_fence = b.q3 + 1.5 * iqr;
+  b.whisker_low = b.q1;
+  b.whisker_high = b.q3;
+  for (double x : v) {
+    if (x < lo_fence || x > hi_fence) {
+      b.outliers.push_back(x);
+    } else {
+      b.whisker_low = std::min(b.whisker_low, x);
+      b.whisker_high = std::max(b.whisker_high, x);
+    }
+  }
+  return b;
+}
+
+namespace {
+
+struct Tick {
+  double value;
+  std::string label;  // empty: a minor grid line
+};
+
+struct Axis {
+  double lo = 0, hi = 1;
+  bool log = false;
+  std::vector<Tick> ticks;
+  double t(double v) const { return log ? std::log10(std::max(v, lo)) : v; }
+};
+
+std::string tick_label(double v, int decimals) {
+  char buf[48];
+  if (decimals < 0) {
+    std::snprintf(buf, sizeof buf, "%g", v);
+  } else {
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  }
+  return buf;
+}
+
+// A little beyond the extreme values, so no box sits on the frame. Grid lines at 1–9 × 10^k;
+// labels at 10^k, also at 2× and 5× over up to 3 decades, and at every multiple when the range
+// is narrower than that.
+Axis log_axis(double min_positive, double max_value) {
+  Axis a;
+  a.log = true;
+  a.lo = min_positive / 1.3;
+  a.hi = std::max(max_value, min_positive) * 1.3;
+  const double decades = std::log10(a.hi / a.lo);
+  const int lo_e = static_cast<int>(std::floor(std::log10(a.lo)));
+  const int hi_e = static_cast<int>(std::floor(std::log10(a.hi)));
+  int labels = 0;
+  for (int e = lo_e; e <= hi_e; ++e)
+    for (int k = 1; k <= 9; ++k) {
+      const double v = k * std::pow(10.0, e);
+      if (v < a.lo * (1 - 1e-9) || v > a.hi * (1 + 1e-9) || (decades > 6 && k != 1)) continue;
+      const bool label = k == 1 || (decades <= 3 && (k == 2 || k == 5));
+      a.ticks.push_back({v, label ? tick_label(v, -1) : ""});
+      labels += label;
+    }
+  if (labels < 2)
+    for (auto& t : a.ticks) t.label = tick_label(t.value, -1);
+  return a;
+}
+
+Axis linear_axis(double vmin, double vmax) {
+  Axis a;
+  if (!(vmax > vmin)) {
+    const double pad = std::max(1.0, std::fabs(vmin) * 0.1);
+    vmin -= pad;
+    vmax += pad;
+  } else {
+    const double pad = 0.05 * (vmax - vmin);
+    vmin = vmin >= 0 ? std::max(0.0, vmin - pad) : vmin - pad;
+    vmax += pad;
+  }
+  const double raw = (vmax - vmin) / 5;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double f = raw / mag;
+  const double step = (f < 1.5 ? 1 : f < 3 ? 2 : f < 7 ? 5 : 10) * mag;
+  a.lo = std::floor(vmin / step) * step;
+  a.hi = std::ceil(vmax / step) * step;
+  const int decimals = step >= 1 ? 0 : static_cast<int>(std::ceil(-std::log10(step) - 1e-9));
+  for (double v = a.lo; v <= a.hi + step * 1e-6; v += step)
+    a.ticks.push_back({v, tick_label(v, decimals)});
+  return a;
+}
+
+std::string num(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", x);
+  return buf;
+}
+
+// "SST (to ≤1.2× expert)" → "SST", "(to ≤1.2× expert)".
+std::vector<std::string> label_lines(const std::string& label) {
+  const auto paren = label.find(" (");
+  if (paren == std::string::npos || label.size() <= 12) return {label};
+  return {label.substr(0, paren), label.substr(paren + 1)};
+}
+
+}  // namespace
+
+std::string box_plot_svg(const BoxPlot& p) {
+  const std::size_t n_series = std::max<std::size_t>(1, p.series.size());
+  const std::size_t n_groups = std::max<std::size_t>(1, p.groups.size());
+  const double box_w = 26, box_gap = 10;
+  const double boxes_w = n_series * box_w + (n_series - 1) * box_gap;
+  const double left = 70, right = 20, top = 44, plot_h = 260, bottom = 104;
+  // At least 480 px wide, so the legend and the note fit.
+  const double group_w = std::max({112.0, boxes_w + 40, (480 - left - right) / n_groups});
+  const double width = left + group_w * n_groups + right;
+  const double height = top + plot_h + bottom;
+  const double plot_bottom = top + plot_h;
+
+  double vmin = INFINITY, vmax = -INFINITY, min_positive = INFINITY;
+  for (const auto& g : p.groups)
+    for (const auto& values : g.values)
+      for (double v : values) {
+        if (!std::isfinite(v)) continue;
+        vmin = std::min(vmin, v);
+        vmax = std::max(vmax, v);
+        if (v > 0) min_positive = std::min(min_positive, v);
+      }
+  Axis axis;
+  if (p.log_y) {
+    if (!std::isfinite(min_positive)) min_positive = vmax = 1;
+    axis = log_axis(min_positive, vmax);
+  } else {
+    if (!std::isfinite(vmin)) vmin = 0, vmax = 1;
+    axis = linear_axis(vmin, vmax);
+  }
+  const double t_lo = axis.t(axis.lo), t_hi = axis.t(axis.hi);
+  auto y_of = [&](double v) {
+    const double y = plot_bottom - (axis.t(v) - t_lo) / (t_hi - t_lo) * plot_h;
+    return std::clamp(y, top, plot_bottom);
+  };
+
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << num(width) << "\" height=\""
+    << num(height) << "\" viewBox=\"0 0 " << num(width) << " " << num(height)
+    << "\" font-family=\"Helvetica, Arial, sans-serif\" font-size=\"12\">\n";
+  o << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  o << "<text x=\"" << num(width / 2)
+    << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">"
+    << xml_escape(p.title) << "</text>\n";
+  // Grid and y ticks.
+  for (const auto& tick : axis.ticks) {
+    const double y = y_of(tick.value);
+    o << "<line x1=\"" << num(left) << "\" y1=\"" << num(y) << "\" x2=\"" << num(width - right)
+      << "\" y2=\"" << num(y) << "\" stroke=\"" << (tick.label.empty() ? "#f0f0f0" : "#d8d8d8")
+      << "\"/>\n";
+    if (tick.label.empty()) continue;
+    o << "<line x1=\"" << num(left - 5) << "\" y1=\"" << num(y) << "\" x2=\"" << num(left)
+      << "\" y2=\"" << num(y) << "\" stroke=\"black\"/>\n";
+    o << "<text x=\"" << num(left - 8) << "\" y=\"" << num(y + 4) << "\" text-anchor=\"end\">"
+      << xml_escape(tick.label) << "</text>\n";
+  }
+  o << "<line x1=\"" << num(left) << "\" y1=\"" << num(top) << "\" x2=\"" << num(left) << "\" y2=\""
+    << num(plot_bottom) << "\" stroke=\"black\"/>\n";
+  o << "<line x1=\"" << num(left) << "\" y1=\"" << num(plot_bottom) << "\" x2=\""
+    << num(width - right) << "\" y2=\"" << num(plot_bottom) << "\" stroke=\"black\"/>\n";
+  o << "<text transform=\"translate(18," << num(top + plot_h / 2)
+    << ") rotate(-90)\" text-anchor=\"middle\">" << xml_escape(p.y_label)
+    << (p.log_y ? " — log scale" : "") << "</text>\n";
+
+  for (std::size_t g = 0; g < p.groups.size(); ++g) {
+    const BoxGroup& group = p.groups[g];
+    const double gx = left + g * group_w, cx = gx + group_w / 2;
+    if (g > 0)
+      o << "<line x1=\"" << num(gx) << "\" y1=\"" << num(top) << "\" x2=\"" << num(gx) << "\" y2=\""
+        << num(plot_bottom) << "\" stroke=\"#eeeeee\"/>\n";
+    for (std::size_t s = 0; s < n_series; ++s) {
+      const double bx = cx - boxes_w / 2 + s * (box_w + box_gap), mid = bx + box_w / 2;
+      const std::string color = s < p.series.size() ? p.series[s].color : "#4c72b0";
+      const BoxStats b =
+          box_stats(s < group.values.size() ? group.values[s] : std::vector<double>{});
+      o << "<text x=\"" << num(mid) << "\" y=\"" << num(plot_bottom + 14)
+        << "\" text-anchor=\"middle\" font-size=\"10\" fill=\"#555\">"
+        << (b.n ? "n=" + std::to_string(b.n) : kDash) << "</text>\n";
+      if (b.n == 0) continue;
+      const std::string series_name = s < p.series.size() ? p.series[s].name : "";
+      o << "<g><title>" << xml_escape(group.label + (series_name.empty() ? "" : ", " + series_name))
+        << ": n=" << b.n << ", median " << fmt_num(b.median) << "</title>\n";
+      for (const auto& [from, to] :
+           {std::pair(b.q3, b.whisker_high), std::pair(b.q1, b.whisker_low)}) {
+        o << "<line x1=\"" << num(mid) << "\" y1=\"" << num(y_of(from)) << "\" x2=\"" << num(mid)
+          << "\" y2=\"" << num(y_of(to)) << "\" stroke=\"#333\"/>\n";
+        o << "<line x1=\"" << num(mid - box_w / 4) << "\" y1=\"" << num(y_of(to)) << "\" x2=\""
+          << num(mid + box_w / 4) << "\" y2=\"" << num(y_of(to)) << "\" stroke=\"#333\"/>\n";
+      }
+      // At least 4 px high, so a single run still shows its colour.
+      const double y_mid = (y_of(b.q3) + y_of(b.q1)) / 2;
+      const double y_top = std::min(y_of(b.q3), y_mid - 2),
+                   y_bottom = std::max(y_of(b.q1), y_mid + 2);
+      o << "<rect class=\"box\" x=\"" << num(bx) << "\" y=\"" << num(y_top) << "\" width=\""
+        << num(box_w) << "\" height=\"" << num(y_bottom - y_top) << "\" fill=\"" << color
+        << "\" fill-opacity=\"0.6\" stroke=\"#333\"/>\n";
+      o << "<line x1=\"" << num(bx) << "\" y1=\"" << num(y_of(b.median)) << "\" x2=\""
+        << num(bx + box_w) << "\" y2=\"" << num(y_of(b.median))
+        << "\" stroke=\"black\" stroke-width=\"2\"/>\n";
+      for (double x : b.outliers)
+        o << "<circle class=\"outlier\" cx=\"" << num(mid) << "\" cy=\"" << num(y_of(x))
+          << "\" r=\"2.5\" fill=\"none\" stroke=\"" << color << "\"/>\n";
+      o << "</g>\n";
+    }
+    const auto lines = label_lines(group.label);
+    for (std::size_t i = 0; i < lines.size(); ++i)
+      o << "<text class=\"group-label\" x=\"" << num(cx) << "\" y=\""
+        << num(plot_bottom + 32 + 14 * i) << "\" text-anchor=\"middle\""
+        << (i ? " font-size=\"11\"" : "") << ">" << xml_escape(lines[i]) << "</text>\n";
+  }
+  if (p.groups.empty())
+    o << "<text x=\"" << num(left + group_w / 2) << "\" y=\"" << num(top + plot_h / 2)
+      << "\" text-anchor=\"middle\" fill=\"#999\">no data</text>\n";
+  // Legend, bottom left.
+  double lx = left;
+  const double ly = height - 28;
+  for (const auto& s : p.series) {
+    o << "<rect x=\"" << num(lx) << "\" y=\"" << num(ly - 10)
+      << "\" width=\"12\" height=\"12\" fill=\"" << s.color
+      << "\" fill-opacity=\"0.6\" stroke=\"#333\"/>\n";
+    o << "<text x=\"" << num(lx + 17) << "\" y=\"" << num(ly) << "\">" << xml_escape(s.name)
+      << "</text>\n";
+    lx += 24 + 7.0 * s.name.size();
+  }
+  o << "<text x=\"" << num(left) << "\" y=\"" << num(height - 10)
+    << "\" font-size=\"10\" fill=\"#555\">" << xml_escape(p.note) << "</text>\n";
+  o << "</svg>\n";
+  return o.str();
+}
+
+}  // namespace mpcmpnet::bench
