@@ -2,10 +2,16 @@
 // Exact nearest-neighbour and radius queries under a system's own metric, over a dynamic set
 // of states (insert, remove). A nanoflann k-d tree indexes each state's embedding S::embed,
 // whose Euclidean distance is a lower bound of S::distance; candidates from the tree are then
-// filtered with the true metric, so results equal brute force. Layout: one static k-d tree
-// over the first `built_` points plus a short buffer of newer points scanned linearly; the
-// tree is rebuilt (without removed points) when the buffer outgrows a quarter of it, which
-// costs O(log n) amortised per insertion and keeps every query to a single tree traversal.
+// filtered with the true metric, so results equal brute force.
+//
+// Layout (Bentley & Saxe's logarithmic method): points live in insertion order; the first
+// `built_` are covered by a few static k-d trees over contiguous slot ranges whose sizes halve
+// towards the end (like the digits of a binary counter), the rest form a short buffer scanned
+// linearly. A full buffer becomes a tree, merged with the trailing trees no larger than it, so
+// each point is rebuilt O(log n) times and a query visits O(log n) trees plus ≤ kBufferMin
+// points — never a linear scan over a fraction of the set (which an earlier single-tree layout
+// did, up to n/4 points per query). Removed points are skipped until they outnumber the live
+// ones, then everything is compacted into one tree.
 #include <nanoflann.hpp>
 
 #include <array>
@@ -49,7 +55,7 @@ class NearestNeighbors {
     states_.push_back(x);
     ids_.push_back(id);
     ++live_;
-    if (points_.size() - built_ > std::max<std::size_t>(kBufferMin, built_ / 4)) rebuild();
+    if (points_.size() - built_ >= kBufferMin) absorb_buffer();
   }
 
   void remove(int id) {
@@ -89,11 +95,12 @@ class NearestNeighbors {
  private:
   static constexpr std::size_t kBufferMin = 32;
 
+  // One static tree over points [begin, begin + count).
   struct Dataset {
     const std::vector<std::array<double, kDim>>* points;
-    const std::size_t* built;  // the tree indexes points [0, *built)
-    std::size_t kdtree_get_point_count() const { return *built; }
-    double kdtree_get_pt(std::size_t i, std::size_t d) const { return (*points)[i][d]; }
+    std::size_t begin = 0, count = 0;
+    std::size_t kdtree_get_point_count() const { return count; }
+    double kdtree_get_pt(std::size_t i, std::size_t d) const { return (*points)[begin + i][d]; }
     template <class BBox>
     bool kdtree_get_bbox(BBox&) const {
       return false;
@@ -101,12 +108,33 @@ class NearestNeighbors {
   };
   using Index = nanoflann::KDTreeSingleIndexAdaptor<
       nanoflann::L2_Simple_Adaptor<double, Dataset>, Dataset, kDim, std::size_t>;
+  struct Level {
+    Dataset data;  // the index keeps a reference: a Level never moves (held by unique_ptr)
+    std::unique_ptr<Index> index;
+  };
 
-  // The tree, then the buffer: every live candidate reaches `r.addPoint` unless pruned by
-  // the current bound.
+  // Forwards a tree's local indices to slots, sharing the caller's pruning bound.
+  template <class Result>
+  struct Offset {
+    using DistanceType = double;
+    using IndexType = std::size_t;
+    Result& r;
+    std::size_t begin;
+    void init() {}
+    std::size_t size() const { return r.size(); }
+    bool full() const { return r.full(); }
+    double worstDist() const { return r.worstDist(); }
+    bool addPoint(double d2, std::size_t i) { return r.addPoint(d2, begin + i); }
+  };
+
+  // Every tree, then the buffer: every live candidate reaches `r.addPoint` unless pruned by
+  // the current bound (which only shrinks, so later trees prune with what earlier ones found).
   template <class Result>
   void search(Result& r, const std::array<double, kDim>& e) const {
-    if (built_ > 0) index_->findNeighbors(r, e.data(), nanoflann::SearchParams(32, 0.0, false));
+    for (const auto& level : levels_) {
+      Offset<Result> o{r, level->data.begin};
+      level->index->findNeighbors(o, e.data(), nanoflann::SearchParams(32, 0.0, false));
+    }
     for (std::size_t slot = built_; slot < points_.size(); ++slot) {
       if (ids_[slot] < 0) continue;
       double d2 = 0;
@@ -173,10 +201,30 @@ class NearestNeighbors {
   };
 
   void reset_index() {
-    dataset_.points = &points_;
-    dataset_.built = &built_;
+    levels_.clear();
     built_ = 0;
-    index_ = std::make_unique<Index>(kDim, dataset_, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  }
+
+  // Turns points [begin, points_.size()) into one tree.
+  void add_level(std::size_t begin) {
+    auto level = std::make_unique<Level>();
+    level->data.points = &points_;
+    level->data.begin = begin;
+    level->data.count = points_.size() - begin;
+    level->index = std::make_unique<Index>(kDim, level->data, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    level->index->buildIndex();
+    levels_.push_back(std::move(level));
+    built_ = points_.size();
+  }
+
+  // The buffer becomes a tree, merged with every trailing tree not larger than it.
+  void absorb_buffer() {
+    std::size_t begin = built_;
+    while (!levels_.empty() && levels_.back()->data.count <= points_.size() - begin) {
+      begin = levels_.back()->data.begin;
+      levels_.pop_back();
+    }
+    add_level(begin);
   }
 
   // Compacts away removed points: slots are renumbered in id order of insertion.
@@ -199,17 +247,15 @@ class NearestNeighbors {
     ids_.swap(ids);
     dead_ = 0;
     reset_index();
-    built_ = points_.size();
-    if (built_ > 0) index_->buildIndex();
+    if (!points_.empty()) add_level(0);
   }
 
   std::vector<std::array<double, kDim>> points_;
   std::vector<State> states_;
   std::vector<int> ids_;         // slot → id (−1 = removed)
   std::vector<int> slot_of_id_;  // id → slot (−1 = not present)
-  std::size_t live_ = 0, dead_ = 0, built_ = 0;
-  Dataset dataset_;
-  std::unique_ptr<Index> index_;
+  std::size_t live_ = 0, dead_ = 0, built_ = 0;  // built_: slots covered by levels_
+  std::vector<std::unique_ptr<Level>> levels_;     // contiguous ranges, oldest first
 };
 
 }  // namespace mpcmpnet
