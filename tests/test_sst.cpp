@@ -73,10 +73,32 @@ TYPED_TEST(SstTest, NearestNeighboursEqualBruteForce) {
     for (int id : live)
       if (S::distance(x, pts[id]) <= radius) expected.insert(id);
     nn.within(x, radius, [&](int id, double d) {
-      found.insert(id);
+      EXPECT_TRUE(found.insert(id).second) << "visited twice: " << id;
       EXPECT_NEAR(d, S::distance(x, pts[id]), 1e-12);
     });
     EXPECT_EQ(found, expected);
+  }
+}
+
+// q and −q are one rotation: a stored state is found from a query with the opposite sign, at
+// distance 0, and radius queries see it once.
+TEST(NearestNeighborsQuadrotor, FindsTheSameRotationWithTheOppositeQuaternionSign) {
+  Rng r(9);
+  NearestNeighbors<Quadrotor> nn;
+  std::vector<Quadrotor::State> pts;
+  for (int i = 0; i < 500; ++i) {
+    pts.push_back(Quadrotor::sample_state(r));
+    nn.insert(i, pts.back());
+  }
+  for (int i : {0, 17, 250, 499}) {
+    auto x = pts[i];
+    for (int k = 3; k < 7; ++k) x[k] = -x[k];
+    double d = 1;
+    EXPECT_EQ(nn.nearest(x, &d), i);
+    EXPECT_EQ(d, 0.0);
+    int seen = 0;
+    nn.within(x, 1e-6, [&](int id, double) { seen += id == i; });
+    EXPECT_EQ(seen, 1);
   }
 }
 
