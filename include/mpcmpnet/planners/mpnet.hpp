@@ -74,6 +74,11 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     m.goal_bias = path ? 0.05 : 0.08;
     m.restart_after = 1;
   } else if constexpr (std::is_same_v<S, CartPole>) {
+    if (!path) {
+      // Tuned on a CPU (docs/PLANNERS.md; SPEC table: NP 128, 32 samples).
+      m.batch = 8;
+      m.cem.n_sample = 8;
+    }
     m.delta_near = path ? 0.6 : 0.001;
     m.delta_drain = path ? 0.3 : 0.0005;
     m.goal_bias = path ? 0.05 : 0.08;
@@ -91,6 +96,12 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
   }
   m.stage1_iterations = path ? 3000 : 300;
   m.stage2_iterations = path ? 6000 : 600;
+  if constexpr (std::is_same_v<S, CartPole>) {
+    if (path) {  // measured: 70 % within 10 s instead of 40 % (docs/PLANNERS.md)
+      m.stage1_iterations = 1000;
+      m.stage2_iterations = 2000;
+    }
+  }
   return m;
 }
 
