@@ -84,6 +84,11 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     m.goal_bias = path ? 0.05 : 0.08;
     m.restart_after = 40;
   } else if constexpr (std::is_same_v<S, Car>) {
+    if (!path) {
+      // Tuned on a CPU (docs/PLANNERS.md; SPEC table: NP 128, 32 samples).
+      m.batch = 8;
+      m.cem.n_sample = 8;
+    }
     m.delta_near = path ? 0.5 : 0.1;
     m.delta_drain = path ? 0.3 : 0.05;
     m.goal_bias = 0.05;
