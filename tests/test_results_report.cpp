@@ -217,6 +217,17 @@ TEST_F(ReportFixture, BoxPlotsAndExamplePlanEmbedded) {
   EXPECT_NE(md().find("SST, world 0 (seen), problem 0, seed 1, cost 16.80 s"), std::string::npos);
 }
 
+TEST_F(ReportFixture, HandWrittenNotesGoAfterTheSetup) {
+  ReportOptions o;
+  o.example_plans = false;
+  o.notes_markdown = "## Why our numbers differ\n\nmeasured reasons";
+  const Report r = build_report(*input_, o);
+  const auto notes = r.markdown.find("## Why our numbers differ\n\nmeasured reasons\n\n");
+  ASSERT_NE(notes, std::string::npos);
+  EXPECT_LT(r.markdown.find("## Setup"), notes);
+  EXPECT_LT(notes, r.markdown.find("## Table I"));
+}
+
 TEST(BoxPlot, StatsUseTukeyFences) {
   const BoxStats b = box_stats({4, 1, 3, 2, 100, NAN});
   EXPECT_EQ(b.n, 5);

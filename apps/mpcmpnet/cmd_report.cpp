@@ -6,6 +6,7 @@
 #include "commands.hpp"
 #include "mpcmpnet/bench/results_report.hpp"
 #include "mpcmpnet/core/error.hpp"
+#include "mpcmpnet/core/io.hpp"
 
 namespace mpcmpnet::cli {
 
@@ -17,7 +18,7 @@ void register_report(CLI::App& app) {
   auto* c = app.add_subcommand(
       "report",
       "Markdown report from bench results: Tables I and II, path costs, box plots, example plans");
-  static std::string dir, out, images, title;
+  static std::string dir, out, images, title, notes;
   static bool no_plots = false, no_plans = false;
   c->add_option("RESULTS_DIR", dir,
                 "folder holding bench results folders (at any depth) and optionally suite.json")
@@ -25,6 +26,7 @@ void register_report(CLI::App& app) {
   c->add_option("--out", out, "markdown file to write (default: RESULTS_DIR/RESULTS.md)");
   c->add_option("--images", images, "folder for the SVG images (default: results/ next to --out)");
   c->add_option("--title", title, "report title");
+  c->add_option("--notes", notes, "markdown file inserted after the setup (hand-written discussion)");
   c->add_flag("--no-plots", no_plots, "no box plots");
   c->add_flag("--no-plans", no_plans, "no example plans");
   c->callback([] {
@@ -36,6 +38,7 @@ void register_report(CLI::App& app) {
     options.images_link = bench::relative_link(out, images);
     options.plots = !no_plots;
     options.example_plans = !no_plans;
+    if (!notes.empty()) options.notes_markdown = read_text_file(notes);
     const bench::Report report = bench::build_report(input, options);
     for (const auto& w : report.warnings)
       std::fprintf(stderr, "mpcmpnet report: warning: %s\n", w.c_str());

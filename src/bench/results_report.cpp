@@ -815,6 +815,11 @@ Report build_report(const ReportInput& input, const ReportOptions& options) {
     << "` from the bench results folders under it "
        "(docs/BENCHMARKS.md); the paper's figures are SPEC §9's.\n\n";
   o << setup_section(d) << "\n";
+  if (!options.notes_markdown.empty()) {
+    o << options.notes_markdown;
+    if (options.notes_markdown.back() != '\n') o << "\n";
+    o << "\n";
+  }
   o << table_one_section(d, methods, ref) << "\n";
   o << table_two_section(d) << "\n";
   o << cost_section(d) << "\n";

@@ -41,6 +41,9 @@ struct ReportOptions {
   std::string images_link = "results";
   bool plots = true;          // box plots
   bool example_plans = true;  // render one plan per system (loads plan files and their worlds)
+  // Hand-written markdown (e.g. why our numbers differ from the paper's), placed after the setup
+  // so regenerating the report keeps it.
+  std::string notes_markdown;
 };
 
 struct ReportImage {
