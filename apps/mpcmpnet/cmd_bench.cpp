@@ -185,7 +185,37 @@ void run_suite(BenchCli& o, CLI::App* c) {
                       {"mode", p.spec.anytime ? "anytime, stop at reference" : "first solution"}});
   info["parts"] = jparts;
   info["skipped"] = skipped;
-  write_file_atomic((fs::path(o.out) / "suite.json").string(), info.dump(1) + "\n");
+  // A resumed or partial re-run keeps what earlier invocations recorded: their commands and
+  // commits (one line each) and their parts, so the report states every condition it shows.
+  const fs::path suite_json = fs::path(o.out) / "suite.json";
+  if (fs::exists(suite_json)) {
+    const Json old = read_json_file(suite_json.string());
+    if (old.value("suite", std::string()) != o.suite)
+      fail(suite_json.string(), "holds suite '" + old.value("suite", std::string()) + "', not '" + o.suite + "'");
+    auto join = [&](const char* key) {
+      const std::string before = old.value(key, std::string()), now = info[key].get<std::string>();
+      if (before.empty() || before == now) return;
+      bool seen = false;
+      std::istringstream lines(before);
+      for (std::string line; std::getline(lines, line);) seen |= line == now;
+      info[key] = seen ? before : before + "\n" + now;
+    };
+    join("command");
+    join("commit");
+    Json merged = old.value("parts", Json::array());
+    for (const auto& p : jparts) {
+      bool replaced = false;
+      for (auto& q : merged)
+        if (q.value("folder", std::string()) == p.at("folder").get<std::string>()) q = p, replaced = true;
+      if (!replaced) merged.push_back(p);
+    }
+    info["parts"] = merged;
+    Json skipped_all = old.value("skipped", Json::array());
+    for (const auto& sk : skipped)
+      if (std::find(skipped_all.begin(), skipped_all.end(), Json(sk)) == skipped_all.end()) skipped_all.push_back(sk);
+    info["skipped"] = skipped_all;
+  }
+  write_file_atomic(suite_json.string(), info.dump(1) + "\n");
 
   std::vector<bench::BenchRow> all;
   double seconds = 0;

@@ -89,6 +89,11 @@ expect 2 "not used with --suite" -- "$bin" bench --suite quick --worlds "$W/acro
 [ -s "$tmp/suite_q/suite.json" ] && [ "$(wc -l <"$tmp/suite_q/acrobot/sst/rows.jsonl")" = 6 ] && ok || bad "quick suite: suite.json or 6 acrobot sst rows missing"
 p=$(ls "$tmp"/suite_q/acrobot/sst/plans/*.json 2>/dev/null | head -1)
 (cd "$root" && [ -n "$p" ] && "$bin" verify --plan "$p" >/dev/null) && ok || bad "quick suite: saved plan missing or not valid"
+# A second invocation resumes (no new rows) and keeps the first one's command in suite.json.
+(cd "$root" && "$bin" bench --suite quick --systems acrobot --planners sst --time-limit 2 --jobs 1 --out "$tmp/suite_q" --quiet >/dev/null 2>&1) \
+  && [ "$(wc -l <"$tmp/suite_q/acrobot/sst/rows.jsonl")" = 6 ] \
+  && python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if len(j["command"].splitlines()) == 2 and len(j["parts"]) == 1 else 1)' "$tmp/suite_q/suite.json" \
+  && ok || bad "quick suite: resumed invocation lost rows or the first command"
 
 # Steering.
 expect 0 '"valid"' -- "$bin" steer --world "$W/acrobot/world_00.json" --start 0,0,0,0 --target 0.5,0.3,2,1 --seed 3

@@ -64,9 +64,9 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
   if constexpr (std::is_same_v<S, Acrobot>) {
     if (!path) {
       // Tuned on a CPU (docs/PLANNERS.md): small batches grow the tree in more, cheaper steps
-      // (SPEC table: NP 64, 32 samples, 3 segments).
-      m.batch = 16;
-      m.cem.n_sample = 16;
+      // (SPEC table: NP 64, 32 samples, 3 segments; NP 16 + 16 samples was 2x slower).
+      m.batch = 4;
+      m.cem.n_sample = 8;
       m.cem.n_t = 2;
     }
     m.delta_near = path ? 0.4 : 1.0;
