@@ -22,8 +22,8 @@ namespace fs = std::filesystem;
 struct TempDir {
   fs::path path;
   TempDir() {
-    path = fs::temp_directory_path() /
-           ("mpcmpnet_bench_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter()++));
+    path = fs::temp_directory_path() / ("mpcmpnet_bench_test_" + std::to_string(::getpid()) + "_" +
+                                        std::to_string(counter()++));
     fs::remove_all(path);
   }
   ~TempDir() {
@@ -172,7 +172,8 @@ TEST(Bench, DropsATornLastLineOnResume) {
     ++calls;
     return fake_result(t);
   };
-  run_bench(test_config(), std::vector<BenchTask>(tasks.begin(), tasks.begin() + 3), fn, opts(dir.str(), 1));
+  run_bench(test_config(), std::vector<BenchTask>(tasks.begin(), tasks.begin() + 3), fn,
+            opts(dir.str(), 1));
   {
     std::ofstream f(dir.str() + "/rows.jsonl", std::ios::app);
     f << "{\"planner\":\"a\",\"sys";  // an interrupted write
@@ -187,7 +188,8 @@ TEST(Bench, RefusesADifferentConfiguration) {
   TempDir dir;
   const auto tasks = fake_tasks();
   const RunFn fn = [](const BenchTask& t) { return fake_result(t); };
-  run_bench(test_config(1.0), std::vector<BenchTask>(tasks.begin(), tasks.begin() + 2), fn, opts(dir.str()));
+  run_bench(test_config(1.0), std::vector<BenchTask>(tasks.begin(), tasks.begin() + 2), fn,
+            opts(dir.str()));
   int calls = 0;
   const RunFn counting = [&](const BenchTask& t) {
     ++calls;
@@ -207,8 +209,8 @@ TEST(Bench, RefusesADifferentConfiguration) {
   // A new planner (new params key) may join.
   Json grown = test_config(1.0);
   grown["conditions"]["params"]["c"] = {{"x", 1}};
-  EXPECT_NO_THROW(run_bench(grown, std::vector<BenchTask>(tasks.begin(), tasks.begin() + 2), counting,
-                            opts(dir.str())));
+  EXPECT_NO_THROW(run_bench(grown, std::vector<BenchTask>(tasks.begin(), tasks.begin() + 2),
+                            counting, opts(dir.str())));
   EXPECT_EQ(calls, 0);
 }
 
@@ -346,7 +348,8 @@ TEST(Bench, OmplLogHasTheDocumentedStructure) {
   EXPECT_EQ(lines[i++], "1 enum type");
   EXPECT_EQ(lines[i++].rfind("status|Unknown status|", 0), 0u);
   EXPECT_EQ(lines[i++], "2 planners");
-  for (const auto& [name, runs] : std::vector<std::pair<std::string, int>>{{"sst", 2}, {"ompl-sst", 1}}) {
+  for (const auto& [name, runs] :
+       std::vector<std::pair<std::string, int>>{{"sst", 2}, {"ompl-sst", 1}}) {
     EXPECT_EQ(lines[i++], name);
     EXPECT_EQ(lines[i++], "0 common properties");
     const int nprops = std::stoi(lines[i]);
@@ -411,7 +414,8 @@ TEST(BenchSuites, PaperSuiteCoversAllTestProblemsWithTheSpecTimeLimits) {
     const bool sst = p.planner == "sst" || p.planner == "ompl-sst";
     EXPECT_EQ(p.spec.anytime, sst) << p.subdir;
     EXPECT_EQ(p.spec.stop_at_reference, sst) << p.subdir;
-    EXPECT_EQ(p.jobs, p.planner == "mpnet-tree" ? 1 : 0) << p.subdir;  // batched CEM uses every core
+    EXPECT_EQ(p.jobs, p.planner == "mpnet-tree" ? 1 : 0)
+        << p.subdir;  // batched CEM uses every core
   }
   auto limit = [&](const std::string& system, const std::string& planner) {
     for (const auto& p : parts)

@@ -131,7 +131,8 @@ TEST(Sst, SolvesStandardAcrobotProblems) {
     t.max_iterations = 300000;
     const PlanResult res = solve_sst<Acrobot>(w, a, b, t, 7);
     ASSERT_TRUE(res.solved) << "problem " << p.id;
-    const Plan plan = make_plan("acrobot", w, "", p.start, p.goal, 2.0, Acrobot::kDt, res, "sst", 7);
+    const Plan plan =
+        make_plan("acrobot", w, "", p.start, p.goal, 2.0, Acrobot::kDt, res, "sst", 7);
     EXPECT_TRUE(verify_plan(plan).valid) << verify_plan(plan).message;
   }
 }
@@ -150,7 +151,8 @@ TEST(Sst, SameSeedSameResult) {
   EXPECT_EQ(r1.cost, r2.cost);
   EXPECT_EQ(r1.tree_size, r2.tree_size);
   ASSERT_EQ(r1.segments.size(), r2.segments.size());
-  for (std::size_t i = 0; i < r1.segments.size(); ++i) EXPECT_EQ(r1.segments[i].state, r2.segments[i].state);
+  for (std::size_t i = 0; i < r1.segments.size(); ++i)
+    EXPECT_EQ(r1.segments[i].state, r2.segments[i].state);
   const auto r3 = solve_sst<Acrobot>(w, a, b, t, 12);
   EXPECT_NE(r1.tree_size, r3.tree_size);
 }
@@ -192,7 +194,9 @@ TEST(SstTree, WitnessInvariantsHoldWhileGrowing) {
     auto x = tree.node(parent).x;
     if (propagate<S>(x, e.control, e.steps, w) < e.steps) continue;
     e.end = x;
-    if (tree.add_if_better(parent, x, tree.node(parent).cost + e.steps * S::kDt, std::span(&e, 1)) >= 0) ++added;
+    if (tree.add_if_better(parent, x, tree.node(parent).cost + e.steps * S::kDt,
+                           std::span(&e, 1)) >= 0)
+      ++added;
   }
   ASSERT_GT(added, 100);
   std::size_t alive = 0, active = 0;
@@ -205,7 +209,9 @@ TEST(SstTree, WitnessInvariantsHoldWhileGrowing) {
     if (id > 0) {
       EXPECT_TRUE(tree.node(n.parent).alive);
       ++children[n.parent];
-      EXPECT_NEAR(n.cost, tree.node(n.parent).cost + n.edge_count * 0 + (n.cost - tree.node(n.parent).cost), 1e-12);
+      EXPECT_NEAR(n.cost,
+                  tree.node(n.parent).cost + n.edge_count * 0 + (n.cost - tree.node(n.parent).cost),
+                  1e-12);
       EXPECT_GT(n.cost, tree.node(n.parent).cost);
     }
   }

@@ -10,10 +10,10 @@
 #include "commands.hpp"
 #include "mpcmpnet/bench/bench.hpp"
 #include "mpcmpnet/bench/suites.hpp"
+#include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/io.hpp"
 #include "mpcmpnet/plan/plan.hpp"
 #include "mpcmpnet/systems/registry.hpp"
-#include "mpcmpnet/core/error.hpp"
 #include "planning.hpp"
 
 namespace mpcmpnet::cli {
@@ -49,16 +49,19 @@ void check_planner_name(const std::string& name) {
   fail("--planners", "unknown planner '" + name + "' (known: " + known + ")");
 }
 
-bool is_learned(const std::string& planner) { return planner.rfind("mpnet", 0) == 0; }
+bool is_learned(const std::string& planner) {
+  return planner.rfind("mpnet", 0) == 0;
+}
 
 // Runs one bench folder. Plans of solved runs on problems with id < save_plans are written to
 // OUT/plans/ (for pictures and for checking them with `mpcmpnet verify`).
-bench::BenchOutcome run_spec(const bench::SuiteSpec& spec, const std::string& out, const BenchCli& o,
-                             int jobs) {
+bench::BenchOutcome run_spec(const bench::SuiteSpec& spec, const std::string& out,
+                             const BenchCli& o, int jobs) {
   const bench::Suite suite = bench::build_suite(spec);
   // Fail fast on a bad start/goal instead of recording it once per planner and seed.
   for (const auto& t : suite.tasks) {
-    const std::string what = "problem " + std::to_string(t.problem) + " of world " + std::to_string(t.world);
+    const std::string what =
+        "problem " + std::to_string(t.problem) + " of world " + std::to_string(t.world);
     check_query_state(*t.world_data, t.start, what + ": start");
     check_query_state(*t.world_data, t.goal, what + ": goal");
   }
@@ -80,8 +83,8 @@ bench::BenchOutcome run_spec(const bench::SuiteSpec& spec, const std::string& ou
     PlanResult r = run_planner(t.planner, q);
     if (r.solved && t.problem < save_plans) {
       char name[160];
-      std::snprintf(name, sizeof name, "%s_%s_w%02d_p%05d_s%llu.json", t.system.c_str(), t.planner.c_str(),
-                    t.world, t.problem, static_cast<unsigned long long>(t.seed));
+      std::snprintf(name, sizeof name, "%s_%s_w%02d_p%05d_s%llu.json", t.system.c_str(),
+                    t.planner.c_str(), t.world, t.problem, static_cast<unsigned long long>(t.seed));
       char wfile[32];
       std::snprintf(wfile, sizeof wfile, "world_%02d.json", t.world);
       const std::string world_path =
@@ -91,7 +94,8 @@ bench::BenchOutcome run_spec(const bench::SuiteSpec& spec, const std::string& ou
       });
       fs::create_directories(fs::path(out) / "plans");
       save_plan((fs::path(out) / "plans" / name).string(),
-                make_plan(t.system, *t.world_data, world_path, t.start, t.goal, radius, dt, r, t.planner, t.seed));
+                make_plan(t.system, *t.world_data, world_path, t.start, t.goal, radius, dt, r,
+                          t.planner, t.seed));
     }
     return r;
   };
@@ -131,7 +135,8 @@ std::string cpu_model() {
 // skipping (and saying so) systems without a test set and learned planners without a model.
 void run_suite(BenchCli& o, CLI::App* c) {
   std::vector<std::string> systems =
-      o.systems.empty() ? std::vector<std::string>{"acrobot", "cartpole", "quadrotor", "car"} : split_names(o.systems);
+      o.systems.empty() ? std::vector<std::string>{"acrobot", "cartpole", "quadrotor", "car"}
+                        : split_names(o.systems);
   for (const auto& s : systems)
     if (!is_known_system(s)) fail("--systems", "unknown system '" + s + "'");
   std::vector<std::string> only;
@@ -145,7 +150,8 @@ void run_suite(BenchCli& o, CLI::App* c) {
   for (auto& part : bench::make_suite(o.suite, systems, bench::SuiteRoots{})) {
     const std::string& ds = part.spec.datasets.at(0);
     if (!only.empty() && std::find(only.begin(), only.end(), part.planner) == only.end()) continue;
-    if (!fs::exists(fs::path(ds) / "config.json") || !fs::is_directory(fs::path(ds) / "records" / "test")) {
+    if (!fs::exists(fs::path(ds) / "config.json") ||
+        !fs::is_directory(fs::path(ds) / "records" / "test")) {
       const std::string why = part.system + ": no expert test set in " + ds;
       if (std::find(skipped.begin(), skipped.end(), why) == skipped.end()) skipped.push_back(why);
       continue;
@@ -155,7 +161,8 @@ void run_suite(BenchCli& o, CLI::App* c) {
       continue;
     }
     if (is_learned(part.planner) && !shipped_model_exists(part.system)) {
-      skipped.push_back(part.system + " " + part.planner + ": no trained model models/" + part.system);
+      skipped.push_back(part.system + " " + part.planner + ": no trained model models/" +
+                        part.system);
       continue;
     }
     if (c->count("--time-limit")) part.spec.time_limit_s = o.time_limit;
@@ -191,7 +198,8 @@ void run_suite(BenchCli& o, CLI::App* c) {
   if (fs::exists(suite_json)) {
     const Json old = read_json_file(suite_json.string());
     if (old.value("suite", std::string()) != o.suite)
-      fail(suite_json.string(), "holds suite '" + old.value("suite", std::string()) + "', not '" + o.suite + "'");
+      fail(suite_json.string(),
+           "holds suite '" + old.value("suite", std::string()) + "', not '" + o.suite + "'");
     auto join = [&](const char* key) {
       const std::string before = old.value(key, std::string()), now = info[key].get<std::string>();
       if (before.empty() || before == now) return;
@@ -206,13 +214,15 @@ void run_suite(BenchCli& o, CLI::App* c) {
     for (const auto& p : jparts) {
       bool replaced = false;
       for (auto& q : merged)
-        if (q.value("folder", std::string()) == p.at("folder").get<std::string>()) q = p, replaced = true;
+        if (q.value("folder", std::string()) == p.at("folder").get<std::string>())
+          q = p, replaced = true;
       if (!replaced) merged.push_back(p);
     }
     info["parts"] = merged;
     Json skipped_all = old.value("skipped", Json::array());
     for (const auto& sk : skipped)
-      if (std::find(skipped_all.begin(), skipped_all.end(), Json(sk)) == skipped_all.end()) skipped_all.push_back(sk);
+      if (std::find(skipped_all.begin(), skipped_all.end(), Json(sk)) == skipped_all.end())
+        skipped_all.push_back(sk);
     info["skipped"] = skipped_all;
   }
   write_file_atomic(suite_json.string(), info.dump(1) + "\n");
@@ -222,65 +232,84 @@ void run_suite(BenchCli& o, CLI::App* c) {
   for (std::size_t i = 0; i < parts.size(); ++i) {
     const auto& p = parts[i];
     if (!o.quiet)
-      std::fprintf(stderr, "[%zu/%zu] %s %s (%s, %g s, jobs %d)\n", i + 1, parts.size(), p.system.c_str(),
-                   p.planner.c_str(), p.spec.anytime ? "anytime to reference" : "first solution", p.spec.time_limit_s,
+      std::fprintf(stderr, "[%zu/%zu] %s %s (%s, %g s, jobs %d)\n", i + 1, parts.size(),
+                   p.system.c_str(), p.planner.c_str(),
+                   p.spec.anytime ? "anytime to reference" : "first solution", p.spec.time_limit_s,
                    p.jobs);
     const auto outcome = run_spec(p.spec, (fs::path(o.out) / p.subdir).string(), o, p.jobs);
     seconds += outcome.seconds;
     all.insert(all.end(), outcome.rows.begin(), outcome.rows.end());
   }
-  std::printf("suite %s: %zu runs in %zu folders (%.1f s this invocation)\n", o.suite.c_str(), all.size(),
-              parts.size(), seconds);
+  std::printf("suite %s: %zu runs in %zu folders (%.1f s this invocation)\n", o.suite.c_str(),
+              all.size(), parts.size(), seconds);
   std::fputs(bench::format_summary(bench::summarize(all)).c_str(), stdout);
   print_errors(all);
-  std::printf("wrote %s/suite.json and %s/<system>/<planner>/; report: mpcmpnet report %s --out docs/RESULTS.md\n",
-              o.out.c_str(), o.out.c_str(), o.out.c_str());
+  std::printf(
+      "wrote %s/suite.json and %s/<system>/<planner>/; report: mpcmpnet report %s --out "
+      "docs/RESULTS.md\n",
+      o.out.c_str(), o.out.c_str(), o.out.c_str());
 }
 
 void register_bench(CLI::App& app) {
   auto* c = app.add_subcommand(
-      "bench", "Benchmark planners over worlds x problems x seeds (resumable; see docs/BENCHMARKS.md)");
+      "bench",
+      "Benchmark planners over worlds x problems x seeds (resumable; see docs/BENCHMARKS.md)");
   static BenchCli o;
   c->add_option("--suite", o.suite,
-                "a standard suite instead of --worlds/--planners: paper (SPEC 9, all test problems) or quick (<= 15 min)");
-  c->add_option("--systems", o.systems, "with --suite: comma-separated systems (default: all four)");
-  c->add_option("--worlds", o.worlds, "folder(s) of world_XX.json, one per system (repeat or comma-separate)")
+                "a standard suite instead of --worlds/--planners: paper (SPEC 9, all test "
+                "problems) or quick (<= 15 min)");
+  c->add_option("--systems", o.systems,
+                "with --suite: comma-separated systems (default: all four)");
+  c->add_option("--worlds", o.worlds,
+                "folder(s) of world_XX.json, one per system (repeat or comma-separate)")
       ->delimiter(',');
   c->add_option("--world-ids", o.world_ids, "world ids: list and ranges, e.g. 0-9 or 0,3,5-7")
       ->capture_default_str();
-  c->add_option("--problems-per-world", o.problems_per_world,
-                "generated problems 0..N-1 per world (problem seed 1); with --dataset: at most N per world");
+  c->add_option(
+      "--problems-per-world", o.problems_per_world,
+      "generated problems 0..N-1 per world (problem seed 1); with --dataset: at most N per world");
   c->add_option("--dataset", o.datasets,
-                "dataset folder(s) data/<system>: use its --role records (start, goal, expert cost = reference)")
+                "dataset folder(s) data/<system>: use its --role records (start, goal, expert cost "
+                "= reference)")
       ->delimiter(',');
-  c->add_option("--role", o.role, "dataset role whose records are the problems")->capture_default_str();
-  c->add_option("--planners", o.planners, "comma-separated planner names (with --suite: a subset of its planners)")
+  c->add_option("--role", o.role, "dataset role whose records are the problems")
+      ->capture_default_str();
+  c->add_option("--planners", o.planners,
+                "comma-separated planner names (with --suite: a subset of its planners)")
       ->capture_default_str();
   c->add_option("--seeds", o.seeds, "seeds: N means 1..N; or a list/ranges, e.g. 1,2 or 4-6")
       ->capture_default_str();
-  c->add_option("--time-limit", o.time_limit, "seconds per run (with --suite: overrides every part's limit)")
+  c->add_option("--time-limit", o.time_limit,
+                "seconds per run (with --suite: overrides every part's limit)")
       ->capture_default_str();
-  c->add_flag("--anytime", o.anytime, "keep improving until the time limit (default: stop at the first solution)");
-  c->add_option("--reference-factor", o.reference_factor,
-                "record the time to reach <= factor x reference cost (default: 1.2, quadrotor 1.4)");
+  c->add_flag("--anytime", o.anytime,
+              "keep improving until the time limit (default: stop at the first solution)");
+  c->add_option(
+      "--reference-factor", o.reference_factor,
+      "record the time to reach <= factor x reference cost (default: 1.2, quadrotor 1.4)");
   c->add_flag("--stop-at-reference", o.stop_at_reference,
               "with --anytime: stop a run once it reaches factor x reference cost");
-  c->add_option("--jobs", o.jobs, "concurrent runs (with --suite: mpnet-tree parts run one at a time on all cores unless --jobs is given)")->capture_default_str();
+  c->add_option("--jobs", o.jobs,
+                "concurrent runs (with --suite: mpnet-tree parts run one at a time on all cores "
+                "unless --jobs is given)")
+      ->capture_default_str();
   c->add_option("--out", o.out, "results folder (created; an existing one is resumed)");
   c->add_option("--params", o.params,
                 "planner parameters, PLANNER=JSON, e.g. 'sst={\"goal_bias\":0.05}' (repeatable)");
   c->add_option("--save-plans", o.save_plans,
                 "write the plans of solved runs on problems with id < N to OUT/plans/ (suites: 1)");
   c->add_flag("--in-process", o.in_process,
-              "run in threads of this process instead of one forked child per run (peak memory is then approximate)");
+              "run in threads of this process instead of one forked child per run (peak memory is "
+              "then approximate)");
   c->add_flag("--quiet", o.quiet, "no progress bar");
   c->callback([c] {
     if (o.jobs < 1) fail("--jobs", "must be at least 1");
     if (!(o.time_limit > 0)) fail("--time-limit", "must be positive");
     if (o.save_plans < 0) fail("--save-plans", "must not be negative");
     if (!o.suite.empty()) {
-      for (const char* flag : {"--worlds", "--world-ids", "--problems-per-world", "--dataset", "--role", "--seeds",
-                               "--anytime", "--reference-factor", "--stop-at-reference", "--params"})
+      for (const char* flag :
+           {"--worlds", "--world-ids", "--problems-per-world", "--dataset", "--role", "--seeds",
+            "--anytime", "--reference-factor", "--stop-at-reference", "--params"})
         if (c->count(flag)) fail(flag, std::string("not used with --suite (the suite fixes it)"));
       if (o.out.empty()) o.out = "results/" + o.suite;
       run_suite(o, c);
@@ -307,7 +336,8 @@ void register_bench(CLI::App& app) {
     spec.stop_at_reference = o.stop_at_reference;
     for (const auto& p : o.params) {
       const auto eq = p.find('=');
-      if (eq == std::string::npos || eq == 0) fail("--params", "expected PLANNER=JSON (got '" + p + "')");
+      if (eq == std::string::npos || eq == 0)
+        fail("--params", "expected PLANNER=JSON (got '" + p + "')");
       Json j;
       try {
         j = Json::parse(p.substr(eq + 1));
@@ -318,8 +348,9 @@ void register_bench(CLI::App& app) {
       spec.params[p.substr(0, eq)] = j;
     }
     const bench::BenchOutcome out = run_spec(spec, o.out, o, o.jobs);
-    std::printf("%zu runs (%d resumed, %d run now in %.1f s), %s, time limit %g s, jobs %d%s\n", out.rows.size(),
-                out.resumed, out.ran, out.seconds, o.anytime ? "anytime" : "first solution", o.time_limit, o.jobs,
+    std::printf("%zu runs (%d resumed, %d run now in %.1f s), %s, time limit %g s, jobs %d%s\n",
+                out.rows.size(), out.resumed, out.ran, out.seconds,
+                o.anytime ? "anytime" : "first solution", o.time_limit, o.jobs,
                 o.in_process ? ", in-process" : "");
     std::fputs(bench::format_summary(bench::summarize(out.rows)).c_str(), stdout);
     print_errors(out.rows);

@@ -26,7 +26,8 @@ void register_report(CLI::App& app) {
   c->add_option("--out", out, "markdown file to write (default: RESULTS_DIR/RESULTS.md)");
   c->add_option("--images", images, "folder for the SVG images (default: results/ next to --out)");
   c->add_option("--title", title, "report title");
-  c->add_option("--notes", notes, "markdown file inserted after the setup (hand-written discussion)");
+  c->add_option("--notes", notes,
+                "markdown file inserted after the setup (hand-written discussion)");
   c->add_flag("--no-plots", no_plots, "no box plots");
   c->add_flag("--no-plans", no_plans, "no example plans");
   c->callback([] {

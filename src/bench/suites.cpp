@@ -9,7 +9,9 @@ namespace mpcmpnet::bench {
 
 namespace fs = std::filesystem;
 
-std::vector<std::string> suite_names() { return {"paper", "quick"}; }
+std::vector<std::string> suite_names() {
+  return {"paper", "quick"};
+}
 
 std::vector<std::string> suite_planners(const std::string& suite) {
   (void)suite;
@@ -18,7 +20,9 @@ std::vector<std::string> suite_planners(const std::string& suite) {
 
 namespace {
 
-bool is_sst_like(const std::string& planner) { return planner == "sst" || planner == "ompl-sst"; }
+bool is_sst_like(const std::string& planner) {
+  return planner == "sst" || planner == "ompl-sst";
+}
 
 // SPEC §10: MP-Path 50 s (car 100 s, quadrotor 500 s), MP-Tree 50 s, SST until the bound
 // (we cap it: 100 s, quadrotor 500 s, so that a run on a problem SST cannot improve ends).

@@ -106,8 +106,8 @@ class NearestNeighbors {
       return false;
     }
   };
-  using Index = nanoflann::KDTreeSingleIndexAdaptor<
-      nanoflann::L2_Simple_Adaptor<double, Dataset>, Dataset, kDim, std::size_t>;
+  using Index = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Dataset>,
+                                                    Dataset, kDim, std::size_t>;
   struct Level {
     Dataset data;  // the index keeps a reference: a Level never moves (held by unique_ptr)
     std::unique_ptr<Index> index;
@@ -211,7 +211,8 @@ class NearestNeighbors {
     level->data.points = &points_;
     level->data.begin = begin;
     level->data.count = points_.size() - begin;
-    level->index = std::make_unique<Index>(kDim, level->data, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    level->index =
+        std::make_unique<Index>(kDim, level->data, nanoflann::KDTreeSingleIndexAdaptorParams(16));
     level->index->buildIndex();
     levels_.push_back(std::move(level));
     built_ = points_.size();
@@ -252,10 +253,10 @@ class NearestNeighbors {
 
   std::vector<std::array<double, kDim>> points_;
   std::vector<State> states_;
-  std::vector<int> ids_;         // slot → id (−1 = removed)
-  std::vector<int> slot_of_id_;  // id → slot (−1 = not present)
+  std::vector<int> ids_;                         // slot → id (−1 = removed)
+  std::vector<int> slot_of_id_;                  // id → slot (−1 = not present)
   std::size_t live_ = 0, dead_ = 0, built_ = 0;  // built_: slots covered by levels_
-  std::vector<std::unique_ptr<Level>> levels_;     // contiguous ranges, oldest first
+  std::vector<std::unique_ptr<Level>> levels_;   // contiguous ranges, oldest first
 };
 
 }  // namespace mpcmpnet

@@ -37,14 +37,14 @@ class LearnedSampler {
 };
 
 struct MpnetSettings {
-  CemSettings cem;               // steering (SPEC §6 table, Path or Tree column)
+  CemSettings cem;  // steering (SPEC §6 table, Path or Tree column)
   double delta_near = 0.1;
   double delta_drain = 0.05;
-  double goal_bias = 0.05;       // probability that the target is the goal itself
-  int generator_samples = 5;     // Path: samples scored by D (1 = no discriminator)
+  double goal_bias = 0.05;    // probability that the target is the goal itself
+  int generator_samples = 5;  // Path: samples scored by D (1 = no discriminator)
   bool use_discriminator = true;
-  int restart_after = 100;       // Path: jump after this many advances in a row
-  int batch = 1;                 // Tree: NP pairs per iteration
+  int restart_after = 100;  // Path: jump after this many advances in a row
+  int batch = 1;            // Tree: NP pairs per iteration
   // Stage-wise exploration (iteration counts; Tree iterations are batches).
   std::int64_t stage1_iterations = 0;  // CEM towards G targets while it ≤ N1
   std::int64_t stage2_iterations = 0;  // random shooting towards G targets while it ≤ N2
@@ -138,8 +138,13 @@ struct Search {
 
   Search(const World& w, const State& start, const State& g, const Termination& t,
          const MpnetSettings& s, std::uint64_t seed)
-      : world(w), goal(g), term(t), settings(s), rng(seed),
-        tree(s.delta_near, s.delta_drain, S::kDt), explore(resolve_sst_settings<S>(s.exploration)) {
+      : world(w),
+        goal(g),
+        term(t),
+        settings(s),
+        rng(seed),
+        tree(s.delta_near, s.delta_drain, S::kDt),
+        explore(resolve_sst_settings<S>(s.exploration)) {
     tree.reset(start);
   }
 
