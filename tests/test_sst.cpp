@@ -219,7 +219,9 @@ TEST(SstTree, WitnessInvariantsHoldWhileGrowing) {
     const auto& n = tree.node(static_cast<int>(id));
     if (!n.alive) continue;
     EXPECT_EQ(children[id], n.children);
-    if (!n.active) EXPECT_GT(n.children, 0) << "inactive leaf " << id << " was not pruned";
+    if (!n.active) {
+      EXPECT_GT(n.children, 0) << "inactive leaf " << id << " was not pruned";
+    }
   }
   EXPECT_EQ(alive, tree.alive_count());
   EXPECT_EQ(active, tree.active_count());

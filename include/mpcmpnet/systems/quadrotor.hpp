@@ -135,18 +135,14 @@ struct Quadrotor {
     return std::sqrt(dp) + dq + 0.3 * std::sqrt(dv);
   }
 
-  // Nearest-neighbour embedding, a lower bound of distance(): (p, Q, 0.3·v, 0.3·ω) with Q the
-  // 10 entries of q·qᵀ/√2 (off-diagonals ×√2), sign-invariant with ‖ΔQ‖ = sin θ ≤ θ = acos|q1·q2|,
-  // and a + b + c ≥ √(a² + b² + c²) for the three non-negative terms.
-  static constexpr int kEmbedDim = 19;
+  // Nearest-neighbour embedding, a lower bound of distance(): the position alone, as ‖Δp‖ is
+  // one of the three non-negative terms. A k-d tree is only effective when n ≫ 2^dim; the
+  // earlier 19-D embedding (p, q·qᵀ, 0.3·v, 0.3·ω) degenerated to a near-linear scan at SST's
+  // tree sizes. With 3-D the tree prunes well and distance_within() rejects the rest cheaply:
+  // same trees, 4–7× faster SST at 160 000 iterations (docs/DATA.md).
+  static constexpr int kEmbedDim = 3;
   static void embed(const State& x, double* e) {
     for (int i = 0; i < 3; ++i) e[i] = x[i];
-    const double* q = x.data() + 3;
-    constexpr double kInvSqrt2 = 0.70710678118654752440;
-    int k = 3;
-    for (int i = 0; i < 4; ++i)
-      for (int j = i; j < 4; ++j) e[k++] = (i == j ? kInvSqrt2 : 1.0) * q[i] * q[j];
-    for (int i = 7; i < 13; ++i) e[k++] = 0.3 * x[i];
   }
 
   // distance(a, b) when it is ≤ bound, else any value > bound: skips the acos once the
