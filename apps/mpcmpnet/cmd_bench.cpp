@@ -85,17 +85,13 @@ bench::BenchOutcome run_spec(const bench::SuiteSpec& spec, const std::string& ou
       char name[160];
       std::snprintf(name, sizeof name, "%s_%s_w%02d_p%05d_s%llu.json", t.system.c_str(),
                     t.planner.c_str(), t.world, t.problem, static_cast<unsigned long long>(t.seed));
-      char wfile[32];
-      std::snprintf(wfile, sizeof wfile, "world_%02d.json", t.world);
-      const std::string world_path =
-          (fs::path(worlds_by_system.at(t.system).get<std::string>()) / wfile).string();
-      const auto [dt, radius] = visit_system(t.system, [](auto s) {
-        return std::pair<double, double>(decltype(s)::kDt, decltype(s)::kGoalRadius);
-      });
+      const std::string world_path = (fs::path(worlds_by_system.at(t.system).get<std::string>()) /
+                                      (world_stem(t.world) + ".json"))
+                                         .string();
       fs::create_directories(fs::path(out) / "plans");
-      save_plan((fs::path(out) / "plans" / name).string(),
-                make_plan(t.system, *t.world_data, world_path, t.start, t.goal, radius, dt, r,
-                          t.planner, t.seed));
+      save_plan(
+          (fs::path(out) / "plans" / name).string(),
+          make_plan(t.system, *t.world_data, world_path, t.start, t.goal, r, t.planner, t.seed));
     }
     return r;
   };

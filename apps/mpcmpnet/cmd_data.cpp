@@ -1,8 +1,8 @@
 // mpcmpnet data generate | merge | pack | stats | budget
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <atomic>
 #include <mutex>
 #include <thread>
 
@@ -45,9 +45,8 @@ void budget_study(const std::string& worlds_dir, const std::string& system, int 
   auto work = [&] {
     for (int i = next++; i < samples; i = next++) {
       const int world_id = i % 10;
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "/world_%02d.json", world_id);
-      const World w = load_world(worlds_dir + buf);
+      const World w = load_world(
+          (std::filesystem::path(worlds_dir) / (world_stem(world_id) + ".json")).string());
       // Ids 900–999: outside both the test (0–…) and the training (1000+) ranges.
       const int pid = 900 + i / 10;
       const Problem p = generate_problems(w, pid + 1, 1)[pid];
@@ -59,7 +58,9 @@ void budget_study(const std::string& worlds_dir, const std::string& system, int 
         using S = decltype(s);
         typename S::State a, b;
         for (int k = 0; k < S::kStateDim; ++k) a[k] = p.start[k], b[k] = p.goal[k];
-        return solve_sst<S>(w, a, b, term, derive_seed(seed, {static_cast<std::uint64_t>(world_id), static_cast<std::uint64_t>(pid)}));
+        return solve_sst<S>(w, a, b, term,
+                            derive_seed(seed, {static_cast<std::uint64_t>(world_id),
+                                               static_cast<std::uint64_t>(pid)}));
       });
       Row row{world_id, pid, {}};
       for (std::int64_t c : checkpoints) {
@@ -70,7 +71,8 @@ void budget_study(const std::string& worlds_dir, const std::string& system, int 
       }
       std::lock_guard<std::mutex> lock(m);
       rows[i] = row;
-      std::fprintf(stderr, "  sample %d (world %d, problem %d) done in %.1f s\n", i, world_id, pid, r.time_s);
+      std::fprintf(stderr, "  sample %d (world %d, problem %d) done in %.1f s\n", i, world_id, pid,
+                   r.time_s);
     }
   };
   std::vector<std::thread> pool;
@@ -101,7 +103,8 @@ void register_data(CLI::App& app) {
   auto* data = app.add_subcommand("data", "Expert demonstrations: generate, merge, pack, stats");
   data->require_subcommand(1);
 
-  auto* gen = data->add_subcommand("generate", "Run SST as the expert on every problem (resumable, sharded)");
+  auto* gen = data->add_subcommand("generate",
+                                   "Run SST as the expert on every problem (resumable, sharded)");
   static GenerateOptions o;
   static std::string shard;
   gen->add_option("--system", o.config.system, "acrobot | cartpole | car | quadrotor")->required();
@@ -109,20 +112,24 @@ void register_data(CLI::App& app) {
   gen->add_option("--split", o.split, "seen (worlds 0-9) | unseen (10-11)")->capture_default_str();
   gen->add_option("--role", o.role, "train | test (default: train for seen, test for unseen)");
   gen->add_option("--problems-per-world", o.problems_per_world, "problems per world")->required();
-  gen->add_option("--first-problem", o.first_problem, "first problem id (default 0 test, 1000 train)");
+  gen->add_option("--first-problem", o.first_problem,
+                  "first problem id (default 0 test, 1000 train)");
   gen->add_option("--out", o.out_dir, "dataset folder, e.g. data/acrobot")->required();
   gen->add_option("--shard", shard, "k/K: this job's share of the problems");
   gen->add_option("--threads", o.threads, "worker threads (default: all cores)");
-  gen->add_option("--iterations", o.config.iterations, "SST iterations per problem (default per system)");
+  gen->add_option("--iterations", o.config.iterations,
+                  "SST iterations per problem (default per system)");
   gen->add_option("--seed", o.config.seed, "expert seed")->capture_default_str();
-  gen->add_option("--problem-seed", o.config.problem_seed, "problem generation seed")->capture_default_str();
+  gen->add_option("--problem-seed", o.config.problem_seed, "problem generation seed")
+      ->capture_default_str();
   gen->callback([] {
     if (!is_known_system(o.config.system)) visit_system(o.config.system, [](auto) { return 0; });
     parse_shard(shard, o.shard_index, o.shard_count);
     const GenerateSummary s = generate_expert_data(o);
     pack_dataset(o.out_dir);
-    std::printf("%d problems in this shard: %d already done, %d run now (%.1f CPU s), %d solved in all\n",
-                s.tasks, s.already_done, s.ran, s.cpu_seconds, s.solved);
+    std::printf(
+        "%d problems in this shard: %d already done, %d run now (%.1f CPU s), %d solved in all\n",
+        s.tasks, s.already_done, s.ran, s.cpu_seconds, s.solved);
     std::printf("packed %s/arrays and %s/manifest.json\n", o.out_dir.c_str(), o.out_dir.c_str());
   });
 
@@ -136,7 +143,8 @@ void register_data(CLI::App& app) {
     std::printf("merged %zu folders into %s\n", inputs.size(), merge_out.c_str());
   });
 
-  auto* pack = data->add_subcommand("pack", "Rebuild arrays/*.npy and manifest.json from the records");
+  auto* pack =
+      data->add_subcommand("pack", "Rebuild arrays/*.npy and manifest.json from the records");
   static std::string pack_dir;
   pack->add_option("--data", pack_dir, "dataset folder")->required();
   pack->callback([] {
@@ -149,11 +157,13 @@ void register_data(CLI::App& app) {
   stats->add_option("--data", stats_dir, "dataset folder")->required();
   stats->callback([] { std::printf("%s", dataset_stats(stats_dir).c_str()); });
 
-  auto* pairs = data->add_subcommand("pairs", "Training pairs (SPEC §5) from a dataset's training paths, as .npy");
+  auto* pairs = data->add_subcommand(
+      "pairs", "Training pairs (SPEC §5) from a dataset's training paths, as .npy");
   static std::string pairs_data, pairs_out, pairs_options;
   pairs->add_option("--data", pairs_data, "dataset folder")->required();
   pairs->add_option("--out", pairs_out, "output folder")->required();
-  pairs->add_option("--pairs", pairs_options, "pair options as JSON (docs/NETWORKS.md), e.g. '{\"generator_interval\":0.4}'");
+  pairs->add_option("--pairs", pairs_options,
+                    "pair options as JSON (docs/NETWORKS.md), e.g. '{\"generator_interval\":0.4}'");
   pairs->callback([] {
     Json j = Json::object();
     if (!pairs_options.empty()) {
@@ -169,14 +179,16 @@ void register_data(CLI::App& app) {
     std::printf("wrote training pairs of %s to %s\n", pairs_data.c_str(), pairs_out.c_str());
   });
 
-  auto* budget = data->add_subcommand("budget", "Measure expert cost versus SST iteration budget on sample problems");
+  auto* budget = data->add_subcommand(
+      "budget", "Measure expert cost versus SST iteration budget on sample problems");
   static std::string b_worlds, b_system;
   static int b_samples = 20, b_threads = 0;
   static std::int64_t b_iterations = 1000000;
   static std::uint64_t b_seed = 1;
   budget->add_option("--system", b_system, "system")->required();
   budget->add_option("--worlds", b_worlds, "folder with world_XX.json")->required();
-  budget->add_option("--samples", b_samples, "problems (spread over worlds 0-9)")->capture_default_str();
+  budget->add_option("--samples", b_samples, "problems (spread over worlds 0-9)")
+      ->capture_default_str();
   budget->add_option("--iterations", b_iterations, "largest budget")->capture_default_str();
   budget->add_option("--seed", b_seed, "seed")->capture_default_str();
   budget->add_option("--threads", b_threads, "threads (default all cores)");

@@ -17,7 +17,8 @@ namespace mpcmpnet::cli {
 namespace {
 
 void register_demo(CLI::App& app) {
-  auto* c = app.add_subcommand("demo", "Plan a shipped problem (acrobot, world 0) and write the plan and its picture");
+  auto* c = app.add_subcommand(
+      "demo", "Plan a shipped problem (acrobot, world 0) and write the plan and its picture");
   static std::string out = "demo", system = "acrobot", planner = "auto";
   static int world_id = 0, problem_id = 0;
   static double time_limit = 30;
@@ -26,7 +27,8 @@ void register_demo(CLI::App& app) {
   c->add_option("--system", system, "system")->capture_default_str();
   c->add_option("--world-id", world_id, "standard world id (0-11)")->capture_default_str();
   c->add_option("--problem", problem_id, "problem id")->capture_default_str();
-  c->add_option("--planner", planner, "planner (auto: mpnet-tree with the shipped model, else sst)")->capture_default_str();
+  c->add_option("--planner", planner, "planner (auto: mpnet-tree with the shipped model, else sst)")
+      ->capture_default_str();
   c->add_option("--time-limit", time_limit, "seconds")->capture_default_str();
   c->add_option("--seed", seed, "seed")->capture_default_str();
   c->callback([] {
@@ -45,10 +47,7 @@ void register_demo(CLI::App& app) {
     q.termination.time_limit_s = time_limit;
     q.seed = seed;
     const PlanResult r = run_planner(planner, q);
-    const auto [dt, radius] = visit_system(system, [](auto s) {
-      return std::pair<double, double>(decltype(s)::kDt, decltype(s)::kGoalRadius);
-    });
-    const Plan plan = make_plan(system, w, "world.json", p.start, p.goal, radius, dt, r, planner, seed);
+    const Plan plan = make_plan(system, w, "world.json", p.start, p.goal, r, planner, seed);
     const std::string plan_path = (fs::path(out) / "plan.json").string();
     save_plan(plan_path, plan);
     if (!r.solved) {

@@ -15,7 +15,7 @@ namespace {
 void register_plan(CLI::App& app) {
   auto* c = app.add_subcommand("plan", "Plan from a start to a goal in a world and write the plan");
   static std::string world_path, start_text, goal_text, problems_path, planner = "sst", out,
-                     params_text, model;
+                                                                       params_text, model;
   static int problem_id = -1;
   static double time_limit = 10.0, cost_bound = 0.0;
   static std::int64_t max_iterations = 0;
@@ -30,10 +30,13 @@ void register_plan(CLI::App& app) {
   c->add_option("--time-limit", time_limit, "seconds")->capture_default_str();
   c->add_option("--max-iterations", max_iterations, "iteration budget (0 = none)");
   c->add_option("--cost-bound", cost_bound, "with --anytime: stop once cost <= this");
-  c->add_flag("--anytime", anytime, "keep improving until the time limit (default: first solution)");
+  c->add_flag("--anytime", anytime,
+              "keep improving until the time limit (default: first solution)");
   c->add_option("--seed", seed, "random seed")->capture_default_str();
   c->add_option("--params", params_text, "planner parameters as JSON, e.g. '{\"goal_bias\":0.05}'");
-  c->add_option("--model", model, "learned planners: model folder or TorchScript file (default: shipped models/<system>)");
+  c->add_option(
+      "--model", model,
+      "learned planners: model folder or TorchScript file (default: shipped models/<system>)");
   c->add_option("--out", out, "plan JSON to write");
   c->add_flag("--inline-world", inline_world, "embed the world in the plan file");
   c->callback([] {
@@ -73,23 +76,24 @@ void register_plan(CLI::App& app) {
       if (!q.params.is_object()) fail("--params", "must be a JSON object");
     }
     const PlanResult r = run_planner(planner, q);
-    const auto [dt, radius] = visit_system(w.system, [](auto s) {
-      return std::pair<double, double>(decltype(s)::kDt, decltype(s)::kGoalRadius);
-    });
-    const Plan plan = make_plan(w.system, w, world_path, q.start, q.goal, radius, dt, r, planner, seed);
+    const Plan plan = make_plan(w.system, w, world_path, q.start, q.goal, r, planner, seed);
     if (!out.empty()) save_plan(out, plan, inline_world);
     if (r.solved) {
-      std::printf("solved  planner=%s  time=%.4f s  first_solution=%.4f s  cost=%.3f s  segments=%zu  iterations=%lld  tree=%lld\n",
-                  planner.c_str(), r.time_s, r.first_solution_time_s, r.cost, r.segments.size(),
-                  static_cast<long long>(r.iterations), static_cast<long long>(r.tree_size));
+      std::printf(
+          "solved  planner=%s  time=%.4f s  first_solution=%.4f s  cost=%.3f s  segments=%zu  "
+          "iterations=%lld  tree=%lld\n",
+          planner.c_str(), r.time_s, r.first_solution_time_s, r.cost, r.segments.size(),
+          static_cast<long long>(r.iterations), static_cast<long long>(r.tree_size));
       const VerifyResult v = verify_plan(plan);
       if (!v.valid) {
-        std::fprintf(stderr, "mpcmpnet: internal error: the plan does not verify: %s\n", v.message.c_str());
+        std::fprintf(stderr, "mpcmpnet: internal error: the plan does not verify: %s\n",
+                     v.message.c_str());
         exit_code = 3;
       }
     } else {
-      std::printf("no solution  planner=%s  time=%.4f s  iterations=%lld  tree=%lld\n", planner.c_str(),
-                  r.time_s, static_cast<long long>(r.iterations), static_cast<long long>(r.tree_size));
+      std::printf("no solution  planner=%s  time=%.4f s  iterations=%lld  tree=%lld\n",
+                  planner.c_str(), r.time_s, static_cast<long long>(r.iterations),
+                  static_cast<long long>(r.tree_size));
       exit_code = 1;
     }
     if (!out.empty()) std::printf("wrote %s\n", out.c_str());

@@ -10,15 +10,7 @@
 
 namespace mpcmpnet::cli {
 
-namespace {
-
-std::string world_file_name(int id) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "world_%02d", id);
-  return buf;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 namespace {
 
@@ -26,8 +18,9 @@ void register_worlds(CLI::App& app) {
   auto* worlds = app.add_subcommand("worlds", "Generate and voxelise obstacle worlds");
   worlds->require_subcommand(1);
 
-  auto* gen = worlds->add_subcommand(
-      "generate", "Write the 12 standard worlds of a system (ids 0-9 seen, 10-11 unseen) and their voxel grids");
+  auto* gen = worlds->add_subcommand("generate",
+                                     "Write the 12 standard worlds of a system (ids 0-9 seen, "
+                                     "10-11 unseen) and their voxel grids");
   static std::string system, out;
   static std::uint64_t seed = kDefaultWorldSeed;
   gen->add_option("--system", system, "acrobot | cartpole | car | quadrotor")->required();
@@ -37,7 +30,7 @@ void register_worlds(CLI::App& app) {
     const auto worlds = generate_standard_worlds(system, seed);
     const VoxelSpec spec = voxel_spec_for(system);
     for (const World& w : worlds) {
-      const std::string base = (std::filesystem::path(out) / world_file_name(w.id)).string();
+      const std::string base = (std::filesystem::path(out) / world_stem(w.id)).string();
       save_world(base + ".json", w);
       write_npy(base + ".voxels.npy", voxel_shape(spec), voxelize(w, spec));
     }
@@ -45,7 +38,8 @@ void register_worlds(CLI::App& app) {
                 out.c_str());
   });
 
-  auto* vox = worlds->add_subcommand("voxelize", "Rasterise one world file into a .npy coverage grid");
+  auto* vox =
+      worlds->add_subcommand("voxelize", "Rasterise one world file into a .npy coverage grid");
   static std::string world_path, npy_out;
   vox->add_option("--world", world_path, "world JSON")->required();
   vox->add_option("--out", npy_out, "output .npy")->required();

@@ -42,10 +42,15 @@ std::string make_key(const std::string& system, const std::string& planner, int 
 }
 }  // namespace
 
-std::string BenchTask::key() const { return make_key(system, planner, world, problem, seed); }
-std::string BenchRow::key() const { return make_key(system, planner, world, problem, seed); }
+std::string BenchTask::key() const {
+  return make_key(system, planner, world, problem, seed);
+}
+std::string BenchRow::key() const {
+  return make_key(system, planner, world, problem, seed);
+}
 
-BenchRow make_row(const BenchTask& t, const PlanResult& r, double wall_time_s, double peak_memory_mb) {
+BenchRow make_row(const BenchTask& t, const PlanResult& r, double wall_time_s,
+                  double peak_memory_mb) {
   BenchRow row;
   row.planner = t.planner;
   row.system = t.system;
@@ -53,7 +58,8 @@ BenchRow make_row(const BenchTask& t, const PlanResult& r, double wall_time_s, d
   row.problem = t.problem;
   row.seed = t.seed;
   row.success = r.solved;
-  if (r.solved && r.first_solution_time_s >= 0) row.time_to_first_solution = r.first_solution_time_s;
+  if (r.solved && r.first_solution_time_s >= 0)
+    row.time_to_first_solution = r.first_solution_time_s;
   if (r.threshold_time_s >= 0) row.time_to_reference = r.threshold_time_s;
   if (r.solved && std::isfinite(r.cost)) row.final_cost = r.cost;
   row.reference_cost = t.reference_cost;
@@ -67,11 +73,20 @@ BenchRow make_row(const BenchTask& t, const PlanResult& r, double wall_time_s, d
 // ---- row formats -----------------------------------------------------------------------------
 namespace {
 
-const char* const kColumns[] = {"planner",      "system",       "world",
-                                "problem",      "seed",         "success",
-                                "time_to_first_solution",       "time_to_reference",
-                                "final_cost",   "reference_cost", "iterations",
-                                "tree_nodes",   "peak_memory_mb", "wall_time",
+const char* const kColumns[] = {"planner",
+                                "system",
+                                "world",
+                                "problem",
+                                "seed",
+                                "success",
+                                "time_to_first_solution",
+                                "time_to_reference",
+                                "final_cost",
+                                "reference_cost",
+                                "iterations",
+                                "tree_nodes",
+                                "peak_memory_mb",
+                                "wall_time",
                                 "error"};
 
 std::string csv_num(double x) {
@@ -91,7 +106,9 @@ std::string csv_text(const std::string& s) {
   return o + "\"";
 }
 
-Json json_num(double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); }
+Json json_num(double x) {
+  return std::isfinite(x) ? Json(x) : Json(nullptr);
+}
 
 double num_or_missing(const Json& j, const char* key, const std::string& where) {
   auto it = j.find(key);
@@ -220,9 +237,7 @@ double default_reference_factor(const std::string& system) {
 namespace {
 
 std::string world_file(const std::string& dir, int id) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "world_%02d.json", id);
-  return (fs::path(dir) / buf).string();
+  return (fs::path(dir) / (world_stem(id) + ".json")).string();
 }
 
 // The folder as given, lexically normalised ("./data/x/" → "data/x"): stable across clones
@@ -318,15 +333,16 @@ Json merge_config(const Json& stored, const Json& now, const std::string& where)
       Json m = a.at(k);
       for (auto e = it->begin(); e != it->end(); ++e) {
         if (m.contains(e.key()) && m.at(e.key()) != e.value())
-          fail(where, "this results folder was made with " + k + "[" + e.key() + "] = " +
-                          m.at(e.key()).dump() + ", not " + e.value().dump() +
+          fail(where, "this results folder was made with " + k + "[" + e.key() +
+                          "] = " + m.at(e.key()).dump() + ", not " + e.value().dump() +
                           " — use another --out folder to compare a different configuration");
         m[e.key()] = e.value();
       }
       merged["conditions"][k] = m;
     } else if (a.at(k) != *it) {
       fail(where, "this results folder was made with " + k + " = " + a.at(k).dump() + ", not " +
-                      it->dump() + " — use another --out folder to compare a different configuration");
+                      it->dump() +
+                      " — use another --out folder to compare a different configuration");
     }
   }
   return merged;
@@ -391,8 +407,10 @@ Suite build_suite(const SuiteSpec& spec) {
     worlds_by_system[system] = canonical(dir);
   }
   for (const auto& [s, d] : datasets_by_system)
-    if (!worlds_by_system.count(s)) fail("--dataset", d + " is for " + s + ", but no --worlds folder is");
-  if (items.empty()) fail("bench", "no problems (is the dataset's role '" + spec.role + "' empty?)");
+    if (!worlds_by_system.count(s))
+      fail("--dataset", d + " is for " + s + ", but no --worlds folder is");
+  if (items.empty())
+    fail("bench", "no problems (is the dataset's role '" + spec.role + "' empty?)");
 
   for (const auto& it : items) {
     const double factor =
@@ -426,8 +444,12 @@ Suite build_suite(const SuiteSpec& spec) {
 // ---- results folder --------------------------------------------------------------------------
 namespace {
 
-std::string rows_jsonl(const std::string& dir) { return (fs::path(dir) / "rows.jsonl").string(); }
-std::string rows_csv(const std::string& dir) { return (fs::path(dir) / "rows.csv").string(); }
+std::string rows_jsonl(const std::string& dir) {
+  return (fs::path(dir) / "rows.jsonl").string();
+}
+std::string rows_csv(const std::string& dir) {
+  return (fs::path(dir) / "rows.csv").string();
+}
 
 void write_all(int fd, const std::string& s, const std::string& path) {
   std::size_t off = 0;
@@ -495,7 +517,8 @@ Json result_to_json(const PlanResult& r) {
 PlanResult result_from_json(const Json& j) {
   PlanResult r;
   r.solved = j.at("solved").get<bool>();
-  r.cost = j.at("cost").is_null() ? std::numeric_limits<double>::infinity() : j.at("cost").get<double>();
+  r.cost =
+      j.at("cost").is_null() ? std::numeric_limits<double>::infinity() : j.at("cost").get<double>();
   r.time_s = j.at("time_s").get<double>();
   r.first_solution_time_s = j.at("first_solution_time_s").get<double>();
   r.threshold_time_s = j.at("threshold_time_s").get<double>();
@@ -599,8 +622,10 @@ void run_forked(const std::vector<const BenchTask*>& todo, const RunFn& fn, int 
     if (c.killed) {
       row = error_row(t, "killed: still running after " + std::to_string(wall) + " s", wall);
     } else if (WIFSIGNALED(status)) {
-      row = error_row(t, "crashed: signal " + std::to_string(WTERMSIG(status)) + " (" +
-                             strsignal(WTERMSIG(status)) + ")", wall);
+      row = error_row(t,
+                      "crashed: signal " + std::to_string(WTERMSIG(status)) + " (" +
+                          strsignal(WTERMSIG(status)) + ")",
+                      wall);
     } else if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
       row = error_row(t, "crashed: exit status " + std::to_string(WEXITSTATUS(status)), wall);
     } else {
@@ -610,7 +635,8 @@ void run_forked(const std::vector<const BenchTask*>& todo, const RunFn& fn, int 
         if (j.contains("error")) {
           row = error_row(t, j.at("error").get<std::string>(), w);
         } else {
-          row = make_row(t, result_from_json(j.at("result")), w, j.at("peak_kb").get<double>() / 1024.0);
+          row = make_row(t, result_from_json(j.at("result")), w,
+                         j.at("peak_kb").get<double>() / 1024.0);
         }
       } catch (const std::exception& e) {
         row = error_row(t, std::string("crashed: unreadable result (") + e.what() + ")", wall);
@@ -622,7 +648,8 @@ void run_forked(const std::vector<const BenchTask*>& todo, const RunFn& fn, int 
     while (next < todo.size() || !active.empty()) {
       while (next < todo.size() && static_cast<int>(active.size()) < n) {
         int fds[2];
-        if (::pipe2(fds, O_CLOEXEC) != 0) fail("bench", std::string("pipe: ") + std::strerror(errno));
+        if (::pipe2(fds, O_CLOEXEC) != 0)
+          fail("bench", std::string("pipe: ") + std::strerror(errno));
         std::fflush(stdout);
         std::fflush(stderr);
         const pid_t pid = ::fork();
@@ -654,7 +681,8 @@ void run_forked(const std::vector<const BenchTask*>& todo, const RunFn& fn, int 
             continue;
           }
         }
-        const double limit = todo[c.index]->termination.time_limit_s * opt.kill_factor + opt.kill_grace_s;
+        const double limit =
+            todo[c.index]->termination.time_limit_s * opt.kill_factor + opt.kill_grace_s;
         if (!c.killed && c.clock.seconds() > limit) {
           ::kill(c.pid, SIGKILL);
           c.killed = true;
@@ -678,40 +706,44 @@ void run_forked(const std::vector<const BenchTask*>& todo, const RunFn& fn, int 
 
 }  // namespace
 
-std::vector<BenchRow> read_rows(const std::string& out_dir) {
-  const std::string path = rows_jsonl(out_dir);
-  std::vector<BenchRow> rows;
-  std::error_code ec;
-  if (!fs::exists(path, ec)) return rows;
-  const std::string text = read_text_file(path);
-  std::size_t pos = 0, good_end = 0;
+ParsedRows parse_rows(const std::string& text, const std::string& path) {
+  ParsedRows out;
+  std::size_t pos = 0;
   int line_no = 0;
   while (pos < text.size()) {
     const std::size_t nl = text.find('\n', pos);
     ++line_no;
-    const std::string where = path + ":" + std::to_string(line_no);
     if (nl == std::string::npos) {
-      // A last line without its newline is a write the interruption tore: drop it.
-      ::truncate(path.c_str(), static_cast<off_t>(good_end));
-      std::fprintf(stderr, "mpcmpnet bench: dropped an incomplete last line of %s\n", path.c_str());
+      out.torn_last_line = true;
       break;
     }
     const std::string line = text.substr(pos, nl - pos);
     pos = nl + 1;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) {
-      good_end = pos;
-      continue;
+    if (line.find_first_not_of(" \t\r") != std::string::npos) {
+      const std::string where = path + ":" + std::to_string(line_no);
+      Json j;
+      try {
+        j = Json::parse(line);
+      } catch (const std::exception& e) {
+        fail(where, std::string("malformed JSON: ") + e.what());
+      }
+      out.rows.push_back(row_from_json(j, where));
     }
-    Json j;
-    try {
-      j = Json::parse(line);
-    } catch (const std::exception& e) {
-      fail(where, std::string("malformed JSON: ") + e.what());
-    }
-    rows.push_back(row_from_json(j, where));
-    good_end = pos;
+    out.complete_bytes = pos;
   }
-  return rows;
+  return out;
+}
+
+std::vector<BenchRow> read_rows(const std::string& out_dir) {
+  const std::string path = rows_jsonl(out_dir);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return {};
+  ParsedRows parsed = parse_rows(read_text_file(path), path);
+  if (parsed.torn_last_line) {
+    ::truncate(path.c_str(), static_cast<off_t>(parsed.complete_bytes));
+    std::fprintf(stderr, "mpcmpnet bench: dropped an incomplete last line of %s\n", path.c_str());
+  }
+  return std::move(parsed.rows);
 }
 
 BenchOutcome run_bench(const Json& config, const std::vector<BenchTask>& tasks, const RunFn& fn,
@@ -726,7 +758,9 @@ BenchOutcome run_bench(const Json& config, const std::vector<BenchTask>& tasks, 
   if (fs::exists(cfg_path, ec)) {
     cfg = merge_config(read_json_file(cfg_path), config, cfg_path);
   } else if (fs::exists(rows_jsonl(opt.out_dir), ec)) {
-    fail(opt.out_dir, "holds rows.jsonl but no config.json; refusing to add to results of unknown configuration");
+    fail(
+        opt.out_dir,
+        "holds rows.jsonl but no config.json; refusing to add to results of unknown configuration");
   }
   write_file_atomic(cfg_path, cfg.dump(1) + "\n");
 
@@ -769,10 +803,10 @@ BenchOutcome run_bench(const Json& config, const std::vector<BenchTask>& tasks, 
     RowSink sink = [&](std::size_t i, BenchRow row) {
       writer.append(row);
       char note[160];
-      std::snprintf(note, sizeof note, "%s %s w%02d p%d s%llu: %s %.2f s", row.system.c_str(),
-                    row.planner.c_str(), row.world, row.problem,
-                    static_cast<unsigned long long>(row.seed),
-                    row.success ? "solved" : (row.error.empty() ? "unsolved" : "error"), row.wall_time);
+      std::snprintf(
+          note, sizeof note, "%s %s w%02d p%d s%llu: %s %.2f s", row.system.c_str(),
+          row.planner.c_str(), row.world, row.problem, static_cast<unsigned long long>(row.seed),
+          row.success ? "solved" : (row.error.empty() ? "unsolved" : "error"), row.wall_time);
       slots[todo_slot[i]] = std::move(row);
       ++out.ran;
       progress.advance(1, note);

@@ -23,33 +23,12 @@ namespace fs = std::filesystem;
 // ---- loading -----------------------------------------------------------------------------------
 namespace {
 
-// Like read_rows, but never writes: a torn last line (no newline) is skipped, not truncated away,
-// because a report may run while a bench is still appending to the file.
+// Unlike read_rows, never writes: a torn last line is skipped, not truncated away, because a
+// report may run while a bench is still appending to the file.
 std::vector<BenchRow> read_rows_readonly(const std::string& path, bool& dropped_torn_line) {
-  const std::string text = read_text_file(path);
-  std::vector<BenchRow> rows;
-  std::size_t pos = 0;
-  int line_no = 0;
-  while (pos < text.size()) {
-    const std::size_t nl = text.find('\n', pos);
-    ++line_no;
-    if (nl == std::string::npos) {
-      dropped_torn_line = true;
-      break;
-    }
-    const std::string line = text.substr(pos, nl - pos);
-    pos = nl + 1;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::string where = path + ":" + std::to_string(line_no);
-    Json j;
-    try {
-      j = Json::parse(line);
-    } catch (const std::exception& e) {
-      fail(where, std::string("malformed JSON: ") + e.what());
-    }
-    rows.push_back(row_from_json(j, where));
-  }
-  return rows;
+  ParsedRows parsed = parse_rows(read_text_file(path), path);
+  if (parsed.torn_last_line) dropped_torn_line = true;
+  return std::move(parsed.rows);
 }
 
 }  // namespace

@@ -59,7 +59,7 @@ std::int64_t default_expert_iterations(const std::string& system) {
   if (system == "acrobot") return 300000;
   if (system == "cartpole") return 300000;
   if (system == "car") return 500000;
-  if (system == "quadrotor") return 300000;
+  if (system == "quadrotor") return 160000;  // 4-7x cheaper than 640 000 at 1.09x its cost
   visit_system(system, [](auto) { return 0; });
   return 0;
 }
@@ -67,9 +67,7 @@ std::int64_t default_expert_iterations(const std::string& system) {
 namespace {
 
 std::string world_file(const std::string& dir, int id) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "world_%02d", id);
-  return (fs::path(dir) / buf).string();
+  return (fs::path(dir) / world_stem(id)).string();
 }
 
 std::string resolved_role(const GenerateOptions& o) {
@@ -88,8 +86,8 @@ Json run_expert(const World& w, const Problem& p, const ExpertTask& t, const Exp
   term.time_limit_s = 1e9;  // the budget is in iterations, so the result is reproducible
   term.max_iterations = c.iterations;
   term.stop_at_first_solution = false;
-  const std::uint64_t seed =
-      derive_seed(c.seed, {static_cast<std::uint64_t>(t.world_id), static_cast<std::uint64_t>(t.problem_id)});
+  const std::uint64_t seed = derive_seed(
+      c.seed, {static_cast<std::uint64_t>(t.world_id), static_cast<std::uint64_t>(t.problem_id)});
   const PlanResult r = solve_sst<S>(w, start, goal, term, seed, c.sst);
   Json j;
   j["format"] = "mpcmpnet-expert-record-v1";
@@ -135,15 +133,19 @@ std::vector<ExpertTask> expert_tasks(const GenerateOptions& o) {
   if (o.problems_per_world <= 0) fail("--problems-per-world", "must be positive");
   if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
     fail("--shard", "must be k/K with 0 <= k < K");
-  const int first = o.first_problem >= 0 ? o.first_problem : (role == "test" ? 0 : kFirstTrainingProblemId);
+  const int first =
+      o.first_problem >= 0 ? o.first_problem : (role == "test" ? 0 : kFirstTrainingProblemId);
   if (role == "test" && first + o.problems_per_world > kFirstTrainingProblemId)
-    fail("--problems-per-world", "test problem ids must stay below " + std::to_string(kFirstTrainingProblemId));
+    fail("--problems-per-world",
+         "test problem ids must stay below " + std::to_string(kFirstTrainingProblemId));
   if (role == "train" && first < kFirstTrainingProblemId)
-    fail("--first-problem", "training problem ids start at " + std::to_string(kFirstTrainingProblemId));
+    fail("--first-problem",
+         "training problem ids start at " + std::to_string(kFirstTrainingProblemId));
   const int w0 = o.split == "seen" ? 0 : 10, w1 = o.split == "seen" ? 10 : 12;
   std::vector<ExpertTask> all;
-  for (int w = w0; w < w1; ++w)
-    for (int p = first; p < first + o.problems_per_world; ++p) all.push_back({w, p, role});
+  // Problem-major: any prefix of the run (a job stopped early) covers every world evenly.
+  for (int p = first; p < first + o.problems_per_world; ++p)
+    for (int w = w0; w < w1; ++w) all.push_back({w, p, role});
   std::vector<ExpertTask> mine;
   for (std::size_t i = 0; i < all.size(); ++i)
     if (static_cast<int>(i % o.shard_count) == o.shard_index) mine.push_back(all[i]);
@@ -153,7 +155,8 @@ std::vector<ExpertTask> expert_tasks(const GenerateOptions& o) {
 GenerateSummary generate_expert_data(const GenerateOptions& o) {
   ExpertConfig config = o.config;
   if (config.iterations <= 0) config.iterations = default_expert_iterations(config.system);
-  visit_system(config.system, [&](auto s) { config.sst = resolve_sst_settings<decltype(s)>(config.sst); });
+  visit_system(config.system,
+               [&](auto s) { config.sst = resolve_sst_settings<decltype(s)>(config.sst); });
   const auto tasks = expert_tasks(o);
 
   // Worlds (copied into the dataset) and their problems, generated once per world.
@@ -167,8 +170,10 @@ GenerateSummary generate_expert_data(const GenerateOptions& o) {
     const std::string base = world_file(o.worlds_dir, t.world_id);
     World w = load_world(base + ".json");
     if (w.system != config.system)
-      fail(base + ".json", "world is for '" + w.system + "', dataset is for '" + config.system + "'");
-    if (w.centers.empty()) fail(base + ".json", "standard worlds need obstacles; this one has none");
+      fail(base + ".json",
+           "world is for '" + w.system + "', dataset is for '" + config.system + "'");
+    if (w.centers.empty())
+      fail(base + ".json", "standard worlds need obstacles; this one has none");
     const std::string out_base = world_file((fs::path(o.out_dir) / "worlds").string(), t.world_id);
     write_file_atomic(out_base + ".json", read_text_file(base + ".json"));
     if (fs::exists(base + ".voxels.npy"))
@@ -183,8 +188,9 @@ GenerateSummary generate_expert_data(const GenerateOptions& o) {
   if (fs::exists(config_path)) {
     const ExpertConfig existing = ExpertConfig::from_json(read_json_file(config_path), config_path);
     if (existing.to_json() != config.to_json())
-      fail(config_path, "existing data was made with a different configuration: " +
-                            existing.to_json().dump() + " (asked: " + config.to_json().dump() + ")");
+      fail(config_path,
+           "existing data was made with a different configuration: " + existing.to_json().dump() +
+               " (asked: " + config.to_json().dump() + ")");
   } else {
     write_file_atomic(config_path, config.to_json().dump(1) + "\n");
   }
@@ -249,9 +255,11 @@ std::vector<Json> load_records(const std::string& dir) {
   std::vector<Json> out;
   for (const auto& f : files) {
     Json j = read_json_file(f);
-    for (const char* k : {"world", "problem", "role", "solved", "states", "controls", "durations", "cost"})
+    for (const char* k :
+         {"world", "problem", "role", "solved", "states", "controls", "durations", "cost"})
       require_key(j, k, f);
-    if (j["states"].size() != j["controls"].size() + 1 || j["controls"].size() != j["durations"].size())
+    if (j["states"].size() != j["controls"].size() + 1 ||
+        j["controls"].size() != j["durations"].size())
       fail(f, "record has inconsistent states/controls/durations lengths");
     out.push_back(std::move(j));
   }
@@ -363,7 +371,8 @@ std::string dataset_stats(const std::string& dir) {
   std::map<std::string, Acc> by_group;
   Acc total;
   for (const Json& r : records) {
-    const std::string key = r["role"].get<std::string>() + " world " + std::to_string(r["world"].get<int>());
+    const std::string key =
+        r["role"].get<std::string>() + " world " + std::to_string(r["world"].get<int>());
     for (Acc* a : {&by_group[key], &total}) {
       a->tried++;
       a->time += r.value("time_s", 0.0);
@@ -380,12 +389,15 @@ std::string dataset_stats(const std::string& dir) {
     for (double c : a.costs) sd += (c - mean) * (c - mean) / a.costs.size();
     char buf[256];
     if (a.costs.empty())
-      std::snprintf(buf, sizeof buf, "%-16s tried %5d  solved %5d\n", name.c_str(), a.tried, a.solved);
+      std::snprintf(buf, sizeof buf, "%-16s tried %5d  solved %5d\n", name.c_str(), a.tried,
+                    a.solved);
     else
       std::snprintf(buf, sizeof buf,
-                    "%-16s tried %5d  solved %5d (%5.1f%%)  cost mean %7.2f ± %6.2f  median %7.2f  [%6.2f, %7.2f]  cpu %8.1f s\n",
-                    name.c_str(), a.tried, a.solved, 100.0 * a.solved / a.tried, mean, std::sqrt(sd),
-                    a.costs[a.costs.size() / 2], a.costs.front(), a.costs.back(), a.time);
+                    "%-16s tried %5d  solved %5d (%5.1f%%)  cost mean %7.2f ± %6.2f  median %7.2f  "
+                    "[%6.2f, %7.2f]  cpu %8.1f s\n",
+                    name.c_str(), a.tried, a.solved, 100.0 * a.solved / a.tried, mean,
+                    std::sqrt(sd), a.costs[a.costs.size() / 2], a.costs.front(), a.costs.back(),
+                    a.time);
     return std::string(buf);
   };
   std::string s;

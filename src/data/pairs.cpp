@@ -44,9 +44,7 @@ std::uint64_t fnv1a64_files(const std::vector<std::string>& files) {
 namespace {
 
 std::string world_base(const std::string& dir, int id) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "worlds/world_%02d", id);
-  return (fs::path(dir) / buf).string();
+  return (fs::path(dir) / "worlds" / world_stem(id)).string();
 }
 
 NpyArray read_array(const std::string& dir, const std::string& name) {
@@ -60,7 +58,8 @@ ExpertDataset load_expert_dataset(const std::string& dir) {
   d.dir = dir;
   const std::string manifest_path = (fs::path(dir) / "manifest.json").string();
   if (!fs::exists(manifest_path))
-    fail(dir, "no manifest.json: not a packed dataset (run `mpcmpnet data pack --data " + dir + "`)");
+    fail(dir,
+         "no manifest.json: not a packed dataset (run `mpcmpnet data pack --data " + dir + "`)");
   const Json m = read_json_file(manifest_path);
   try {
     d.system = m.at("system").get<std::string>();
@@ -73,18 +72,22 @@ ExpertDataset load_expert_dataset(const std::string& dir) {
   const int nx = d.state_dim, nu = d.control_dim;
   const std::string adir = (fs::path(dir) / "arrays").string();
   const NpyArray states = read_array(dir, "states"), controls = read_array(dir, "controls"),
-                 durations = read_array(dir, "durations"), offsets = read_array(dir, "path_offsets"),
-                 world = read_array(dir, "path_world"), problem = read_array(dir, "path_problem"),
-                 role = read_array(dir, "path_role"), cost = read_array(dir, "path_cost");
+                 durations = read_array(dir, "durations"),
+                 offsets = read_array(dir, "path_offsets"), world = read_array(dir, "path_world"),
+                 problem = read_array(dir, "path_problem"), role = read_array(dir, "path_role"),
+                 cost = read_array(dir, "path_cost");
   const auto S = states.as_double(), U = controls.as_double(), D = durations.as_double(),
              C = cost.as_double();
-  const auto O = offsets.as_int64(), W = world.as_int64(), P = problem.as_int64(), R = role.as_int64();
+  const auto O = offsets.as_int64(), W = world.as_int64(), P = problem.as_int64(),
+             R = role.as_int64();
   const std::size_t np = W.size();
   auto bad = [&](const std::string& what) { fail(adir, "inconsistent arrays: " + what); };
-  if (O.size() != np + 1 || P.size() != np || R.size() != np || C.size() != np) bad("path array lengths differ");
+  if (O.size() != np + 1 || P.size() != np || R.size() != np || C.size() != np)
+    bad("path array lengths differ");
   if (S.size() % nx || U.size() % std::max(nu, 1)) bad("states/controls width");
   const std::size_t ns = S.size() / nx;
-  if (O.empty() || O[0] != 0 || static_cast<std::size_t>(O.back()) != ns) bad("path_offsets do not cover states");
+  if (O.empty() || O[0] != 0 || static_cast<std::size_t>(O.back()) != ns)
+    bad("path_offsets do not cover states");
   if (D.size() != ns - np || U.size() / nu != ns - np) bad("segments != states - paths");
   for (std::size_t p = 0; p < np; ++p) {
     ExpertPath e;
@@ -95,7 +98,8 @@ ExpertDataset load_expert_dataset(const std::string& dir) {
     const std::int64_t a = O[p], b = O[p + 1];
     if (b - a < 1) bad("empty path " + std::to_string(p));
     e.states.assign(S.begin() + a * nx, S.begin() + b * nx);
-    const std::int64_t sa = a - static_cast<std::int64_t>(p), sb = b - static_cast<std::int64_t>(p) - 1;
+    const std::int64_t sa = a - static_cast<std::int64_t>(p),
+                       sb = b - static_cast<std::int64_t>(p) - 1;
     e.controls.assign(U.begin() + sa * nu, U.begin() + sb * nu);
     e.durations.assign(D.begin() + sa, D.begin() + sb);
     d.paths.push_back(std::move(e));
@@ -114,11 +118,13 @@ ExpertDataset load_expert_dataset(const std::string& dir) {
     if (d.worlds.count(p.world)) continue;
     const std::string base = world_base(dir, p.world);
     World w = load_world(base + ".json");
-    if (w.system != d.system) fail(base + ".json", "world is for '" + w.system + "', dataset for '" + d.system + "'");
+    if (w.system != d.system)
+      fail(base + ".json", "world is for '" + w.system + "', dataset for '" + d.system + "'");
     std::vector<float> vox;
     if (fs::exists(base + ".voxels.npy")) {
       const NpyArray a = read_npy(base + ".voxels.npy");
-      if (a.shape != d.voxel_shape) fail(base + ".voxels.npy", "voxel grid has the wrong shape for " + d.system);
+      if (a.shape != d.voxel_shape)
+        fail(base + ".voxels.npy", "voxel grid has the wrong shape for " + d.system);
       vox = a.as_float();
     } else {
       vox = voxelize(w, spec);
@@ -148,16 +154,26 @@ PairOptions PairOptions::from_json(const Json& j, const std::string& where) {
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string& k = it.key();
     try {
-      if (k == "generator_interval") o.generator_interval = it->get<double>();
-      else if (k == "discriminator_interval") o.discriminator_interval = it->get<double>();
-      else if (k == "goals_per_state") o.goals_per_state = it->get<int>();
-      else if (k == "collision_samples_per_path") o.collision_samples_per_path = it->get<int>();
-      else if (k == "unreachable_samples_per_path") o.unreachable_samples_per_path = it->get<int>();
-      else if (k == "penalty_time") o.penalty_time = it->get<double>();
-      else if (k == "far_distance") o.far_distance = it->get<double>();
-      else if (k == "val_fraction") o.val_fraction = it->get<double>();
-      else if (k == "seed") o.seed = it->get<std::uint64_t>();
-      else fail(where, "unknown pair option '" + k + "'");
+      if (k == "generator_interval")
+        o.generator_interval = it->get<double>();
+      else if (k == "discriminator_interval")
+        o.discriminator_interval = it->get<double>();
+      else if (k == "goals_per_state")
+        o.goals_per_state = it->get<int>();
+      else if (k == "collision_samples_per_path")
+        o.collision_samples_per_path = it->get<int>();
+      else if (k == "unreachable_samples_per_path")
+        o.unreachable_samples_per_path = it->get<int>();
+      else if (k == "penalty_time")
+        o.penalty_time = it->get<double>();
+      else if (k == "far_distance")
+        o.far_distance = it->get<double>();
+      else if (k == "val_fraction")
+        o.val_fraction = it->get<double>();
+      else if (k == "seed")
+        o.seed = it->get<std::uint64_t>();
+      else
+        fail(where, "unknown pair option '" + k + "'");
     } catch (const nlohmann::json::exception& e) {
       fail(where, "pair option '" + k + "': " + e.what());
     }
@@ -167,19 +183,23 @@ PairOptions PairOptions::from_json(const Json& j, const std::string& where) {
 
 PairOptions resolve_pair_options(const std::string& system, PairOptions o) {
   if (!is_known_system(system)) fail("", "unknown system '" + system + "'");
-  if (o.generator_interval < 0) o.generator_interval = system == "cartpole" ? 0.4 : system == "car" ? 1.0 : 0.0;
+  if (o.generator_interval < 0)
+    o.generator_interval = system == "cartpole" ? 0.4 : system == "car" ? 1.0 : 0.0;
   if (o.discriminator_interval < 0) o.discriminator_interval = system == "quadrotor" ? 0.1 : 0.2;
   if (o.discriminator_interval <= 0) fail("discriminator_interval", "must be positive");
   if (o.far_distance < 0)
-    o.far_distance = system == "acrobot" ? 32.0 : system == "cartpole" ? 24.0 : system == "car" ? 27.5 : 3.0;
+    o.far_distance = system == "acrobot"    ? 32.0
+                     : system == "cartpole" ? 24.0
+                     : system == "car"      ? 27.5
+                                            : 3.0;
   if (o.val_fraction < 0 || o.val_fraction >= 1) fail("val_fraction", "must be in [0, 1)");
   if (o.goals_per_state < 0) fail("goals_per_state", "must be >= 0");
   return o;
 }
 
 bool is_validation_path(int world, int problem, const PairOptions& o) {
-  const std::uint64_t h = derive_seed(o.seed ^ 0x5a17u, {static_cast<std::uint64_t>(world),
-                                                         static_cast<std::uint64_t>(problem)});
+  const std::uint64_t h = derive_seed(
+      o.seed ^ 0x5a17u, {static_cast<std::uint64_t>(world), static_cast<std::uint64_t>(problem)});
   return static_cast<double>(h >> 11) * 0x1.0p-53 < o.val_fraction;
 }
 
@@ -218,8 +238,10 @@ void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::
   using Control = typename S::Control;
   const int nx = S::kStateDim, nu = S::kControlDim;
   const int nseg = p.segments();
-  if (static_cast<int>(p.states.size()) != (nseg + 1) * nx || static_cast<int>(p.controls.size()) != nseg * nu)
-    fail("path w" + std::to_string(p.world) + " p" + std::to_string(p.problem), "inconsistent lengths");
+  if (static_cast<int>(p.states.size()) != (nseg + 1) * nx ||
+      static_cast<int>(p.controls.size()) != nseg * nu)
+    fail("path w" + std::to_string(p.world) + " p" + std::to_string(p.problem),
+         "inconsistent lengths");
   if (nseg < 1) return;
   const State goal = row<S>(p.states, static_cast<std::size_t>(nseg));
 
@@ -233,11 +255,14 @@ void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::
       State x = row<S>(p.states, static_cast<std::size_t>(k));
       Control u;
       for (int i = 0; i < nu; ++i) u[i] = p.controls[static_cast<std::size_t>(k * nu + i)];
-      const int steps = static_cast<int>(std::lround(p.durations[static_cast<std::size_t>(k)] / S::kDt));
-      const int done = propagate_visit<S>(x, u, steps, w, [&](const State& s) { dense.push_back(s); });
+      const int steps =
+          static_cast<int>(std::lround(p.durations[static_cast<std::size_t>(k)] / S::kDt));
+      const int done =
+          propagate_visit<S>(x, u, steps, w, [&](const State& s) { dense.push_back(s); });
       if (done != steps)
         fail("path w" + std::to_string(p.world) + " p" + std::to_string(p.problem),
-             "segment " + std::to_string(k) + " does not replay (invalid after " + std::to_string(done) + " steps)");
+             "segment " + std::to_string(k) + " does not replay (invalid after " +
+                 std::to_string(done) + " steps)");
       // Keep the stored node (bit-identical replay expected; the stored value is authoritative).
       dense.back() = row<S>(p.states, static_cast<std::size_t>(k + 1));
       node_index.push_back(static_cast<int>(dense.size()) - 1);
@@ -286,16 +311,19 @@ void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::
     if (nlater == 0) continue;
     if (o.goals_per_state == 0 || nlater <= static_cast<std::size_t>(o.goals_per_state)) {
       for (std::size_t j = i + 1; j + 1 < m; ++j)
-        add_d(dense[di[i]], dense[di[j]], static_cast<double>(di[j] - di[i]) * S::kDt, PairKind::kAugmented);
+        add_d(dense[di[i]], dense[di[j]], static_cast<double>(di[j] - di[i]) * S::kDt,
+              PairKind::kAugmented);
     } else {
       // Partial Fisher–Yates: goals_per_state distinct later waypoints.
       std::vector<std::size_t> js;
       for (std::size_t j = i + 1; j + 1 < m; ++j) js.push_back(j);
       for (int c = 0; c < o.goals_per_state; ++c) {
-        const auto r = static_cast<std::size_t>(rng.uniform_int(c, static_cast<std::int64_t>(js.size()) - 1));
+        const auto r =
+            static_cast<std::size_t>(rng.uniform_int(c, static_cast<std::int64_t>(js.size()) - 1));
         std::swap(js[static_cast<std::size_t>(c)], js[r]);
         const std::size_t j = js[static_cast<std::size_t>(c)];
-        add_d(dense[di[i]], dense[di[j]], static_cast<double>(di[j] - di[i]) * S::kDt, PairKind::kAugmented);
+        add_d(dense[di[i]], dense[di[j]], static_cast<double>(di[j] - di[i]) * S::kDt,
+              PairKind::kAugmented);
       }
     }
   }
@@ -344,8 +372,9 @@ Json TrainingPairs::summary() const {
                 {"d_collision", k[2]},
                 {"d_unreachable", k[3]}};
   };
-  return Json{{"options", options.to_json()}, {"train_paths", train_paths}, {"val_paths", val_paths},
-              {"skipped_paths", skipped_paths}, {"train", counts(train)}, {"val", counts(val)}};
+  return Json{{"options", options.to_json()}, {"train_paths", train_paths},
+              {"val_paths", val_paths},       {"skipped_paths", skipped_paths},
+              {"train", counts(train)},       {"val", counts(val)}};
 }
 
 TrainingPairs make_training_pairs(const ExpertDataset& d, const PairOptions& opts) {
@@ -362,8 +391,8 @@ TrainingPairs make_training_pairs(const ExpertDataset& d, const PairOptions& opt
   for (const auto& p : d.paths) {
     if (p.test) continue;
     const bool val = is_validation_path(p.world, p.problem, o);
-    const std::uint64_t seed = derive_seed(o.seed, {static_cast<std::uint64_t>(p.world),
-                                                    static_cast<std::uint64_t>(p.problem), 77});
+    const std::uint64_t seed = derive_seed(
+        o.seed, {static_cast<std::uint64_t>(p.world), static_cast<std::uint64_t>(p.problem), 77});
     PairSet tmp;
     try {
       append_path_pairs(d.system, p, d.worlds.at(p.world), o, seed, tmp);
@@ -397,11 +426,13 @@ void write_pairs_npy(const TrainingPairs& pairs, const std::string& dir) {
     write_npy(sub + "/g_state.npy", {ng, nx}, part->g_state);
     write_npy(sub + "/g_goal.npy", {ng, nx}, part->g_goal);
     write_npy(sub + "/g_target.npy", {ng, nx}, part->g_target);
-    write_npy(sub + "/g_world.npy", {ng}, std::vector<std::int64_t>(part->g_world.begin(), part->g_world.end()));
+    write_npy(sub + "/g_world.npy", {ng},
+              std::vector<std::int64_t>(part->g_world.begin(), part->g_world.end()));
     write_npy(sub + "/d_state.npy", {nd, nx}, part->d_state);
     write_npy(sub + "/d_goal.npy", {nd, nx}, part->d_goal);
     write_npy(sub + "/d_label.npy", {nd}, part->d_label);
-    write_npy(sub + "/d_world.npy", {nd}, std::vector<std::int64_t>(part->d_world.begin(), part->d_world.end()));
+    write_npy(sub + "/d_world.npy", {nd},
+              std::vector<std::int64_t>(part->d_world.begin(), part->d_world.end()));
     std::vector<std::int64_t> kind;
     for (PairKind k : part->d_kind) kind.push_back(static_cast<std::int64_t>(k));
     write_npy(sub + "/d_kind.npy", {nd}, kind);

@@ -1,5 +1,9 @@
 #include "mpcmpnet/planners/planner.hpp"
 
+#include <utility>
+
+#include "mpcmpnet/systems/registry.hpp"
+
 namespace mpcmpnet {
 
 Plan make_plan(const std::string& system, const World& world, const std::string& world_path,
@@ -24,6 +28,15 @@ Plan make_plan(const std::string& system, const World& world, const std::string&
   p.stats.iterations = r.iterations;
   p.stats.tree_size = r.tree_size;
   return p;
+}
+
+Plan make_plan(const std::string& system, const World& world, const std::string& world_path,
+               const std::vector<double>& start, const std::vector<double>& goal,
+               const PlanResult& r, const std::string& planner, std::uint64_t seed) {
+  const auto [dt, radius] = visit_system(system, [](auto s) {
+    return std::pair<double, double>(decltype(s)::kDt, decltype(s)::kGoalRadius);
+  });
+  return make_plan(system, world, world_path, start, goal, radius, dt, r, planner, seed);
 }
 
 }  // namespace mpcmpnet

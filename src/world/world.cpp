@@ -1,5 +1,7 @@
 #include "mpcmpnet/world/world.hpp"
 
+#include <cstdio>
+
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/systems/registry.hpp"
 
@@ -54,9 +56,10 @@ World world_from_json(const Json& j, const std::string& where) {
   if (!sys.is_string()) fail(where, "\"system\" must be a string");
   const std::string system = sys.get<std::string>();
   if (!is_known_system(system))
-    fail(where, "unknown system '" + system + "' (expected one of: acrobot, cartpole, car, quadrotor)");
-  const double width = require_finite_number(require_key(j, "obstacle_width", where),
-                                             "\"obstacle_width\"", where);
+    fail(where,
+         "unknown system '" + system + "' (expected one of: acrobot, cartpole, car, quadrotor)");
+  const double width =
+      require_finite_number(require_key(j, "obstacle_width", where), "\"obstacle_width\"", where);
   if (width <= 0) fail(where, "\"obstacle_width\" must be positive");
   const Json& obs = require_key(j, "obstacles", where);
   if (!obs.is_array()) fail(where, "\"obstacles\" must be a list of centres");
@@ -82,7 +85,15 @@ World world_from_json(const Json& j, const std::string& where) {
   return w;
 }
 
-World load_world(const std::string& path) { return world_from_json(read_json_file(path), path); }
+std::string world_stem(int id) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "world_%02d", id);
+  return buf;
+}
+
+World load_world(const std::string& path) {
+  return world_from_json(read_json_file(path), path);
+}
 
 void save_world(const std::string& path, const World& w) {
   write_file_atomic(path, world_to_json(w).dump(1) + "\n");

@@ -39,11 +39,12 @@ struct BenchTask {
   std::string planner, system;
   int world = 0, problem = 0;
   std::uint64_t seed = 1;
-  const World* world_data = nullptr;  // owned by the Suite that made the task (may be null in tests)
+  const World* world_data =
+      nullptr;  // owned by the Suite that made the task (may be null in tests)
   std::vector<double> start, goal;
-  double reference_cost = kMissing;   // expert cost, when a dataset gives one
-  Termination termination;            // time limit, first-solution/anytime, reference threshold
-  Json params = Json::object();       // planner parameters (--params planner=JSON)
+  double reference_cost = kMissing;  // expert cost, when a dataset gives one
+  Termination termination;           // time limit, first-solution/anytime, reference threshold
+  Json params = Json::object();      // planner parameters (--params planner=JSON)
   // Identifies the run in a results folder: system/planner/world/problem/seed.
   std::string key() const;
 };
@@ -62,16 +63,17 @@ struct BenchRow {
   double reference_cost = kMissing;
   std::int64_t iterations = 0;
   std::int64_t tree_nodes = 0;
-  double peak_memory_mb = kMissing;          // MiB, see the header comment
-  double wall_time = 0;                      // s, the whole query
-  std::string error;                         // "" = the planner returned normally
+  double peak_memory_mb = kMissing;  // MiB, see the header comment
+  double wall_time = 0;              // s, the whole query
+  std::string error;                 // "" = the planner returned normally
   std::string key() const;
 };
 
-BenchRow make_row(const BenchTask& t, const PlanResult& r, double wall_time_s, double peak_memory_mb);
+BenchRow make_row(const BenchTask& t, const PlanResult& r, double wall_time_s,
+                  double peak_memory_mb);
 
 // Row formats (docs/BENCHMARKS.md).
-std::string csv_header();            // no trailing newline
+std::string csv_header();                    // no trailing newline
 std::string to_csv_line(const BenchRow& r);  // no trailing newline
 Json row_to_json(const BenchRow& r);
 BenchRow row_from_json(const Json& j, const std::string& where);
@@ -83,18 +85,18 @@ std::vector<int> parse_id_list(const std::string& text, const std::string& what)
 std::vector<std::uint64_t> parse_seeds(const std::string& text, const std::string& what);
 
 struct SuiteSpec {
-  std::vector<std::string> worlds_dirs;       // each holds world_XX.json of one system
-  std::vector<int> world_ids;                 // e.g. 0..9
-  int problems_per_world = 0;                 // generated problems 0..N−1 (seed 1); with datasets: cap (0 = all)
-  std::vector<std::string> datasets;          // data/<system> folders (one per system) or empty
-  std::string role = "test";                  // dataset records role
+  std::vector<std::string> worlds_dirs;  // each holds world_XX.json of one system
+  std::vector<int> world_ids;            // e.g. 0..9
+  int problems_per_world = 0;  // generated problems 0..N−1 (seed 1); with datasets: cap (0 = all)
+  std::vector<std::string> datasets;  // data/<system> folders (one per system) or empty
+  std::string role = "test";          // dataset records role
   std::vector<std::string> planners;
   std::vector<std::uint64_t> seeds;
   double time_limit_s = 10;
   bool anytime = false;
-  double reference_factor = 0;                // 0 = SPEC §9: 1.2 (quadrotor 1.4)
-  bool stop_at_reference = false;             // anytime runs stop once the reference is reached
-  std::map<std::string, Json> params;         // planner → parameters
+  double reference_factor = 0;         // 0 = SPEC §9: 1.2 (quadrotor 1.4)
+  bool stop_at_reference = false;      // anytime runs stop once the reference is reached
+  std::map<std::string, Json> params;  // planner → parameters
 };
 
 double default_reference_factor(const std::string& system);
@@ -122,9 +124,9 @@ Json merge_config(const Json& stored, const Json& now, const std::string& where)
 // ---- running -------------------------------------------------------------------------------
 struct RunOptions {
   std::string out_dir;
-  int jobs = 2;            // concurrent runs (each single-threaded)
-  bool isolate = false;    // fork a child per run (the CLI's default)
-  bool progress = true;    // progress bar with ETA on stderr
+  int jobs = 2;          // concurrent runs (each single-threaded)
+  bool isolate = false;  // fork a child per run (the CLI's default)
+  bool progress = true;  // progress bar with ETA on stderr
   // Isolated runs are killed after time_limit × kill_factor + kill_grace_s (a hung planner).
   double kill_factor = 2.0, kill_grace_s = 60.0;
 };
@@ -132,7 +134,7 @@ struct RunOptions {
 struct BenchOutcome {
   std::vector<BenchRow> rows;  // one per task, in task order (resumed and new)
   int resumed = 0, ran = 0;
-  double seconds = 0;          // wall time of this invocation
+  double seconds = 0;  // wall time of this invocation
 };
 
 // Runs every task of `tasks` not already in out_dir/rows.jsonl, appending rows as they finish,
@@ -141,7 +143,17 @@ struct BenchOutcome {
 BenchOutcome run_bench(const Json& config, const std::vector<BenchTask>& tasks, const RunFn& fn,
                        const RunOptions& options);
 
-// Reads out_dir/rows.jsonl (a torn last line from an interrupted write is dropped).
+// The rows of a rows.jsonl text; `path` names it in errors. A last line without its newline is a
+// write that an interruption tore (or one still in progress): it is not parsed, and
+// `complete_bytes` is where the complete lines end.
+struct ParsedRows {
+  std::vector<BenchRow> rows;
+  std::size_t complete_bytes = 0;
+  bool torn_last_line = false;
+};
+ParsedRows parse_rows(const std::string& text, const std::string& path);
+
+// Reads out_dir/rows.jsonl for resuming: a torn last line is truncated away from the file.
 std::vector<BenchRow> read_rows(const std::string& out_dir);
 
 // ---- statistics ----------------------------------------------------------------------------
@@ -155,10 +167,10 @@ struct SummaryLine {
   std::string system, planner;
   int runs = 0, successes = 0;
   double success_pct = 0;
-  Stat first_solution;        // over successes
-  Stat to_reference;          // over runs that reached the reference
-  int with_reference = 0;     // runs that had a reference cost
-  double mean_cost = kMissing;        // over successes
+  Stat first_solution;                      // over successes
+  Stat to_reference;                        // over runs that reached the reference
+  int with_reference = 0;                   // runs that had a reference cost
+  double mean_cost = kMissing;              // over successes
   double mean_iterations_per_s = kMissing;  // over runs with wall time > 0
   double mean_tree_nodes = kMissing;
   double mean_peak_memory_mb = kMissing;

@@ -13,10 +13,10 @@ namespace mpcmpnet {
 
 // When to stop: whichever comes first.
 struct Termination {
-  double time_limit_s = 10.0;                // wall clock, whole query
-  std::int64_t max_iterations = 0;           // 0 = unlimited
-  bool stop_at_first_solution = true;        // false = anytime: keep improving
-  double cost_bound = 0.0;                   // stop once cost ≤ bound (0 = none)
+  double time_limit_s = 10.0;          // wall clock, whole query
+  std::int64_t max_iterations = 0;     // 0 = unlimited
+  bool stop_at_first_solution = true;  // false = anytime: keep improving
+  double cost_bound = 0.0;             // stop once cost ≤ bound (0 = none)
   // Also record when the cost first drops to ≤ this (e.g. 1.2 × a reference cost; 0 = none).
   double record_cost_threshold = 0.0;
 };
@@ -31,11 +31,11 @@ struct PlanResult {
   bool solved = false;
   std::vector<PlanSegment> segments;  // controls, durations and end states from the start
   double cost = std::numeric_limits<double>::infinity();  // sum of durations
-  double time_s = 0;                   // total wall time of the query
-  double first_solution_time_s = -1;   // -1 = never
-  double threshold_time_s = -1;        // first time cost ≤ record_cost_threshold, -1 = never
+  double time_s = 0;                                      // total wall time of the query
+  double first_solution_time_s = -1;                      // -1 = never
+  double threshold_time_s = -1;  // first time cost ≤ record_cost_threshold, -1 = never
   std::int64_t iterations = 0;
-  std::int64_t tree_size = 0;          // nodes in the tree at the end (active + inactive)
+  std::int64_t tree_size = 0;            // nodes in the tree at the end (active + inactive)
   std::vector<CostSample> cost_history;  // every improvement of the best solution
 };
 
@@ -44,5 +44,9 @@ Plan make_plan(const std::string& system, const World& world, const std::string&
                const std::vector<double>& start, const std::vector<double>& goal,
                double goal_radius, double dt, const PlanResult& r, const std::string& planner,
                std::uint64_t seed);
+// The same with the system's own goal radius and time step.
+Plan make_plan(const std::string& system, const World& world, const std::string& world_path,
+               const std::vector<double>& start, const std::vector<double>& goal,
+               const PlanResult& r, const std::string& planner, std::uint64_t seed);
 
 }  // namespace mpcmpnet

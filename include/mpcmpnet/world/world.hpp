@@ -15,18 +15,18 @@ struct Box {
 };
 
 struct World {
-  std::string system;         // registry name of the system it is for
-  int dim = 2;                // 2 (squares) or 3 (cubes)
-  double obstacle_width = 0;  // side length
+  std::string system;                          // registry name of the system it is for
+  int dim = 2;                                 // 2 (squares) or 3 (cubes)
+  double obstacle_width = 0;                   // side length
   std::vector<std::array<double, 3>> centers;  // z = 0 for 2-D worlds
   std::vector<Box> boxes;                      // derived from centers and width
 
   // Optional descriptive fields (kept on write; readers ignore what they do not know).
   int id = -1;
-  std::string split;       // "seen" / "unseen" / ""
+  std::string split;  // "seen" / "unseen" / ""
   std::uint64_t seed = 0;
-  std::string generator;   // rule version, e.g. "mpcmpnet-worlds-v1"
-  std::string source_path; // where it was read from (not serialised)
+  std::string generator;    // rule version, e.g. "mpcmpnet-worlds-v1"
+  std::string source_path;  // where it was read from (not serialised)
 
   // Recomputes boxes from centers/width; call after editing either.
   void update_boxes();
@@ -40,6 +40,9 @@ Json world_to_json(const World& w);
 // `where` names the source in error messages (usually the file path).
 World world_from_json(const Json& j, const std::string& where);
 World load_world(const std::string& path);
+// The file stem of world `id` in a worlds folder, "world_07": its files are the stem plus
+// ".json" and ".voxels.npy".
+std::string world_stem(int id);
 void save_world(const std::string& path, const World& w);
 
 }  // namespace mpcmpnet
