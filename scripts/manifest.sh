@@ -11,7 +11,9 @@ cd "$(dirname "$0")/.."
     s=$(basename "$d")
     echo "## $s"
     echo
-    echo "- made by: \`scripts/generate_data.sh $s 300\` (resumable; see docs/DATA.md)"
+    made="scripts/generate_data.sh $s 300"
+    [ "$s" = quadrotor ] && made="TEST_SEEN=5 TEST_UNSEEN=10 scripts/generate_data.sh quadrotor 30"
+    echo "- made by: \`$made\` (resumable; see docs/DATA.md)"
     echo "- records: $(find "$d/records" -name '*.json' | wc -l) files, $(du -sh "$d/records" | cut -f1)"
     python3 -c "import json;m=json.load(open('$d/manifest.json'));print('- paths packed: %d; train tried/solved %d/%d; test tried/solved %d/%d; expert CPU %.0f s'%(m['paths'],m['train']['tried'],m['train']['solved'],m['test']['tried'],m['test']['solved'],m['expert_cpu_seconds']))"
     echo "- configuration: \`$(tr -d '\n ' <"$d/config.json")\`"

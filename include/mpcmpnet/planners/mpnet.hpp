@@ -94,6 +94,15 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     m.goal_bias = 0.05;
     m.restart_after = 100;
   } else {
+    // Quadrotor, tuned on a CPU on 20 test problems (docs/PLANNERS.md): Tree NP 16 + 16 samples
+    // was 3.5x faster than the SPEC's NP 128 + 32; Path 16 samples, 3 iterations, 1.4x.
+    if (path) {
+      m.cem.n_sample = 16;
+      m.cem.max_it = 3;
+    } else {
+      m.batch = 16;
+      m.cem.n_sample = 16;
+    }
     m.delta_near = 0.1;
     m.delta_drain = path ? 0.0 : 0.01;
     m.goal_bias = path ? 0.0 : 0.02;
