@@ -215,7 +215,17 @@ void run_suite(BenchCli& o, CLI::App* c) {
       if (!replaced) merged.push_back(p);
     }
     info["parts"] = merged;
-    Json skipped_all = old.value("skipped", Json::array());
+    // An earlier skip ("quadrotor: no expert test set", "car mpnet-tree: no trained model …")
+    // is void once this invocation ran that system or part.
+    Json skipped_all = Json::array();
+    for (const auto& sk : old.value("skipped", Json::array())) {
+      const std::string text = sk.is_string() ? sk.get<std::string>() : std::string();
+      bool void_now = false;
+      for (const auto& p : parts)
+        void_now |= text.rfind(p.system + ":", 0) == 0 ||
+                    text.rfind(p.system + " " + p.planner + ":", 0) == 0;
+      if (!void_now) skipped_all.push_back(sk);
+    }
     for (const auto& sk : skipped)
       if (std::find(skipped_all.begin(), skipped_all.end(), Json(sk)) == skipped_all.end())
         skipped_all.push_back(sk);

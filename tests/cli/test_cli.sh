@@ -94,6 +94,11 @@ p=$(ls "$tmp"/suite_q/acrobot/sst/plans/*.json 2>/dev/null | head -1)
   && [ "$(wc -l <"$tmp/suite_q/acrobot/sst/rows.jsonl")" = 6 ] \
   && python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if len(j["command"].splitlines()) == 2 and len(j["parts"]) == 1 else 1)' "$tmp/suite_q/suite.json" \
   && ok || bad "quick suite: resumed invocation lost rows or the first command"
+# A skip recorded by an earlier invocation is dropped once that system runs; others stay.
+python3 -c 'import json,sys; p=sys.argv[1]; j=json.load(open(p)); j["skipped"]=["acrobot: no expert test set in x","car: no expert test set in y"]; json.dump(j,open(p,"w"))' "$tmp/suite_q/suite.json"
+(cd "$root" && "$bin" bench --suite quick --systems acrobot --planners sst --time-limit 2 --jobs 1 --out "$tmp/suite_q" --quiet >/dev/null 2>&1) \
+  && python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if j["skipped"] == ["car: no expert test set in y"] else 1)' "$tmp/suite_q/suite.json" \
+  && ok || bad "quick suite: a stale skip of a system that ran was kept, or another skip was lost"
 
 # Steering.
 expect 0 '"valid"' -- "$bin" steer --world "$W/acrobot/world_00.json" --start 0,0,0,0 --target 0.5,0.3,2,1 --seed 3
