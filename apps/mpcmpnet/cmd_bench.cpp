@@ -85,9 +85,8 @@ bench::BenchOutcome run_spec(const bench::SuiteSpec& spec, const std::string& ou
       char name[160];
       std::snprintf(name, sizeof name, "%s_%s_w%02d_p%05d_s%llu.json", t.system.c_str(),
                     t.planner.c_str(), t.world, t.problem, static_cast<unsigned long long>(t.seed));
-      const std::string world_path = (fs::path(worlds_by_system.at(t.system).get<std::string>()) /
-                                      (world_stem(t.world) + ".json"))
-                                         .string();
+      const std::string world_path =
+          world_base(worlds_by_system.at(t.system).get<std::string>(), t.world) + ".json";
       fs::create_directories(fs::path(out) / "plans");
       save_plan(
           (fs::path(out) / "plans" / name).string(),

@@ -45,8 +45,7 @@ void budget_study(const std::string& worlds_dir, const std::string& system, int 
   auto work = [&] {
     for (int i = next++; i < samples; i = next++) {
       const int world_id = i % 10;
-      const World w = load_world(
-          (std::filesystem::path(worlds_dir) / (world_stem(world_id) + ".json")).string());
+      const World w = load_world(world_base(worlds_dir, world_id) + ".json");
       // Ids 900–999: outside both the test (0–…) and the training (1000+) ranges.
       const int pid = 900 + i / 10;
       const Problem p = generate_problems(w, pid + 1, 1)[pid];

@@ -10,8 +10,6 @@
 
 namespace mpcmpnet::cli {
 
-namespace {}  // namespace
-
 namespace {
 
 void register_worlds(CLI::App& app) {
@@ -30,7 +28,7 @@ void register_worlds(CLI::App& app) {
     const auto worlds = generate_standard_worlds(system, seed);
     const VoxelSpec spec = voxel_spec_for(system);
     for (const World& w : worlds) {
-      const std::string base = (std::filesystem::path(out) / world_stem(w.id)).string();
+      const std::string base = world_base(out, w.id);
       save_world(base + ".json", w);
       write_npy(base + ".voxels.npy", voxel_shape(spec), voxelize(w, spec));
     }

@@ -236,10 +236,6 @@ double default_reference_factor(const std::string& system) {
 
 namespace {
 
-std::string world_file(const std::string& dir, int id) {
-  return (fs::path(dir) / (world_stem(id) + ".json")).string();
-}
-
 // The folder as given, lexically normalised ("./data/x/" → "data/x"): stable across clones
 // (unlike an absolute path) and across spellings of the same relative path.
 std::string canonical(const std::string& p) {
@@ -379,7 +375,7 @@ Suite build_suite(const SuiteSpec& spec) {
   for (const auto& dir : spec.worlds_dirs) {
     std::string system;
     for (int id : spec.world_ids) {
-      const std::string path = world_file(dir, id);
+      const std::string path = world_base(dir, id) + ".json";
       std::error_code ec;
       if (!fs::exists(path, ec)) fail("--worlds", path + " does not exist");
       auto w = std::make_unique<World>(load_world(path));

@@ -66,10 +66,6 @@ std::int64_t default_expert_iterations(const std::string& system) {
 
 namespace {
 
-std::string world_file(const std::string& dir, int id) {
-  return (fs::path(dir) / world_stem(id)).string();
-}
-
 std::string resolved_role(const GenerateOptions& o) {
   if (!o.role.empty()) return o.role;
   return o.split == "unseen" ? "test" : "train";
@@ -167,14 +163,14 @@ GenerateSummary generate_expert_data(const GenerateOptions& o) {
   fs::create_directories(fs::path(o.out_dir) / "worlds");
   for (const auto& t : tasks) {
     if (!worlds[t.world_id].system.empty()) continue;
-    const std::string base = world_file(o.worlds_dir, t.world_id);
+    const std::string base = world_base(o.worlds_dir, t.world_id);
     World w = load_world(base + ".json");
     if (w.system != config.system)
       fail(base + ".json",
            "world is for '" + w.system + "', dataset is for '" + config.system + "'");
     if (w.centers.empty())
       fail(base + ".json", "standard worlds need obstacles; this one has none");
-    const std::string out_base = world_file((fs::path(o.out_dir) / "worlds").string(), t.world_id);
+    const std::string out_base = world_base((fs::path(o.out_dir) / "worlds").string(), t.world_id);
     write_file_atomic(out_base + ".json", read_text_file(base + ".json"));
     if (fs::exists(base + ".voxels.npy"))
       write_file_atomic(out_base + ".voxels.npy", read_text_file(base + ".voxels.npy"));

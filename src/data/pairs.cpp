@@ -43,10 +43,6 @@ std::uint64_t fnv1a64_files(const std::vector<std::string>& files) {
 
 namespace {
 
-std::string world_base(const std::string& dir, int id) {
-  return (fs::path(dir) / "worlds" / world_stem(id)).string();
-}
-
 NpyArray read_array(const std::string& dir, const std::string& name) {
   return read_npy((fs::path(dir) / "arrays" / (name + ".npy")).string());
 }
@@ -116,7 +112,7 @@ ExpertDataset load_expert_dataset(const std::string& dir) {
   for (auto s : d.voxel_shape) cells *= s;
   for (const auto& p : d.paths) {
     if (d.worlds.count(p.world)) continue;
-    const std::string base = world_base(dir, p.world);
+    const std::string base = world_base((fs::path(dir) / "worlds").string(), p.world);
     World w = load_world(base + ".json");
     if (w.system != d.system)
       fail(base + ".json", "world is for '" + w.system + "', dataset for '" + d.system + "'");

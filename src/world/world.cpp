@@ -1,6 +1,7 @@
 #include "mpcmpnet/world/world.hpp"
 
 #include <cstdio>
+#include <filesystem>
 
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/systems/registry.hpp"
@@ -85,10 +86,10 @@ World world_from_json(const Json& j, const std::string& where) {
   return w;
 }
 
-std::string world_stem(int id) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "world_%02d", id);
-  return buf;
+std::string world_base(const std::string& dir, int id) {
+  char stem[32];
+  std::snprintf(stem, sizeof stem, "world_%02d", id);
+  return (std::filesystem::path(dir) / stem).string();
 }
 
 World load_world(const std::string& path) {

@@ -40,9 +40,9 @@ Json world_to_json(const World& w);
 // `where` names the source in error messages (usually the file path).
 World world_from_json(const Json& j, const std::string& where);
 World load_world(const std::string& path);
-// The file stem of world `id` in a worlds folder, "world_07": its files are the stem plus
-// ".json" and ".voxels.npy".
-std::string world_stem(int id);
+// World `id`'s files in a worlds folder, less the extension: "DIR/world_07" (+ ".json",
+// ".voxels.npy").
+std::string world_base(const std::string& dir, int id);
 void save_world(const std::string& path, const World& w);
 
 }  // namespace mpcmpnet
