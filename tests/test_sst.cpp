@@ -77,6 +77,31 @@ TYPED_TEST(SstTest, NearestNeighboursEqualBruteForce) {
       EXPECT_NEAR(d, S::distance(x, pts[id]), 1e-12);
     });
     EXPECT_EQ(found, expected);
+    // The bounded nearest: the nearest when it is within the bound, else none.
+    // (1 + 1e-12): an index whose embedding is the metric (acrobot) agrees up to rounding.
+    for (const double bound : {0.5 * best_d, best_d * (1 + 1e-12), 2.0 * best_d + 0.1}) {
+      double bd = 0;
+      const int b = nn.nearest_within(x, bound, &bd);
+      if (best_d <= bound) {
+        EXPECT_EQ(b, best);
+        EXPECT_NEAR(bd, best_d, 1e-12);
+      } else {
+        EXPECT_EQ(b, -1);
+      }
+    }
+    // BestNear in one traversal = least key within the radius, else the nearest. The key makes
+    // ties likely (ids in the same decade share it), which exercises the tie rule.
+    const auto key = [](int id) { return static_cast<double>(id / 10); };
+    for (const double rad : {0.5 * best_d, radius}) {
+      int want = -1;
+      double want_key = 1e300;
+      for (int id : live)
+        if (S::distance(x, pts[id]) <= rad &&
+            (key(id) < want_key || (key(id) == want_key && id < want)))
+          want_key = key(id), want = id;
+      if (want < 0) want = best;
+      EXPECT_EQ(nn.least_key_within_or_nearest(x, rad, key), want);
+    }
   }
 }
 

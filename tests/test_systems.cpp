@@ -1,9 +1,11 @@
 // Dynamics invariants, bounds and wrapping, generic over every system.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "mpcmpnet/propagate/propagate.hpp"
+#include "mpcmpnet/world/generate.hpp"
 #include "systems_fixture.hpp"
 
 using namespace mpcmpnet;
@@ -222,4 +224,38 @@ TEST(Registry, UnknownSystemIsAClearError) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("unknown system 'pendulum'"), std::string::npos);
   }
+}
+
+// The per-step cache (HasStepCache) must not change any result: a cached Euler step equals
+// euler_step<S> + is_valid<S> bit for bit, in a cluttered world, for states near obstacles too.
+TYPED_TEST(SystemTest, CachedStepEqualsUncachedStep) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  Rng r(11);
+  int valid = 0, invalid = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    auto x = S::sample_state(r);
+    if (!is_valid<S>(x, w)) continue;
+    const auto u = sample_control<S>(r);
+    auto c = step_cache<S>(x);
+    const int steps = std::max(100, static_cast<int>(2.0 / S::kDt));  // about 2 s of motion
+    for (int k = 0; k < steps; ++k) {
+      typename S::State expected = x, next;
+      euler_step<S>(expected, u, S::kDt);
+      const bool expected_valid = is_valid<S>(expected, w);
+      StepCache<S> c_next{};
+      const bool ok = euler_step_valid<S>(x, c, u, S::kDt, w, next, c_next);
+      ASSERT_EQ(ok, expected_valid);
+      for (int i = 0; i < S::kStateDim; ++i) ASSERT_EQ(next[i], expected[i]) << "component " << i;
+      if (!ok) {
+        ++invalid;
+        break;
+      }
+      ++valid;
+      x = next;
+      c = c_next;
+    }
+  }
+  EXPECT_GT(valid, 1000);
+  EXPECT_GT(invalid, 10);  // the world is cluttered enough to end many rollouts
 }

@@ -14,6 +14,7 @@
 // ones, then everything is compacted into one tree.
 #include <nanoflann.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -71,13 +72,34 @@ class NearestNeighbors {
   // One k-d tree traversal whose pruning radius is the best TRUE distance found so far: since
   // embedded distances are lower bounds, nothing closer can be pruned.
   int nearest(const State& x, double* distance = nullptr) const {
+    return nearest_within(x, std::numeric_limits<double>::infinity(), distance);
+  }
+
+  // The nearest live id among those with S::distance ≤ radius (ties: smallest id), or -1 when
+  // none is that close. Equals nearest() whenever nearest() is within radius, but the traversal
+  // prunes with the radius from the start: SST's witness lookup only needs the nearest witness
+  // within δ_drain, and most new states have none.
+  int nearest_within(const State& x, double radius, double* distance = nullptr) const {
     if (live_ == 0) return -1;
     std::array<double, kDim> e;
     S::embed(x, e.data());
-    NearestResult r{this, &x};
+    NearestResult r{this, &x, radius, inflate(radius)};
     search(r, e);
     if (distance) *distance = r.best_d;
     return r.best_id;
+  }
+
+  // SST's BestNear in one traversal: among live states within radius the one of least key(id)
+  // (ties: smallest id); when none is within radius, the nearest (ties: smallest id). Same
+  // answer as within() followed by nearest(), whose second traversal it saves.
+  template <class Key>
+  int least_key_within_or_nearest(const State& x, double radius, Key&& key) const {
+    if (live_ == 0) return -1;
+    std::array<double, kDim> e;
+    S::embed(x, e.data());
+    BestNearResult<Key> r{this, &x, radius, inflate(radius), key};
+    search(r, e);
+    return r.within_id >= 0 ? r.within_id : r.near_id;
   }
 
   // Calls visit(id, distance) for every live state with S::distance(x, ·) ≤ radius.
@@ -147,8 +169,11 @@ class NearestNeighbors {
   // never prunes a state that the true metric accepts.
   static double inflate(double radius) { return radius * radius * (1.0 + 1e-9) + 1e-12; }
 
-  double true_distance(const State& x, std::size_t slot, double bound) const {
-    if constexpr (requires { S::distance_within(x, x, bound); })
+  // The metric for a candidate whose embedded squared distance is d2.
+  double true_distance(const State& x, std::size_t slot, double d2, double bound) const {
+    if constexpr (requires { requires S::kEmbedDistanceIsExact; })
+      return std::sqrt(d2);  // the embedding is the metric (e.g. the acrobot's tip position)
+    else if constexpr (requires { S::distance_within(x, x, bound); })
       return S::distance_within(x, states_[slot], bound);  // skips costly terms beyond bound
     else
       return S::distance(x, states_[slot]);
@@ -156,26 +181,66 @@ class NearestNeighbors {
 
   // nanoflann result sets: addPoint(embedded d², slot) sees every unpruned candidate;
   // worstDist() is the squared pruning radius.
+  // best_d starts at the search radius (∞ for nearest()), which counts as within.
   struct NearestResult {
     using DistanceType = double;
     using IndexType = std::size_t;
     const NearestNeighbors* self;
     const State* x;
-    double best_d = std::numeric_limits<double>::infinity();
-    double best_d2 = std::numeric_limits<double>::infinity();
+    double best_d;
+    double best_d2;
     int best_id = -1;
     void init() {}
     std::size_t size() const { return best_id >= 0 ? 1 : 0; }
     bool full() const { return best_id >= 0; }
     double worstDist() const { return best_d2; }
-    bool addPoint(double, std::size_t slot) {
+    bool addPoint(double d2, std::size_t slot) {
       const int id = self->ids_[slot];
       if (id < 0) return true;  // removed
-      const double d = self->true_distance(*x, slot, best_d);
-      if (d < best_d || (d == best_d && id < best_id)) {
+      const double d = self->true_distance(*x, slot, d2, best_d);
+      if (d < best_d || (d == best_d && d < std::numeric_limits<double>::infinity() &&
+                         (best_id < 0 || id < best_id))) {
         best_d = d;
         best_id = id;
         best_d2 = inflate(d);
+      }
+      return true;
+    }
+  };
+  template <class Key>
+  struct BestNearResult {
+    using DistanceType = double;
+    using IndexType = std::size_t;
+    const NearestNeighbors* self;
+    const State* x;
+    double radius, radius2;
+    Key& key;
+    double within_key = std::numeric_limits<double>::infinity();
+    int within_id = -1;
+    double near_d = std::numeric_limits<double>::infinity();
+    double near_d2 = std::numeric_limits<double>::infinity();
+    int near_id = -1;
+    void init() {}
+    std::size_t size() const { return 0; }
+    bool full() const { return true; }
+    // Until a state within radius is found the nearest one is still wanted, so the bound is the
+    // larger of the radius and the best distance so far; afterwards it is the radius.
+    double worstDist() const { return within_id >= 0 ? radius2 : std::max(radius2, near_d2); }
+    bool addPoint(double d2, std::size_t slot) {
+      const int id = self->ids_[slot];
+      if (id < 0) return true;  // removed
+      const double d = self->true_distance(*x, slot, d2, std::max(radius, near_d));
+      if (d <= radius) {
+        const double k = key(id);
+        if (k < within_key || (k == within_key && id < within_id)) {
+          within_key = k;
+          within_id = id;
+        }
+      }
+      if (d < near_d || (d == near_d && id < near_id)) {
+        near_d = d;
+        near_id = id;
+        near_d2 = inflate(d);
       }
       return true;
     }
@@ -192,9 +257,9 @@ class NearestNeighbors {
     std::size_t size() const { return 0; }
     bool full() const { return true; }
     double worstDist() const { return radius2; }
-    bool addPoint(double, std::size_t slot) {
+    bool addPoint(double d2, std::size_t slot) {
       if (self->ids_[slot] < 0) return true;  // removed
-      const double d = self->true_distance(*x, slot, radius);
+      const double d = self->true_distance(*x, slot, d2, radius);
       if (d <= radius) visit(self->ids_[slot], d);
       return true;
     }

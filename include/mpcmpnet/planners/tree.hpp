@@ -58,18 +58,10 @@ class SstTree {
   }
 
   // BestNear: the active node of least cost within δ_near of x, else the nearest active node.
+  // One index traversal (NearestNeighbors::least_key_within_or_nearest).
   int best_near(const State& x) const {
-    int best = -1;
-    double best_cost = std::numeric_limits<double>::infinity();
-    active_.within(x, delta_near_, [&](int id, double) {
-      const double c = nodes_[id].cost;
-      if (c < best_cost || (c == best_cost && id < best)) {
-        best_cost = c;
-        best = id;
-      }
-    });
-    if (best >= 0) return best;
-    return active_.nearest(x);
+    return active_.least_key_within_or_nearest(x, delta_near_,
+                                               [this](int id) { return nodes_[id].cost; });
   }
 
   int nearest_active(const State& x) const { return active_.nearest(x); }
@@ -78,10 +70,10 @@ class SstTree {
   // x at `cost`. Returns the new node's id, or −1 when the witness's representative is
   // at least as cheap (the state is then discarded).
   int add_if_better(int parent, const State& x, double cost, std::span<const Segment> edge) {
-    double witness_distance = 0;
-    int witness = witnesses_.nearest(x, &witness_distance);
+    // Only a witness within δ_drain matters, so the search is bounded by it.
+    int witness = witnesses_.nearest_within(x, delta_drain_);
     int peer = -1;
-    if (witness < 0 || witness_distance > delta_drain_) {
+    if (witness < 0) {
       witness = static_cast<int>(representative_.size());
       witnesses_.insert(witness, x);
       representative_.push_back(-1);

@@ -13,16 +13,40 @@ inline void euler_step(typename S::State& x, const typename S::Control& u, doubl
   S::enforce_bounds(x);
 }
 
+// One Euler step from x, whose step cache is c: next = x + dt·f(x, u), bounds enforced. Returns
+// is_valid<S>(next) and, when next is in bounds, its step cache in c_next. Bit-identical to
+// euler_step<S> followed by is_valid<S>, with the shared trigonometry evaluated once per state.
+template <System S>
+inline bool euler_step_valid(const typename S::State& x, const StepCache<S>& c,
+                             const typename S::Control& u, double dt, const World& w,
+                             typename S::State& next, StepCache<S>& c_next) {
+  typename S::State dx;
+  if constexpr (HasStepCache<S>)
+    S::derivative(x, c, u, dx);
+  else
+    S::derivative(x, u, dx);
+  next = x;
+  for (int i = 0; i < S::kStateDim; ++i) next[i] += dt * dx[i];
+  S::enforce_bounds(next);
+  if (!S::in_bounds(next)) return false;
+  c_next = step_cache<S>(next);
+  if constexpr (HasStepCache<S>)
+    return !S::collides(next, c_next, w);
+  else
+    return !S::collides(next, w);
+}
+
 // Euler propagation calling visit(state) after every valid step (drawing, dense replay).
 template <System S, class Visit>
 inline int propagate_visit(typename S::State& x, typename S::Control u, int steps, const World& w,
                            Visit&& visit, double dt = S::kDt) {
   clip_control<S>(u);
+  StepCache<S> c = step_cache<S>(x), c_next{};
   for (int k = 0; k < steps; ++k) {
-    typename S::State next = x;
-    euler_step<S>(next, u, dt);
-    if (!is_valid<S>(next, w)) return k;
+    typename S::State next;
+    if (!euler_step_valid<S>(x, c, u, dt, w, next, c_next)) return k;
     x = next;
+    c = c_next;
     visit(x);
   }
   return steps;

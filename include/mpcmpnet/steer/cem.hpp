@@ -6,7 +6,7 @@
 // (u[(s·C + c)·n + i], steps[s·n + i], x[d·n + i]) allocated once per thread. A rollout ends
 // when it hits an obstacle or the bounds (+collision_penalty), reaches the target within
 // converge_r, or runs out of segments. Every step uses exactly the scalar arithmetic of
-// propagate<S> (euler_step<S>, then is_valid<S>), so the loss CEM ranks is the loss of the edge
+// propagate<S> (euler_step_valid<S>), so the loss CEM ranks is the loss of the edge
 // it returns, and the edge replays bit for bit.
 //
 // Result: the prefix of the best sequence seen (cut at segment boundaries, or where its rollout
@@ -214,7 +214,7 @@ inline int duration_steps(double t, double dt) {
 // Rolls out the n sequences in scratch (u, steps) from x0: fills x (final states), loss, hit,
 // done. Returns the number of integration steps simulated. Sample-major: each sequence runs to
 // its end with its state in registers, then the next (the fastest order measured, see
-// docs/benchmarks/steer.md); the step is exactly propagate<S>'s (euler_step<S>, is_valid<S>).
+// docs/benchmarks/steer.md); the step is exactly propagate<S>'s (euler_step_valid<S>).
 template <System S>
 std::int64_t rollout(const World& w, const typename S::State& x0, const typename S::State& target,
                      const CemSettings& c, SteerScratch<S>& sc) {
@@ -225,6 +225,7 @@ std::int64_t rollout(const World& w, const typename S::State& x0, const typename
   std::int64_t simulated = 0;
   for (int i = 0; i < n; ++i) {
     typename S::State x = x0;
+    StepCache<S> cx = step_cache<S>(x0), c_next{};
     int done = 0;
     bool hit = false, stop = false;
     for (int s = 0; s < nt && !stop; ++s) {
@@ -233,14 +234,14 @@ std::int64_t rollout(const World& w, const typename S::State& x0, const typename
       typename S::Control u;
       for (int q = 0; q < C; ++q) u[q] = sc.U(s, q, i);
       for (int k = 0; k < steps; ++k) {
-        typename S::State next = x;
-        euler_step<S>(next, u, S::kDt);
+        typename S::State next;
         ++simulated;
-        if (!is_valid<S>(next, w)) {
+        if (!euler_step_valid<S>(x, cx, u, S::kDt, w, next, c_next)) {
           hit = stop = true;
           break;
         }
         x = next;
+        cx = c_next;
         ++done;
         if (steer_loss_below<S>(x, target, c, r)) {
           stop = true;

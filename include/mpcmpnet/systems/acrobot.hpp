@@ -40,17 +40,35 @@ struct Acrobot {
 
   static constexpr double m = 1.0, l = 1.0, lc = 0.5, I1 = 0.2, I2 = 1.0, g = 9.8, damping = 0.1;
 
+  // The dynamics' angles q1 = θ1 − π/2 and q1 + q2, and q2 = θ2, with their sines and cosines.
+  // The collision check takes the links from them too (sin θ1 = cos q1, −cos θ1 = sin q1), so
+  // one integration step evaluates three sincos instead of five (system.hpp, HasStepCache).
+  struct StepCache {
+    double c1, s1, c12, s12, c2, s2;
+  };
+  static StepCache step_cache(const State& x) {
+    const double q1 = x[0] - kPi / 2, q12 = q1 + x[1];
+    return {std::cos(q1),  std::sin(q1),   std::cos(q12),
+            std::sin(q12), std::cos(x[1]), std::sin(x[1])};
+  }
+
+  // The uncached calls evaluate only what they use (the OMPL baseline calls these).
   static void derivative(const State& x, const Control& u, State& dx) {
-    const double q1 = x[0] - kPi / 2, q2 = x[1], w1 = x[2], w2 = x[3];
-    const double c2 = std::cos(q2), s2 = std::sin(q2);
+    const double q1 = x[0] - kPi / 2, q12 = q1 + x[1];
+    const StepCache c{std::cos(q1), 0.0, std::cos(q12), 0.0, std::cos(x[1]), std::sin(x[1])};
+    derivative(x, c, u, dx);
+  }
+  static void derivative(const State& x, const StepCache& sc, const Control& u, State& dx) {
+    const double w1 = x[2], w2 = x[3];
+    const double c2 = sc.c2, s2 = sc.s2;
     const double d11 = m * lc * lc + m * (l * l + lc * lc + 2 * l * lc * c2) + I1 + I2;
     const double d22 = m * lc * lc + I2;
     const double d12 = m * (lc * lc + l * lc * c2) + I2;
     const double d21 = d12;
     const double cc1 = -m * l * lc * w2 * w2 * s2 - 2 * m * l * lc * w1 * w2 * s2;
     const double cc2 = m * l * lc * w1 * w1 * s2;
-    const double cq12 = std::cos(q1 + q2);
-    const double g1 = (m * lc + m * l) * g * std::cos(q1) + m * lc * g * cq12;
+    const double cq12 = sc.c12;
+    const double g1 = (m * lc + m * l) * g * sc.c1 + m * lc * g * cq12;
     const double g2 = m * lc * g * cq12;
     const double u1 = -damping * w1, u2 = u[0] - damping * w2;
     const double det = d11 * d22 - d12 * d21;
@@ -91,23 +109,37 @@ struct Acrobot {
     return {0.0, 0.0, ex, ey, ex + L * std::sin(x[0] + x[1]), ey - L * std::cos(x[0] + x[1])};
   }
 
-  static bool collides(const State& x, const World& w) {
-    const Joints j = joints(x);
+  // The links from the step cache: elbow L·(cos q1, sin q1), tip elbow + L·(cos q12, sin q12).
+  // Equal to joints() up to rounding.
+  static bool collides(const State&, const StepCache& c, const World& w) {
+    const double L = kLinkDrawLength;
+    const double ex = L * c.c1, ey = L * c.s1;
+    const Joints j{0.0, 0.0, ex, ey, ex + L * c.c12, ey + L * c.s12};
     for (const Box& b : w.boxes)
       if (segment_hits_rect(j.bx, j.by, j.ex, j.ey, b) || segment_hits_rect(j.ex, j.ey, j.tx, j.ty, b))
         return true;
     return false;
   }
+  static bool collides(const State& x, const World& w) {
+    const double q1 = x[0] - kPi / 2, q12 = q1 + x[1];
+    return collides(
+        x, StepCache{std::cos(q1), std::sin(q1), std::cos(q12), std::sin(q12), 0.0, 0.0}, w);
+  }
 
-  // Euclidean distance between the tips (velocities ignored).
+  // Euclidean distance between the tips (velocities ignored). dx² + dy² (no hypot), as the
+  // k-d tree sums it: the index's distance equals this one up to rounding.
   static double distance(const State& a, const State& b) {
     const Joints ja = joints(a), jb = joints(b);
-    return std::hypot(ja.tx - jb.tx, ja.ty - jb.ty);
+    const double dx = ja.tx - jb.tx, dy = ja.ty - jb.ty;
+    return std::sqrt(dx * dx + dy * dy);
   }
 
   // Nearest-neighbour embedding: Euclidean distance between embeddings is a lower bound of
-  // distance() (here exactly equal: the tip position), so a k-d tree over it stays exact.
+  // distance(), here equal to it (the tip position), so the index takes its own distance and
+  // never re-evaluates the links' trigonometry per candidate. The two can differ in the last
+  // bits (the optimiser vectorises them differently), which only matters for exact ties.
   static constexpr int kEmbedDim = 2;
+  static constexpr bool kEmbedDistanceIsExact = true;
   static void embed(const State& x, double* e) {
     const Joints j = joints(x);
     e[0] = j.tx;

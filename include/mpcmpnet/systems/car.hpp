@@ -35,10 +35,19 @@ struct Car {
 
   static constexpr double kLength = 2.0, kWidth = 1.0;
 
-  static void derivative(const State& x, const Control& u, State& dx) {
-    dx[0] = u[0] * std::cos(x[2]);
-    dx[1] = -u[0] * std::sin(x[2]);
+  // cos θ and sin θ, shared by the dynamics and the collision check (system.hpp, HasStepCache).
+  struct StepCache {
+    double cos_th, sin_th;
+  };
+  static StepCache step_cache(const State& x) { return {std::cos(x[2]), std::sin(x[2])}; }
+
+  static void derivative(const State&, const StepCache& c, const Control& u, State& dx) {
+    dx[0] = u[0] * c.cos_th;
+    dx[1] = -u[0] * c.sin_th;
     dx[2] = u[1];
+  }
+  static void derivative(const State& x, const Control& u, State& dx) {
+    derivative(x, step_cache(x), u, dx);
   }
 
   // Position is not clipped (outside is invalid); heading wrapped once.
@@ -67,12 +76,13 @@ struct Car {
              {x[0] + hl * ax - hw * px, x[1] + hl * ay - hw * py}}};
   }
 
-  static bool collides(const State& x, const World& w) {
-    const double ax = std::cos(x[2]), ay = -std::sin(x[2]);
+  static bool collides(const State& x, const StepCache& c, const World& w) {
+    const double ax = c.cos_th, ay = -c.sin_th;
     for (const Box& b : w.boxes)
       if (oriented_rect_hits_rect(x[0], x[1], ax, ay, kLength / 2, kWidth / 2, b)) return true;
     return false;
   }
+  static bool collides(const State& x, const World& w) { return collides(x, step_cache(x), w); }
 
   static double distance(const State& a, const State& b) {
     const double dx = a[0] - b[0], dy = a[1] - b[1], dth = angle_distance(a[2], b[2]);

@@ -35,8 +35,17 @@ struct CartPole {
 
   static constexpr double I = 10.0, L = 2.5, M = 10.0, m = 5.0, g = 9.8, H = 0.5;
 
+  // sin θ and cos θ, shared by the dynamics and the pole's geometry (system.hpp, HasStepCache).
+  struct StepCache {
+    double sin_th, cos_th;
+  };
+  static StepCache step_cache(const State& x) { return {std::sin(x[2]), std::cos(x[2])}; }
+
   static void derivative(const State& x, const Control& u, State& dx) {
-    const double s = std::sin(x[2]), c = std::cos(x[2]), w = x[3];
+    derivative(x, step_cache(x), u, dx);
+  }
+  static void derivative(const State& x, const StepCache& sc, const Control& u, State& dx) {
+    const double s = sc.sin_th, c = sc.cos_th, w = x[3];
     const double D = (M + m) * (I + m * L * L) - m * m * L * L * c * c;
     const double f = u[0] + m * L * w * w * s;
     dx[0] = x[1];
@@ -68,15 +77,17 @@ struct CartPole {
   struct Pole {
     double px, py, ex, ey;  // pivot and free end
   };
-  static Pole pole(const State& x) {
-    return {x[0], H, x[0] + L * std::sin(x[2]), H - L * std::cos(x[2])};
+  static Pole pole(const State& x, const StepCache& c) {
+    return {x[0], H, x[0] + L * c.sin_th, H - L * c.cos_th};
   }
+  static Pole pole(const State& x) { return pole(x, step_cache(x)); }
 
   // Only the pole collides (SPEC §1.2).
-  static bool collides(const State& x, const World& w) {
-    const Pole p = pole(x);
+  static bool collides(const State& x, const StepCache& c, const World& w) {
+    const Pole p = pole(x, c);
     return segment_hits_any(p.px, p.py, p.ex, p.ey, w);
   }
+  static bool collides(const State& x, const World& w) { return collides(x, step_cache(x), w); }
 
   static double distance(const State& a, const State& b) {
     const double dx = a[0] - b[0], dv = a[1] - b[1], dw = a[3] - b[3];

@@ -36,6 +36,41 @@ inline bool is_valid(const typename S::State& x, const World& w) {
   return S::in_bounds(x) && !S::collides(x, w);
 }
 
+// Optional: the per-state values that a system's dynamics and its collision check share (the
+// sines and cosines of its angles), as `StepCache step_cache(x)` with
+// `derivative(x, cache, u, dx)` and `collides(x, cache, w)`. Propagation then computes them once
+// per integration step instead of twice. The uncached derivative() and collides() must be the
+// cached ones applied to step_cache(x), so both paths give bit-identical results.
+template <class S>
+concept HasStepCache = requires(const typename S::State& x, const typename S::Control& u,
+                                typename S::State& dx, const World& w) {
+  typename S::StepCache;
+  { S::step_cache(x) } -> std::same_as<typename S::StepCache>;
+  S::derivative(x, S::step_cache(x), u, dx);
+  { S::collides(x, S::step_cache(x), w) } -> std::same_as<bool>;
+};
+
+struct NoStepCache {};
+
+template <class S>
+struct StepCacheOf {
+  using type = NoStepCache;
+};
+template <HasStepCache S>
+struct StepCacheOf<S> {
+  using type = typename S::StepCache;
+};
+template <class S>
+using StepCache = typename StepCacheOf<S>::type;
+
+template <System S>
+inline StepCache<S> step_cache(const typename S::State& x) {
+  if constexpr (HasStepCache<S>)
+    return S::step_cache(x);
+  else
+    return {};
+}
+
 template <System S>
 inline void clip_control(typename S::Control& u) {
   for (int i = 0; i < S::kControlDim; ++i) u[i] = clip(u[i], S::kControlLo[i], S::kControlHi[i]);
