@@ -99,7 +99,7 @@ class NearestNeighbors {
     S::embed(x, e.data());
     BestNearResult<Key> r{this, &x, radius, inflate(radius), key};
     search(r, e);
-    return r.within_id >= 0 ? r.within_id : r.near_id;
+    return r.within_id >= 0 ? r.within_id : r.near.best_id;
   }
 
   // Calls visit(id, distance) for every live state with S::distance(x, ·) ≤ radius.
@@ -197,14 +197,17 @@ class NearestNeighbors {
     bool addPoint(double d2, std::size_t slot) {
       const int id = self->ids_[slot];
       if (id < 0) return true;  // removed
-      const double d = self->true_distance(*x, slot, d2, best_d);
+      offer(self->true_distance(*x, slot, d2, best_d), id);
+      return true;
+    }
+    // Keeps (d, id) when it is closer than the best so far, or as close with a smaller id.
+    void offer(double d, int id) {
       if (d < best_d || (d == best_d && d < std::numeric_limits<double>::infinity() &&
                          (best_id < 0 || id < best_id))) {
         best_d = d;
         best_id = id;
         best_d2 = inflate(d);
       }
-      return true;
     }
   };
   template <class Key>
@@ -217,19 +220,18 @@ class NearestNeighbors {
     Key& key;
     double within_key = std::numeric_limits<double>::infinity();
     int within_id = -1;
-    double near_d = std::numeric_limits<double>::infinity();
-    double near_d2 = std::numeric_limits<double>::infinity();
-    int near_id = -1;
+    NearestResult near{self, x, std::numeric_limits<double>::infinity(),
+                       std::numeric_limits<double>::infinity()};
     void init() {}
     std::size_t size() const { return 0; }
     bool full() const { return true; }
     // Until a state within radius is found the nearest one is still wanted, so the bound is the
     // larger of the radius and the best distance so far; afterwards it is the radius.
-    double worstDist() const { return within_id >= 0 ? radius2 : std::max(radius2, near_d2); }
+    double worstDist() const { return within_id >= 0 ? radius2 : std::max(radius2, near.best_d2); }
     bool addPoint(double d2, std::size_t slot) {
       const int id = self->ids_[slot];
       if (id < 0) return true;  // removed
-      const double d = self->true_distance(*x, slot, d2, std::max(radius, near_d));
+      const double d = self->true_distance(*x, slot, d2, std::max(radius, near.best_d));
       if (d <= radius) {
         const double k = key(id);
         if (k < within_key || (k == within_key && id < within_id)) {
@@ -237,11 +239,7 @@ class NearestNeighbors {
           within_id = id;
         }
       }
-      if (d < near_d || (d == near_d && id < near_id)) {
-        near_d = d;
-        near_id = id;
-        near_d2 = inflate(d);
-      }
+      near.offer(d, id);
       return true;
     }
   };
