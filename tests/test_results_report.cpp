@@ -369,4 +369,13 @@ TEST(ResultsReport, WritesMarkdownAndImagesWithRelativeLinks) {
 }
 
 }  // namespace
+
+TEST(ResultsReport, SuiteRunInSeveralInvocationsListsItsCommitsOnOneLine) {
+  ReportTempDir tmp;
+  write(tmp.path / "a" / "rows.jsonl", kRow + "\n");
+  write(tmp.path / "suite.json", R"({"suite": "paper", "commit": "aaa111\nbbb222\n"})");
+  const Report r = build_report(load_results(tmp.path.string()), ReportOptions{});
+  EXPECT_NE(r.markdown.find("- Commit: aaa111, bbb222\n"), std::string::npos) << r.markdown;
+}
+
 }  // namespace mpcmpnet::bench

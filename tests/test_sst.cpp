@@ -234,9 +234,9 @@ TEST(SstTree, WitnessInvariantsHoldWhileGrowing) {
     if (id > 0) {
       EXPECT_TRUE(tree.node(n.parent).alive);
       ++children[n.parent];
-      EXPECT_NEAR(n.cost,
-                  tree.node(n.parent).cost + n.edge_count * 0 + (n.cost - tree.node(n.parent).cost),
-                  1e-12);
+      double along_path = 0;  // cost-from-root is the duration of the edges that lead here
+      for (const auto& seg : tree.path_to(static_cast<int>(id))) along_path += seg.steps * S::kDt;
+      EXPECT_NEAR(n.cost, along_path, 1e-9);
       EXPECT_GT(n.cost, tree.node(n.parent).cost);
     }
   }
@@ -259,4 +259,59 @@ TEST(SstTree, WitnessInvariantsHoldWhileGrowing) {
   }
   // Every active node represents exactly one witness (the root represents witness 0).
   EXPECT_EQ(reps.size(), active);
+}
+
+TEST(SstTree, WithoutPruningEveryDisplacedRepresentativeStaysActive) {
+  // prune_displaced = false (OMPL 1.5's control::SST): the witness competition still rejects
+  // states that are not cheaper, but a displaced representative stays active and alive.
+  using S = Acrobot;
+  const World w = generate_world("acrobot", 0);
+  SstTree<S> tree(S::kSstDeltaNear, S::kSstDeltaDrain, S::kDt);
+  tree.set_prune_displaced(false);
+  tree.reset({0, 0, 0, 0});
+  Rng r(9);
+  EdgeSegment<S> e;
+  int added = 0, rejected = 0;
+  for (int it = 0; it < 20000; ++it) {
+    const int parent = tree.best_near(S::sample_state(r));
+    e.control = sample_control<S>(r);
+    e.steps = static_cast<int>(r.uniform_int(5, 100));
+    auto x = tree.node(parent).x;
+    if (propagate<S>(x, e.control, e.steps, w) < e.steps) continue;
+    e.end = x;
+    (tree.add_if_better(parent, x, tree.node(parent).cost + e.steps * S::kDt, std::span(&e, 1)) >= 0
+         ? added
+         : rejected)++;
+  }
+  ASSERT_GT(added, 100);
+  EXPECT_GT(rejected, 0);
+  EXPECT_EQ(tree.alive_count(), tree.created_count());
+  EXPECT_EQ(tree.active_count(), tree.created_count());
+  // Displacements happened: more nodes than witnesses, each witness with its latest winner.
+  EXPECT_LT(tree.witness_count(), tree.created_count());
+  for (std::size_t wi = 0; wi < tree.witness_count(); ++wi)
+    EXPECT_GE(tree.witness_representative(static_cast<int>(wi)), 0);
+}
+
+TEST(Sst, WithoutPruningSolvesAndThePlanVerifies) {
+  const World w = generate_world("acrobot", 0);
+  const auto p = generate_problems(w, 1, 1)[0];
+  Acrobot::State a{0, 0, 0, 0}, b;
+  for (int i = 0; i < 4; ++i) b[i] = p.goal[i];
+  Termination t;
+  t.time_limit_s = 60;
+  t.max_iterations = 300000;
+  SstSettings keep;
+  keep.prune_displaced = false;
+  const PlanResult res = solve_sst<Acrobot>(w, a, b, t, 7, keep);
+  ASSERT_TRUE(res.solved);
+  const Plan plan = make_plan("acrobot", w, "", p.start, p.goal, 2.0, Acrobot::kDt, res, "sst", 7);
+  EXPECT_TRUE(verify_plan(plan).valid) << verify_plan(plan).message;
+  // The same seed with pruning keeps a smaller tree for the same number of iterations.
+  Termination fixed = t;
+  fixed.stop_at_first_solution = false;
+  fixed.max_iterations = 30000;
+  const auto pruned = solve_sst<Acrobot>(w, a, b, fixed, 7);
+  const auto kept = solve_sst<Acrobot>(w, a, b, fixed, 7, keep);
+  EXPECT_LT(pruned.tree_size, kept.tree_size);
 }

@@ -350,6 +350,7 @@ void register_bench(CLI::App& app) {
         fail("--params", std::string("malformed JSON for ") + p.substr(0, eq) + ": " + e.what());
       }
       if (!j.is_object()) fail("--params", p.substr(0, eq) + ": must be a JSON object");
+      check_planner_params(p.substr(0, eq), j);
       spec.params[p.substr(0, eq)] = j;
     }
     const bench::BenchOutcome out = run_spec(spec, o.out, o, o.jobs);

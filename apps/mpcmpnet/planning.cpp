@@ -1,5 +1,8 @@
 #include "planning.hpp"
 
+#include <algorithm>
+#include <vector>
+
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/planners/sst.hpp"
 #include "mpcmpnet/systems/registry.hpp"
@@ -164,6 +167,48 @@ void check_query_state(const World& w, const std::vector<double>& x, const std::
   });
 }
 
+void check_planner_params(const std::string& planner, const Json& params) {
+  if (params.is_null()) return;
+  if (!params.is_object()) fail("--params", "must be a JSON object, e.g. '{\"goal_bias\":0.05}'");
+  std::vector<const char*> known;
+  if (planner == "sst") {
+    known = {"min_steps", "max_steps", "delta_near", "delta_drain", "goal_bias", "prune_displaced"};
+  } else if (planner == "ompl-sst" || planner == "ompl-rrt") {
+    known = {"min_steps", "max_steps", "delta_near", "delta_drain", "goal_bias"};
+  } else if (planner == "mpnet-path" || planner == "mpnet-path-nod" || planner == "mpnet-tree") {
+    known = {"model",
+             "delta_near",
+             "delta_drain",
+             "goal_bias",
+             "generator_samples",
+             "use_discriminator",
+             "restart_after",
+             "batch",
+             "stage1_iterations",
+             "stage2_iterations",
+             "shooting_rollouts",
+             "threads",
+             "n_sample",
+             "n_elite",
+             "n_t",
+             "max_it",
+             "converge_r",
+             "t_max",
+             "step_size",
+             "mu_t",
+             "sigma_t"};
+  } else {
+    return;  // an unknown planner is reported by name where it is run
+  }
+  for (auto it = params.begin(); it != params.end(); ++it) {
+    if (std::find(known.begin(), known.end(), it.key()) != known.end()) continue;
+    std::string list;
+    for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+    fail("--params",
+         "\"" + it.key() + "\" is not a parameter of " + planner + " (known: " + list + ")");
+  }
+}
+
 PlanResult run_planner(const std::string& name, const PlanQuery& q) {
   if (!q.world) fail("planner", "no world");
   if (!is_known_planner(name)) {
@@ -173,6 +218,7 @@ PlanResult run_planner(const std::string& name, const PlanQuery& q) {
   }
   if (!(q.termination.time_limit_s > 0))
     fail("--time-limit", "must be positive (got " + std::to_string(q.termination.time_limit_s) + ")");
+  check_planner_params(name, q.params);
   check_query_state(*q.world, q.start, "start");
   check_query_state(*q.world, q.goal, "goal");
   if (name == "sst") {
@@ -182,6 +228,7 @@ PlanResult run_planner(const std::string& name, const PlanQuery& q) {
     s.delta_near = param_or(q.params, "delta_near", -1.0);
     s.delta_drain = param_or(q.params, "delta_drain", -1.0);
     s.goal_bias = param_or(q.params, "goal_bias", 0.0);
+    s.prune_displaced = param_or(q.params, "prune_displaced", true);
     return visit_system(q.world->system, [&](auto sys) {
       using S = decltype(sys);
       return solve_sst<S>(*q.world, to_state<S>(q.start), to_state<S>(q.goal), q.termination,

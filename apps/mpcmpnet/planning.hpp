@@ -30,6 +30,10 @@ std::vector<std::string> planner_names();
 bool is_known_planner(const std::string& name);
 PlanResult run_planner(const std::string& name, const PlanQuery& q);
 
+// Every key of `params` must be a parameter `planner` reads: a misspelt one would otherwise be
+// ignored silently. Fails naming the key and listing the known ones.
+void check_planner_params(const std::string& planner, const Json& params);
+
 // Checks a start or goal for the world's system: dimension, finite, in bounds, collision-free.
 // `what` is "start" or "goal"; errors name it and say what is wrong.
 void check_query_state(const World& w, const std::vector<double>& x, const std::string& what);

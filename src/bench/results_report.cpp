@@ -425,6 +425,20 @@ std::vector<std::string> system_header(const Data& d, const std::string& first) 
 }
 
 // ---- sections ----------------------------------------------------------------------------------
+// A suite that ran in several invocations records one commit per line: list them on one line.
+std::string one_line(std::string text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '\n') {
+      out += ", ";
+    } else {
+      out += c;
+    }
+  }
+  while (out.size() >= 2 && out.compare(out.size() - 2, 2, ", ") == 0) out.resize(out.size() - 2);
+  return out;
+}
+
 std::string setup_section(const Data& d) {
   const ReportInput& in = *d.input;
   std::ostringstream o;
@@ -442,13 +456,13 @@ std::string setup_section(const Data& d) {
         {"cores", "Cores"},
         {"jobs", "Jobs (concurrent runs)"}};
     for (const auto& [key, label] : known)
-      if (s.contains(key)) o << "- " << label << ": " << json_text(s[key]) << "\n";
+      if (s.contains(key)) o << "- " << label << ": " << one_line(json_text(s[key])) << "\n";
     for (const auto& [key, value] : s.items()) {
       const bool shown =
           std::any_of(known.begin(), known.end(), [&](const auto& k) { return k.first == key; });
       if (shown || key == "command" || key == "commands" || key == "parts" || key == "skipped")
         continue;
-      o << "- " << key << ": " << json_text(value) << "\n";
+      o << "- " << key << ": " << one_line(json_text(value)) << "\n";
     }
     if (s.contains("skipped") && s["skipped"].is_array() && !s["skipped"].empty()) {
       o << "- Skipped by the suite: ";

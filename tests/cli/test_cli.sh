@@ -62,6 +62,10 @@ expect 2 "goal: \[0, 40, 0\] is outside" -- "$bin" plan --world "$W/car/world_00
 expect 2 "time-limit" -- "$bin" plan --world "$W/acrobot/world_00.json" --start 0,0,0,0 --goal 1,1,0,0 --time-limit 0
 expect 2 "is not a number" -- "$bin" plan --world "$W/acrobot/world_00.json" --start 0,0,x,0 --goal 1,1,0,0
 expect 2 "has 3 entries" -- "$bin" plan --world "$W/acrobot/world_00.json" --start 0,0,0 --goal 1,1,0,0
+expect 2 '"goal_bais" is not a parameter of sst' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner sst --params '{"goal_bais":0.05}'
+expect 2 '"prune_displaced" has the wrong type' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner sst --params '{"prune_displaced":3}'
+expect 0 "solved" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner sst --params '{"prune_displaced":false}' --time-limit 20 --seed 1 --out "$tmp/plan_keep.json"
+expect 0 "valid: ok" -- "$bin" verify --plan "$tmp/plan_keep.json"
 
 # Learned planners: a missing or mismatched model is a clear error.
 expect 2 "does not exist" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --model "$tmp/no_model"

@@ -20,6 +20,11 @@ struct SstSettings {
   double delta_near = -1;
   double delta_drain = -1;
   double goal_bias = 0.0;    // probability of sampling the goal instead of a random state
+  // true (the paper, SPEC §4): a representative displaced from its witness becomes inactive and
+  // is pruned once it is a leaf. false: it stays selectable and in the tree, which is what OMPL
+  // 1.5's control::SST does (its pruning loop tests `inactive_` before anything sets it; see
+  // docs/BENCHMARKS.md, run G). The witness competition itself is the same in both.
+  bool prune_displaced = true;
 };
 
 template <System S>
@@ -58,6 +63,7 @@ PlanResult solve_sst(const World& world, const typename S::State& start,
   PlanResult result;
   Rng rng(seed);
   SstTree<S> tree(settings.delta_near, settings.delta_drain, S::kDt);
+  tree.set_prune_displaced(settings.prune_displaced);
   tree.reset(start);
   if (S::distance(start, goal) <= S::kGoalRadius) {  // already there: the empty plan
     record_solution(result, term, 0.0, clock.seconds(), 0);

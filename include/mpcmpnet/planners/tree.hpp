@@ -41,6 +41,9 @@ class SstTree {
   SstTree(double delta_near, double delta_drain, double dt)
       : delta_near_(delta_near), delta_drain_(delta_drain), dt_(dt) {}
 
+  // false: displaced representatives stay active and alive (OMPL 1.5's control::SST; SstSettings).
+  void set_prune_displaced(bool prune) { prune_displaced_ = prune; }
+
   void reset(const State& root) {
     nodes_.clear();
     segments_.clear();
@@ -94,7 +97,7 @@ class SstTree {
     ++alive_count_;
     active_.insert(id, x);
     representative_[witness] = id;
-    if (peer >= 0) {
+    if (peer >= 0 && prune_displaced_) {
       nodes_[peer].active = false;
       active_.remove(peer);
       prune_from(peer);
@@ -151,6 +154,7 @@ class SstTree {
   NearestNeighbors<S> witnesses_;
   std::vector<int> representative_;  // witness → node id (−1 = none)
   std::size_t alive_count_ = 0;
+  bool prune_displaced_ = true;
 };
 
 // Converts tree segments into plan segments (controls, durations, end states).
