@@ -71,6 +71,10 @@ expect 0 "valid: ok" -- "$bin" verify --plan "$tmp/plan_keep.json"
 expect 2 "does not exist" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --model "$tmp/no_model"
 mkdir -p "$tmp/fake_model"; echo '{"format":"mpcmpnet-model-v1","system":"car"}' >"$tmp/fake_model/model.json"
 expect 2 "model" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --model "$tmp/fake_model"
+# Model diagnosis on shipped test paths with the shipped model.
+expect 0 "G alone reaches the goal region in" -- "$bin" evaluate --data "$root/data/car" --paths 2
+expect 2 "must be test or train" -- "$bin" evaluate --data "$root/data/car" --role valid
+expect 2 "model" -- "$bin" evaluate --data "$root/data/acrobot" --paths 1 --model "$tmp/fake_model"
 
 # Render: SVG and PNG.
 expect 0 "wrote" -- "$bin" render --plan "$tmp/plan.json" --out "$tmp/plan.svg"
