@@ -162,11 +162,27 @@ TEST(Sst, SolvesStandardAcrobotProblems) {
   }
 }
 
+namespace {
+
+// Problem 0 of an acrobot world (the standard start, a generated goal).
+struct AcrobotQuery {
+  World world;
+  Problem problem;
+  Acrobot::State start{0, 0, 0, 0}, goal{};
+};
+AcrobotQuery first_acrobot_problem(int world_id) {
+  AcrobotQuery q{generate_world("acrobot", world_id), {}};
+  q.problem = generate_problems(q.world, 1, 1)[0];
+  for (int i = 0; i < 4; ++i) q.goal[i] = q.problem.goal[i];
+  return q;
+}
+
+}  // namespace
+
 TEST(Sst, SameSeedSameResult) {
-  const World w = generate_world("acrobot", 1);
-  const auto p = generate_problems(w, 1, 1)[0];
-  Acrobot::State a{0, 0, 0, 0}, b;
-  for (int i = 0; i < 4; ++i) b[i] = p.goal[i];
+  const AcrobotQuery q = first_acrobot_problem(1);
+  const World& w = q.world;
+  const Acrobot::State &a = q.start, &b = q.goal;
   Termination t;
   t.max_iterations = 20000;
   t.stop_at_first_solution = false;
@@ -183,10 +199,9 @@ TEST(Sst, SameSeedSameResult) {
 }
 
 TEST(Sst, AnytimeCostNeverIncreasesAndIterationBudgetIsExact) {
-  const World w = generate_world("acrobot", 2);
-  const auto p = generate_problems(w, 1, 1)[0];
-  Acrobot::State a{0, 0, 0, 0}, b;
-  for (int i = 0; i < 4; ++i) b[i] = p.goal[i];
+  const AcrobotQuery q = first_acrobot_problem(2);
+  const World& w = q.world;
+  const Acrobot::State &a = q.start, &b = q.goal;
   Termination t;
   t.max_iterations = 60000;
   t.stop_at_first_solution = false;
@@ -201,6 +216,34 @@ TEST(Sst, AnytimeCostNeverIncreasesAndIterationBudgetIsExact) {
   }
 }
 
+namespace {
+
+// SST's loop on a bare tree: random state → BestNear → random control and duration → witness
+// competition. Counts the valid edges the tree took and those it rejected.
+struct GrowthCounts {
+  int added = 0, rejected = 0;
+};
+GrowthCounts grow_acrobot_tree(SstTree<Acrobot>& tree, const World& w, int iterations,
+                               std::uint64_t seed) {
+  using S = Acrobot;
+  Rng r(seed);
+  EdgeSegment<S> e;
+  GrowthCounts counts;
+  for (int it = 0; it < iterations; ++it) {
+    const int parent = tree.best_near(S::sample_state(r));
+    e.control = sample_control<S>(r);
+    e.steps = static_cast<int>(r.uniform_int(5, 100));
+    auto x = tree.node(parent).x;
+    if (propagate<S>(x, e.control, e.steps, w) < e.steps) continue;
+    e.end = x;
+    const double cost = tree.node(parent).cost + e.steps * S::kDt;
+    ++(tree.add_if_better(parent, x, cost, std::span(&e, 1)) >= 0 ? counts.added : counts.rejected);
+  }
+  return counts;
+}
+
+}  // namespace
+
 TEST(SstTree, WitnessInvariantsHoldWhileGrowing) {
   // After every insertion: each witness has at most one representative, representatives are
   // active, every active node lies within δ_drain of its witness, alive nodes' parents are
@@ -209,21 +252,8 @@ TEST(SstTree, WitnessInvariantsHoldWhileGrowing) {
   const World w = generate_world("acrobot", 0);
   SstTree<S> tree(S::kSstDeltaNear, S::kSstDeltaDrain, S::kDt);
   tree.reset({0, 0, 0, 0});
-  Rng r(9);
-  EdgeSegment<S> e;
-  int added = 0;
-  for (int it = 0; it < 20000; ++it) {
-    const int parent = tree.best_near(S::sample_state(r));
-    e.control = sample_control<S>(r);
-    e.steps = static_cast<int>(r.uniform_int(5, 100));
-    auto x = tree.node(parent).x;
-    if (propagate<S>(x, e.control, e.steps, w) < e.steps) continue;
-    e.end = x;
-    if (tree.add_if_better(parent, x, tree.node(parent).cost + e.steps * S::kDt,
-                           std::span(&e, 1)) >= 0)
-      ++added;
-  }
-  ASSERT_GT(added, 100);
+  const GrowthCounts grown = grow_acrobot_tree(tree, w, 20000, 9);
+  ASSERT_GT(grown.added, 100);
   std::size_t alive = 0, active = 0;
   std::vector<int> children(tree.created_count(), 0);
   for (std::size_t id = 0; id < tree.created_count(); ++id) {
@@ -269,22 +299,9 @@ TEST(SstTree, WithoutPruningEveryDisplacedRepresentativeStaysActive) {
   SstTree<S> tree(S::kSstDeltaNear, S::kSstDeltaDrain, S::kDt);
   tree.set_prune_displaced(false);
   tree.reset({0, 0, 0, 0});
-  Rng r(9);
-  EdgeSegment<S> e;
-  int added = 0, rejected = 0;
-  for (int it = 0; it < 20000; ++it) {
-    const int parent = tree.best_near(S::sample_state(r));
-    e.control = sample_control<S>(r);
-    e.steps = static_cast<int>(r.uniform_int(5, 100));
-    auto x = tree.node(parent).x;
-    if (propagate<S>(x, e.control, e.steps, w) < e.steps) continue;
-    e.end = x;
-    (tree.add_if_better(parent, x, tree.node(parent).cost + e.steps * S::kDt, std::span(&e, 1)) >= 0
-         ? added
-         : rejected)++;
-  }
-  ASSERT_GT(added, 100);
-  EXPECT_GT(rejected, 0);
+  const GrowthCounts grown = grow_acrobot_tree(tree, w, 20000, 9);
+  ASSERT_GT(grown.added, 100);
+  EXPECT_GT(grown.rejected, 0);
   EXPECT_EQ(tree.alive_count(), tree.created_count());
   EXPECT_EQ(tree.active_count(), tree.created_count());
   // Displacements happened: more nodes than witnesses, each witness with its latest winner.
@@ -294,10 +311,9 @@ TEST(SstTree, WithoutPruningEveryDisplacedRepresentativeStaysActive) {
 }
 
 TEST(Sst, WithoutPruningSolvesAndThePlanVerifies) {
-  const World w = generate_world("acrobot", 0);
-  const auto p = generate_problems(w, 1, 1)[0];
-  Acrobot::State a{0, 0, 0, 0}, b;
-  for (int i = 0; i < 4; ++i) b[i] = p.goal[i];
+  const AcrobotQuery q = first_acrobot_problem(0);
+  const World& w = q.world;
+  const Acrobot::State &a = q.start, &b = q.goal;
   Termination t;
   t.time_limit_s = 60;
   t.max_iterations = 300000;
@@ -305,7 +321,8 @@ TEST(Sst, WithoutPruningSolvesAndThePlanVerifies) {
   keep.prune_displaced = false;
   const PlanResult res = solve_sst<Acrobot>(w, a, b, t, 7, keep);
   ASSERT_TRUE(res.solved);
-  const Plan plan = make_plan("acrobot", w, "", p.start, p.goal, 2.0, Acrobot::kDt, res, "sst", 7);
+  const Plan plan = make_plan("acrobot", w, "", q.problem.start, q.problem.goal, 2.0, Acrobot::kDt,
+                              res, "sst", 7);
   EXPECT_TRUE(verify_plan(plan).valid) << verify_plan(plan).message;
   // The same seed with pruning keeps a smaller tree for the same number of iterations.
   Termination fixed = t;
