@@ -107,11 +107,12 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const EvaluateOption
     // 3: chains from the start.
     const int max_links = o.chain_factor * p.segments() + 10;
     State x = state_at<S>(p, 0);
-    for (int i = 0; i < max_links; ++i) {
+    for (int i = 0;; ++i) {
       if (S::distance(x, goal) <= S::kGoalRadius) {
         ++chain_g_ok;
         break;
       }
+      if (i == max_links) break;
       State g;
       models.sample_next(x.data(), 1, goal.data(), g.data(), rng.next());
       S::project(g);
