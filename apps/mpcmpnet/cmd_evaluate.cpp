@@ -9,11 +9,11 @@
 #ifdef MPCMPNET_HAVE_NN
 #include <algorithm>
 #include <cstdio>
-#include <numeric>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
+#include "mpcmpnet/bench/bench.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/timer.hpp"
 #include "mpcmpnet/data/pairs.hpp"
@@ -33,15 +33,12 @@ struct EvaluateOptions {
   std::uint64_t seed = 1;
 };
 
+// bench::describe's statistics, with 0 for an empty set (printed as 0, not nan).
 double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  return v.empty() ? 0 : bench::describe(std::move(v)).median;
 }
-
-double mean(const std::vector<double>& v) {
-  return v.empty() ? 0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+double mean(std::vector<double> v) {
+  return v.empty() ? 0 : bench::describe(std::move(v)).mean;
 }
 
 template <System S>
@@ -70,7 +67,17 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const EvaluateOption
   if (models.metadata().contains("pairs") && models.metadata()["pairs"].contains("options"))
     pair_options = PairOptions::from_json(models.metadata()["pairs"]["options"], o.model_dir);
   pair_options = resolve_pair_options(d.system, pair_options);
-  if (pair_options.penalty_time < 0) pair_options.penalty_time = 1;  // unused: G pairs only
+  // Only the generator pairs are used: no penalty samples (they do not change the G pairs).
+  pair_options.collision_samples_per_path = 0;
+  pair_options.unreachable_samples_per_path = 0;
+  if (pair_options.penalty_time < 0) pair_options.penalty_time = 1;  // resolve needs a value
+  // G's sample for (x, goal), projected into the state bounds as the planners do.
+  auto propose = [&](const State& x, const State& goal) {
+    State g;
+    models.sample_next(x.data(), 1, goal.data(), g.data(), rng.next());
+    S::project(g);
+    return g;
+  };
   for (const ExpertPath& p : d.paths) {
     if (evaluated >= o.paths) break;
     if (p.test != (o.role == "test") || p.segments() < 1) continue;
@@ -88,9 +95,7 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const EvaluateOption
         x[i] = pairs.g_state[k * S::kStateDim + i];
         next[i] = pairs.g_target[k * S::kStateDim + i];
       }
-      State g;
-      models.sample_next(x.data(), 1, goal.data(), g.data(), rng.next());
-      S::project(g);
+      const State g = propose(x, goal);
       g_err.push_back(S::distance(g, next));
       stay_err.push_back(S::distance(x, next));
       g_step.push_back(S::distance(x, g));
@@ -113,18 +118,13 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const EvaluateOption
         break;
       }
       if (i == max_links) break;
-      State g;
-      models.sample_next(x.data(), 1, goal.data(), g.data(), rng.next());
-      S::project(g);
-      x = g;
+      x = propose(x, goal);
     }
     x = state_at<S>(p, 0);
     double closest = S::distance(x, goal), cost = 0;
     bool ok = false, stuck = false;
     for (int i = 0; i < max_links && !ok; ++i) {
-      State g;
-      models.sample_next(x.data(), 1, goal.data(), g.data(), rng.next());
-      S::project(g);
+      State g = propose(x, goal);
       if (rng.uniform01() < planner.goal_bias) g = goal;
       const SteerEdge<S> e = cem_steer<S>(w, x, g, cem, rng);
       if (!e.valid) {

@@ -25,16 +25,64 @@ namespace mpcmpnet::cli {
 
 namespace {
 
-template <class T>
-T param_or(const Json& p, const char* key, T fallback) {
-  auto it = p.find(key);
-  if (it == p.end()) return fallback;
-  try {
-    return it->get<T>();
-  } catch (const std::exception&) {
-    fail("planner parameter", std::string("\"") + key + "\" has the wrong type");
+// Planner parameters from --params JSON. The reader remembers the keys it was asked for, so a
+// key that no settings builder reads (a misspelt one) is reported instead of ignored, and the
+// list of known keys is the builders' own, not a copy of it.
+class ParamReader {
+ public:
+  explicit ParamReader(const Json& params) : params_(params) {}
+
+  template <class T>
+  void read(const char* key, T& field) {
+    keys_.push_back(key);
+    if (!params_.is_object()) return;
+    auto it = params_.find(key);
+    if (it == params_.end()) return;
+    try {
+      field = it->template get<T>();
+    } catch (const std::exception&) {
+      fail("--params", std::string("\"") + key + "\" has the wrong type");
+    }
   }
+
+  void require_all_read(const std::string& planner) const {
+    if (!params_.is_object()) return;
+    for (auto it = params_.begin(); it != params_.end(); ++it) {
+      if (std::find(keys_.begin(), keys_.end(), it.key()) != keys_.end()) continue;
+      std::string list;
+      for (const std::string& k : keys_) list += (list.empty() ? "" : ", ") + k;
+      fail("--params",
+           "\"" + it.key() + "\" is not a parameter of " + planner + " (known: " + list + ")");
+    }
+  }
+
+ private:
+  const Json& params_;
+  std::vector<std::string> keys_;
+};
+
+SstSettings sst_settings_from(ParamReader& r) {
+  SstSettings s;
+  r.read("min_steps", s.min_steps);
+  r.read("max_steps", s.max_steps);
+  r.read("delta_near", s.delta_near);
+  r.read("delta_drain", s.delta_drain);
+  r.read("goal_bias", s.goal_bias);
+  r.read("prune_displaced", s.prune_displaced);
+  return s;
 }
+
+#ifdef MPCMPNET_HAVE_OMPL
+OmplSettings ompl_settings_from(ParamReader& r) {
+  OmplSettings s;
+  r.read("min_steps", s.min_steps);
+  r.read("max_steps", s.max_steps);
+  r.read("delta_near", s.delta_near);
+  r.read("delta_drain", s.delta_drain);
+  r.read("goal_bias", s.goal_bias);
+  return s;
+}
+#endif
 
 template <System S>
 typename S::State to_state(const std::vector<double>& v) {
@@ -55,41 +103,30 @@ NeuralModels& cached_models(const std::string& path, const std::string& system) 
   return *slot;
 }
 
-template <class T>
-void override_from(const Json& p, const char* key, T& field) {
-  if (auto it = p.find(key); it != p.end()) {
-    try {
-      field = it->get<T>();
-    } catch (const std::exception&) {
-      fail("--params", std::string("\"") + key + "\" has the wrong type");
-    }
-  }
-}
-
 template <System S>
-MpnetSettings mpnet_settings_from(const std::string& name, const Json& p) {
+MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
   MpnetSettings m = mpnet_defaults<S>(name == "mpnet-tree" ? SteerMode::Tree : SteerMode::Path);
   if (name == "mpnet-path-nod") m.use_discriminator = false;
-  override_from(p, "delta_near", m.delta_near);
-  override_from(p, "delta_drain", m.delta_drain);
-  override_from(p, "goal_bias", m.goal_bias);
-  override_from(p, "generator_samples", m.generator_samples);
-  override_from(p, "use_discriminator", m.use_discriminator);
-  override_from(p, "restart_after", m.restart_after);
-  override_from(p, "batch", m.batch);
-  override_from(p, "stage1_iterations", m.stage1_iterations);
-  override_from(p, "stage2_iterations", m.stage2_iterations);
-  override_from(p, "shooting_rollouts", m.shooting_rollouts);
-  override_from(p, "threads", m.threads);
-  override_from(p, "n_sample", m.cem.n_sample);
-  override_from(p, "n_elite", m.cem.n_elite);
-  override_from(p, "n_t", m.cem.n_t);
-  override_from(p, "max_it", m.cem.max_it);
-  override_from(p, "converge_r", m.cem.converge_r);
-  override_from(p, "t_max", m.cem.t_max);
-  override_from(p, "step_size", m.cem.step_size);
-  override_from(p, "mu_t", m.cem.mu_t);
-  override_from(p, "sigma_t", m.cem.sigma_t);
+  r.read("delta_near", m.delta_near);
+  r.read("delta_drain", m.delta_drain);
+  r.read("goal_bias", m.goal_bias);
+  r.read("generator_samples", m.generator_samples);
+  r.read("use_discriminator", m.use_discriminator);
+  r.read("restart_after", m.restart_after);
+  r.read("batch", m.batch);
+  r.read("stage1_iterations", m.stage1_iterations);
+  r.read("stage2_iterations", m.stage2_iterations);
+  r.read("shooting_rollouts", m.shooting_rollouts);
+  r.read("threads", m.threads);
+  r.read("n_sample", m.cem.n_sample);
+  r.read("n_elite", m.cem.n_elite);
+  r.read("n_t", m.cem.n_t);
+  r.read("max_it", m.cem.max_it);
+  r.read("converge_r", m.cem.converge_r);
+  r.read("t_max", m.cem.t_max);
+  r.read("step_size", m.cem.step_size);
+  r.read("mu_t", m.cem.mu_t);
+  r.read("sigma_t", m.cem.sigma_t);
   return m;
 }
 #endif
@@ -170,43 +207,23 @@ void check_query_state(const World& w, const std::vector<double>& x, const std::
 void check_planner_params(const std::string& planner, const Json& params) {
   if (params.is_null()) return;
   if (!params.is_object()) fail("--params", "must be a JSON object, e.g. '{\"goal_bias\":0.05}'");
-  std::vector<const char*> known;
+  ParamReader r(params);
   if (planner == "sst") {
-    known = {"min_steps", "max_steps", "delta_near", "delta_drain", "goal_bias", "prune_displaced"};
+    sst_settings_from(r);
+#ifdef MPCMPNET_HAVE_OMPL
   } else if (planner == "ompl-sst" || planner == "ompl-rrt") {
-    known = {"min_steps", "max_steps", "delta_near", "delta_drain", "goal_bias"};
+    ompl_settings_from(r);
+#endif
+#ifdef MPCMPNET_HAVE_NN
   } else if (planner == "mpnet-path" || planner == "mpnet-path-nod" || planner == "mpnet-tree") {
-    known = {"model",
-             "delta_near",
-             "delta_drain",
-             "goal_bias",
-             "generator_samples",
-             "use_discriminator",
-             "restart_after",
-             "batch",
-             "stage1_iterations",
-             "stage2_iterations",
-             "shooting_rollouts",
-             "threads",
-             "n_sample",
-             "n_elite",
-             "n_t",
-             "max_it",
-             "converge_r",
-             "t_max",
-             "step_size",
-             "mu_t",
-             "sigma_t"};
+    std::string model;
+    r.read("model", model);
+    mpnet_settings_from<Acrobot>(planner, r);  // the keys are the same for every system
+#endif
   } else {
     return;  // an unknown planner is reported by name where it is run
   }
-  for (auto it = params.begin(); it != params.end(); ++it) {
-    if (std::find(known.begin(), known.end(), it.key()) != known.end()) continue;
-    std::string list;
-    for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-    fail("--params",
-         "\"" + it.key() + "\" is not a parameter of " + planner + " (known: " + list + ")");
-  }
+  r.require_all_read(planner);
 }
 
 PlanResult run_planner(const std::string& name, const PlanQuery& q) {
@@ -222,13 +239,8 @@ PlanResult run_planner(const std::string& name, const PlanQuery& q) {
   check_query_state(*q.world, q.start, "start");
   check_query_state(*q.world, q.goal, "goal");
   if (name == "sst") {
-    SstSettings s;
-    s.min_steps = param_or(q.params, "min_steps", -1);
-    s.max_steps = param_or(q.params, "max_steps", -1);
-    s.delta_near = param_or(q.params, "delta_near", -1.0);
-    s.delta_drain = param_or(q.params, "delta_drain", -1.0);
-    s.goal_bias = param_or(q.params, "goal_bias", 0.0);
-    s.prune_displaced = param_or(q.params, "prune_displaced", true);
+    ParamReader r(q.params);
+    const SstSettings s = sst_settings_from(r);
     return visit_system(q.world->system, [&](auto sys) {
       using S = decltype(sys);
       return solve_sst<S>(*q.world, to_state<S>(q.start), to_state<S>(q.goal), q.termination,
@@ -239,14 +251,16 @@ PlanResult run_planner(const std::string& name, const PlanQuery& q) {
   if (name == "mpnet-path" || name == "mpnet-path-nod" || name == "mpnet-tree") {
     // The model comes from --model, or from the planner parameters ({"model": PATH}, which the
     // bench records in its configuration), or is the shipped one.
-    std::string model = q.model;
-    if (model.empty()) model = param_or(q.params, "model", std::string());
+    ParamReader r(q.params);
+    std::string model;
+    r.read("model", model);
+    if (!q.model.empty()) model = q.model;
     NeuralModels& models = cached_models(resolve_model_path(q.world->system, model), q.world->system);
     models.set_world(*q.world);
     return visit_system(q.world->system, [&](auto sys) {
       using S = decltype(sys);
       NeuralSampler<S> sampler(models);
-      const MpnetSettings m = mpnet_settings_from<S>(name, q.params);
+      const MpnetSettings m = mpnet_settings_from<S>(name, r);
       if (name == "mpnet-tree")
         return solve_mpnet_tree<S>(*q.world, to_state<S>(q.start), to_state<S>(q.goal), sampler,
                                    q.termination, q.seed, m);
@@ -257,12 +271,8 @@ PlanResult run_planner(const std::string& name, const PlanQuery& q) {
 #endif
 #ifdef MPCMPNET_HAVE_OMPL
   if (name == "ompl-sst" || name == "ompl-rrt") {
-    OmplSettings s;
-    s.min_steps = param_or(q.params, "min_steps", -1);
-    s.max_steps = param_or(q.params, "max_steps", -1);
-    s.delta_near = param_or(q.params, "delta_near", -1.0);
-    s.delta_drain = param_or(q.params, "delta_drain", -1.0);
-    s.goal_bias = param_or(q.params, "goal_bias", s.goal_bias);
+    ParamReader r(q.params);
+    const OmplSettings s = ompl_settings_from(r);
     return solve_ompl(name, *q.world, q.start, q.goal, q.termination, q.seed, s);
   }
 #endif
