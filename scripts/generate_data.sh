@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 system=$1; problems=${2:-300}; threads=${3:-0}
-bin=build/mpcmpnet
+bin=${MPCMPNET:-build/mpcmpnet}  # MPCMPNET: another binary, e.g. a copy that rebuilds cannot touch
 extra=()
 [ "$threads" != 0 ] && extra+=(--threads "$threads")
 $bin data generate --system "$system" --worlds "data/worlds/$system" --split seen --role test \

@@ -105,6 +105,48 @@ TYPED_TEST(SstTest, NearestNeighboursEqualBruteForce) {
   }
 }
 
+// The index reorders its slots (leaf order, merges, compaction): ids must keep their states,
+// and queries must stay exact after most points are removed and the set regrows.
+TYPED_TEST(SstTest, NearestNeighboursStayExactThroughCompactionAndRegrowth) {
+  using S = TypeParam;
+  Rng r(11);
+  NearestNeighbors<S> nn;
+  std::vector<typename S::State> pts;
+  std::set<int> live;
+  const auto check = [&] {
+    ASSERT_EQ(nn.size(), live.size());
+    for (int id : live) ASSERT_EQ(nn.state_of(id), pts[id]) << "id " << id;
+    for (int q = 0; q < 50; ++q) {
+      const auto x = S::sample_state(r);
+      int best = -1;
+      double best_d = 1e300;
+      for (int id : live) {
+        const double d = S::distance(x, pts[id]);
+        if (d < best_d || (d == best_d && id < best)) best_d = d, best = id;
+      }
+      ASSERT_EQ(nn.nearest(x), best);
+    }
+  };
+  for (int i = 0; i < 2000; ++i) {
+    pts.push_back(S::sample_state(r));
+    nn.insert(i, pts.back());
+    live.insert(i);
+  }
+  check();
+  for (int i = 0; i < 2000; ++i)  // three quarters removed: the dead outnumber the live
+    if (i % 4 != 0) {
+      nn.remove(i);
+      live.erase(i);
+    }
+  check();
+  for (int i = 2000; i < 3500; ++i) {
+    pts.push_back(S::sample_state(r));
+    nn.insert(i, pts.back());
+    live.insert(i);
+  }
+  check();
+}
+
 // q and −q are one rotation: a stored state is found from a query with the opposite sign, at
 // distance 0, and radius queries see it once.
 TEST(NearestNeighborsQuadrotor, FindsTheSameRotationWithTheOppositeQuaternionSign) {

@@ -99,6 +99,24 @@ TEST(Wrap, SingleCorrectionAsSpecified) {
   EXPECT_NEAR(angle_distance(kPi - 0.1, -kPi + 0.1), 0.2, 1e-12);
 }
 
+// angle_distance skips fmod for angles less than 3π apart; it must agree with the full wrap
+// everywhere, within [0, π], including far outside one turn.
+TEST(Wrap, AngleDistanceAgreesWithTheFullWrap) {
+  Rng r(4);
+  for (int i = 0; i < 20000; ++i) {
+    const double span = i < 10000 ? kPi : 20 * kPi;
+    const double a = r.uniform(-span, span), b = r.uniform(-span, span);
+    const double d = angle_distance(a, b);
+    EXPECT_GE(d, 0.0);
+    EXPECT_LE(d, kPi);
+    EXPECT_NEAR(d, std::fabs(wrap_angle(a - b)), 1e-12) << a << " " << b;
+    EXPECT_EQ(d, angle_distance(b, a));
+  }
+  EXPECT_EQ(angle_distance(1.0, 1.0), 0.0);
+  EXPECT_NEAR(angle_distance(0.0, 2 * kPi), 0.0, 1e-15);
+  EXPECT_NEAR(angle_distance(-kPi, kPi), 0.0, 1e-15);
+}
+
 // Acrobot energy: T = ½ωᵀD(q2)ω, V = (m·lc + m·l)·g·sin q1 + m·lc·g·sin(q1+q2), q1 = θ1 − π/2.
 // With zero torque only the joint damping removes energy: E(T) = E(0) − ∫ 0.1(ω1² + ω2²) dt.
 // The Euler balance error must shrink with dt (first order).

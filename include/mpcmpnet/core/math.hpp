@@ -23,10 +23,12 @@ inline double wrap_angle(double a) {
   return a - kPi;
 }
 
-// |a − b| on the circle, in [0, π].
+// |a − b| on the circle, in [0, π], symmetric in a and b. Wrapped angles are at most 2π apart,
+// so the usual case needs no fmod (which a nearest-neighbour search would pay per candidate).
 inline double angle_distance(double a, double b) {
-  double d = std::fabs(wrap_angle(a - b));
-  return d;
+  double d = std::fabs(a - b);
+  if (d > 2 * kPi) d = std::fmod(d, 2 * kPi);  // exact
+  return d <= kPi ? d : 2 * kPi - d;
 }
 
 inline double clip(double v, double lo, double hi) { return std::min(std::max(v, lo), hi); }

@@ -4,14 +4,15 @@
 // whose Euclidean distance is a lower bound of S::distance; candidates from the tree are then
 // filtered with the true metric, so results equal brute force.
 //
-// Layout (Bentley & Saxe's logarithmic method): points live in insertion order; the first
-// `built_` are covered by a few static k-d trees over contiguous slot ranges whose sizes halve
-// towards the end (like the digits of a binary counter), the rest form a short buffer scanned
-// linearly. A full buffer becomes a tree, merged with the trailing trees no larger than it, so
-// each point is rebuilt O(log n) times and a query visits O(log n) trees plus ≤ kBufferMin
-// points — never a linear scan over a fraction of the set (which an earlier single-tree layout
-// did, up to n/4 points per query). Removed points are skipped until they outnumber the live
-// ones, then everything is compacted into one tree.
+// Layout (Bentley & Saxe's logarithmic method): the first `built_` slots are covered by a few
+// static k-d trees over contiguous slot ranges whose sizes shrink geometrically towards the end,
+// the rest (in insertion order) form a short buffer scanned linearly. A full buffer becomes a
+// tree, merged with the trailing trees up to kMergeRatio times its size, so each point is
+// rebuilt O(log n) times and a query visits O(log n) trees plus ≤ kBufferMin points — never a
+// linear scan over a fraction of the set (which an earlier single-tree layout did, up to n/4
+// points per query). Each tree's range is kept in its leaf order, so a leaf is contiguous in
+// memory. Removed points are skipped until they outnumber the live ones, then everything is
+// compacted into one tree.
 #include <nanoflann.hpp>
 
 #include <algorithm>
@@ -116,6 +117,12 @@ class NearestNeighbors {
 
  private:
   static constexpr std::size_t kBufferMin = 32;
+  // A new tree absorbs trailing trees up to this many times its size. 1 is the binary counter
+  // (≈ log₂(n/32)/2 trees on average); 4 keeps fewer, larger trees for 1.8× the rebuild work,
+  // which pays because queries outnumber insertions (SST: two queries per iteration, at most one
+  // insertion). Car, 70 000 points, 4 BestNear + witness queries per insertion: 0.54 s against
+  // 0.61 s for 1 (6 and 8 were slower again).
+  static constexpr std::size_t kMergeRatio = 4;
 
   // One static tree over points [begin, begin + count).
   struct Dataset {
@@ -277,14 +284,39 @@ class NearestNeighbors {
     level->index =
         std::make_unique<Index>(kDim, level->data, nanoflann::KDTreeSingleIndexAdaptorParams(16));
     level->index->buildIndex();
+    to_leaf_order(begin, level->index->vAcc);
     levels_.push_back(std::move(level));
     built_ = points_.size();
   }
 
-  // The buffer becomes a tree, merged with every trailing tree not larger than it.
+  // Moves slots [begin, begin + order.size()) into the tree's leaf order (slot begin + i takes
+  // the point the tree calls order[i]) and makes the tree's permutation the identity. A leaf's
+  // candidates are then contiguous, so a query reads memory sequentially instead of touching one
+  // cache line per candidate in three arrays. Results are unchanged: ties go by id, not slot.
+  template <class Order>
+  void to_leaf_order(std::size_t begin, Order& order) {
+    const std::size_t n = order.size();
+    scratch_points_.resize(n);
+    scratch_states_.resize(n);
+    scratch_ids_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      scratch_points_[i] = points_[begin + order[i]];
+      scratch_states_[i] = states_[begin + order[i]];
+      scratch_ids_[i] = ids_[begin + order[i]];
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      points_[begin + i] = scratch_points_[i];
+      states_[begin + i] = scratch_states_[i];
+      ids_[begin + i] = scratch_ids_[i];
+      if (scratch_ids_[i] >= 0) slot_of_id_[scratch_ids_[i]] = static_cast<int>(begin + i);
+      order[i] = i;
+    }
+  }
+
+  // The buffer becomes a tree, merged with every trailing tree up to kMergeRatio times as large.
   void absorb_buffer() {
     std::size_t begin = built_;
-    while (!levels_.empty() && levels_.back()->data.count <= points_.size() - begin) {
+    while (!levels_.empty() && levels_.back()->data.count <= kMergeRatio * (points_.size() - begin)) {
       begin = levels_.back()->data.begin;
       levels_.pop_back();
     }
@@ -320,6 +352,9 @@ class NearestNeighbors {
   std::vector<int> slot_of_id_;                  // id → slot (−1 = not present)
   std::size_t live_ = 0, dead_ = 0, built_ = 0;  // built_: slots covered by levels_
   std::vector<std::unique_ptr<Level>> levels_;   // contiguous ranges, oldest first
+  std::vector<std::array<double, kDim>> scratch_points_;  // to_leaf_order's buffers
+  std::vector<State> scratch_states_;
+  std::vector<int> scratch_ids_;
 };
 
 }  // namespace mpcmpnet
