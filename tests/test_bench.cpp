@@ -297,8 +297,13 @@ TEST(Bench, SummaryStatisticsOnHandMadeRows) {
   EXPECT_DOUBLE_EQ(x.to_reference.median, 3.5);
   EXPECT_DOUBLE_EQ(x.mean_cost, 6.0);
   EXPECT_DOUBLE_EQ(x.mean_iterations_per_s, 125.0);  // 100, 200, 100, 100 per s
+  // Half of the 4 runs were solved by 2 s; nine tenths (4 runs) never, one run failed.
+  EXPECT_DOUBLE_EQ(x.solved_by_50, 2.0);
+  EXPECT_FALSE(std::isfinite(x.solved_by_90));
   const SummaryLine& y = lines[1];
   EXPECT_EQ(y.runs, 1);
+  EXPECT_DOUBLE_EQ(y.solved_by_50, 3.0);
+  EXPECT_DOUBLE_EQ(y.solved_by_90, 3.0);
   EXPECT_DOUBLE_EQ(y.first_solution.std, 0.0);
   EXPECT_EQ(y.to_reference.n, 0);
   const std::string table = format_summary(lines);

@@ -33,6 +33,14 @@ Stat describe(std::vector<double> v) {
 
 namespace {
 double mean_of(const std::vector<double>& v) { return describe(v).mean; }
+
+// The time by which a fraction q of `runs` runs were solved, from the successes' times.
+double solved_by(std::vector<double> times, int runs, double q) {
+  const auto need = static_cast<std::size_t>(std::ceil(q * runs - 1e-9));
+  if (need == 0 || times.size() < need) return kMissing;
+  std::sort(times.begin(), times.end());
+  return times[need - 1];
+}
 }  // namespace
 
 std::vector<SummaryLine> summarize(const std::vector<BenchRow>& rows) {
@@ -65,6 +73,8 @@ std::vector<SummaryLine> summarize(const std::vector<BenchRow>& rows) {
     }
     s.success_pct = s.runs ? 100.0 * s.successes / s.runs : 0.0;
     s.first_solution = describe(first);
+    s.solved_by_50 = solved_by(first, s.runs, 0.5);
+    s.solved_by_90 = solved_by(first, s.runs, 0.9);
     s.to_reference = describe(ref);
     s.mean_cost = mean_of(cost);
     s.mean_iterations_per_s = mean_of(ips);
@@ -99,15 +109,17 @@ std::string pad(const std::string& s, std::size_t w, bool right = true) {
 std::string format_summary(const std::vector<SummaryLine>& lines) {
   std::ostringstream o;
   o << pad("system", 10, false) << pad("planner", 16, false) << pad("runs", 6) << pad("success", 9)
-    << pad("first solution s: mean ± std", 31) << pad("median", 9) << pad("to reference s: n", 19)
-    << pad("mean ± std", 18) << pad("median", 9) << pad("mean cost", 11) << pad("iter/s", 11)
-    << pad("tree", 9) << pad("mem MiB", 9) << "\n";
+    << pad("first solution s: mean ± std", 31) << pad("median", 9) << pad("50% by", 9)
+    << pad("90% by", 9) << pad("to reference s: n", 19) << pad("mean ± std", 18) << pad("median", 9)
+    << pad("mean cost", 11) << pad("iter/s", 11) << pad("tree", 9) << pad("mem MiB", 9) << "\n";
   for (const auto& s : lines) {
     o << pad(s.system, 10, false) << pad(s.planner, 16, false) << pad(std::to_string(s.runs), 6)
       << pad(num(s.success_pct, "%.1f%%"), 9) << pad(pm(s.first_solution), 31)
-      << pad(num(s.first_solution.median), 9)
-      << pad(s.with_reference ? std::to_string(s.to_reference.n) + "/" + std::to_string(s.with_reference)
-                              : std::string("-"),
+      << pad(num(s.first_solution.median), 9) << pad(num(s.solved_by_50), 9)
+      << pad(num(s.solved_by_90), 9)
+      << pad(s.with_reference
+                 ? std::to_string(s.to_reference.n) + "/" + std::to_string(s.with_reference)
+                 : std::string("-"),
              19)
       << pad(pm(s.to_reference), 18) << pad(num(s.to_reference.median), 9)
       << pad(num(s.mean_cost), 11) << pad(num(s.mean_iterations_per_s, "%.0f"), 11)

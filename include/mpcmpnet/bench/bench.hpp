@@ -168,6 +168,10 @@ struct SummaryLine {
   int runs = 0, successes = 0;
   double success_pct = 0;
   Stat first_solution;                      // over successes
+  // Time by which half (nine tenths) of ALL runs had a first solution; missing when fewer
+  // solved. Unlike the mean over successes, it compares planners with different success rates
+  // fairly: a slower planner's hard runs fail at the limit and drop out of its own mean.
+  double solved_by_50 = kMissing, solved_by_90 = kMissing;
   Stat to_reference;                        // over runs that reached the reference
   int with_reference = 0;                   // runs that had a reference cost
   double mean_cost = kMissing;              // over successes
