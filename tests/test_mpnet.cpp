@@ -97,6 +97,38 @@ TYPED_TEST(MpnetTest, StagewiseExplorationSolvesWhenTheGeneratorIsUseless) {
   expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts), "mpnet-tree");
 }
 
+// Greedy parents: the first greedy_parents pairs of every learned batch start from the active
+// node nearest the goal, so no other parent of the batch is nearer; the plan still verifies.
+TYPED_TEST(MpnetTest, TreeGreedyParentsAreTheNodeNearestTheGoal) {
+  using S = TypeParam;
+  using State = typename S::State;
+  struct Recording : TowardsGoalSampler<S> {
+    int batches = 0, violations = 0;
+    void sample(std::span<const State> x, const State& goal, std::span<State> out,
+                std::uint64_t seed) override {
+      ++batches;
+      for (std::size_t i = 1; i < x.size(); ++i) {
+        if (i < 2 && x[i] != x[0]) ++violations;  // both greedy slots: the same node
+        if (S::distance(x[i], goal) < S::distance(x[0], goal) - 1e-9) ++violations;
+      }
+      TowardsGoalSampler<S>::sample(x, goal, out, seed);
+    }
+  };
+  const World w = generate_world(S::kName, 0);
+  const auto [a, b] = reachable_problem<S>(w, 5);
+  Recording g;
+  Termination t;
+  t.time_limit_s = 60;
+  t.max_iterations = 2000;
+  auto ts = mpnet_defaults<S>(SteerMode::Tree);
+  ts.batch = 6;
+  ts.greedy_parents = 2;
+  ts.threads = 1;
+  expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts), "mpnet-tree");
+  EXPECT_GT(g.batches, 0);
+  EXPECT_EQ(g.violations, 0);
+}
+
 TEST(Mpnet, TreeResultDoesNotDependOnThreadCount) {
   const World w = generate_world("car", 1);
   const auto [a, b] = reachable_problem<Car>(w, 9);

@@ -45,6 +45,9 @@ struct MpnetSettings {
   bool use_discriminator = true;
   int restart_after = 100;  // Path: jump after this many advances in a row
   int batch = 1;            // Tree: NP pairs per iteration
+  // Tree: how many of the NP parents per batch are the active node nearest the goal (greedy,
+  // like MPNetPath's chain) instead of BestNear of a random state (paper Alg. 3: none).
+  int greedy_parents = 0;
   // Stage-wise exploration (iteration counts; Tree iterations are batches).
   std::int64_t stage1_iterations = 0;  // CEM towards G targets while it ≤ N1
   std::int64_t stage2_iterations = 0;  // random shooting towards G targets while it ≤ N2
@@ -93,6 +96,9 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     m.delta_drain = path ? 0.3 : 0.05;
     m.goal_bias = 0.05;
     m.restart_after = 100;
+    // Measured on 100 runs (docs/PLANNERS.md): 2 of 8 greedy parents, 1.26 s → 0.95 s to the
+    // first solution at 1.18 → 1.03 × the expert cost.
+    if (!path) m.greedy_parents = 2;
   } else {
     // Quadrotor, tuned on a CPU on 20 test problems (docs/PLANNERS.md): Tree NP 16 + 16 samples
     // was 3.5x faster than the SPEC's NP 128 + 32; Path 16 samples, 3 iterations, 1.4x.
@@ -102,6 +108,7 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     } else {
       m.batch = 16;
       m.cem.n_sample = 16;
+      // greedy_parents 2: 0.54 s → 0.42 s on 40 runs, but 1.08 → 1.19 × the expert cost; kept 0.
     }
     m.delta_near = 0.1;
     m.delta_drain = path ? 0.0 : 0.01;
@@ -309,8 +316,10 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
       for (int k = 0; k < np && !stop; ++k) search.explore_once(it, stop);
       continue;
     }
+    const int greedy = std::min(np, s.greedy_parents);
+    const int nearest_goal = greedy > 0 ? search.tree.nearest_active(goal) : -1;
     for (int i = 0; i < np; ++i) {
-      parents[i] = search.tree.best_near(S::sample_state(search.rng));
+      parents[i] = i < greedy ? nearest_goal : search.tree.best_near(S::sample_state(search.rng));
       from[i] = search.tree.node(parents[i]).x;
     }
     sampler.sample(from, goal, targets, search.rng.next());
