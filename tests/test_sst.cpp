@@ -31,6 +31,20 @@ TYPED_TEST(SstTest, EmbeddingIsALowerBoundOfTheMetric) {
   }
 }
 
+// The nearest live id by a linear scan (ties: smallest id).
+template <class S>
+int brute_force_nearest(const typename S::State& x, const std::vector<typename S::State>& pts,
+                        const std::set<int>& live, double* distance = nullptr) {
+  int best = -1;
+  double best_d = 1e300;
+  for (int id : live) {
+    const double d = S::distance(x, pts[id]);
+    if (d < best_d || (d == best_d && id < best)) best_d = d, best = id;
+  }
+  if (distance) *distance = best_d;
+  return best;
+}
+
 TYPED_TEST(SstTest, NearestNeighboursEqualBruteForce) {
   using S = TypeParam;
   Rng r(5);
@@ -48,7 +62,7 @@ TYPED_TEST(SstTest, NearestNeighboursEqualBruteForce) {
     pts.push_back(x);
     nn.insert(i, x);
     live.insert(i);
-    if (i % 3 == 0 && i > 10) {  // remove a third, triggering rebuilds
+    if (i % 3 == 0 && i > 10) {  // remove about a third (compaction: the test below)
       const int victim = static_cast<int>(r.uniform_int(0, i));
       nn.remove(victim);
       live.erase(victim);
@@ -57,12 +71,8 @@ TYPED_TEST(SstTest, NearestNeighboursEqualBruteForce) {
   ASSERT_EQ(nn.size(), live.size());
   for (int q = 0; q < 200; ++q) {
     const auto x = S::sample_state(r);
-    int best = -1;
-    double best_d = 1e300;
-    for (int id : live) {
-      const double d = S::distance(x, pts[id]);
-      if (d < best_d || (d == best_d && id < best)) best_d = d, best = id;
-    }
+    double best_d = 0;
+    const int best = brute_force_nearest<S>(x, pts, live, &best_d);
     double got_d = 0;
     const int got = nn.nearest(x, &got_d);
     EXPECT_EQ(got, best);
@@ -118,13 +128,7 @@ TYPED_TEST(SstTest, NearestNeighboursStayExactThroughCompactionAndRegrowth) {
     for (int id : live) ASSERT_EQ(nn.state_of(id), pts[id]) << "id " << id;
     for (int q = 0; q < 50; ++q) {
       const auto x = S::sample_state(r);
-      int best = -1;
-      double best_d = 1e300;
-      for (int id : live) {
-        const double d = S::distance(x, pts[id]);
-        if (d < best_d || (d == best_d && id < best)) best_d = d, best = id;
-      }
-      ASSERT_EQ(nn.nearest(x), best);
+      ASSERT_EQ(nn.nearest(x), brute_force_nearest<S>(x, pts, live));
     }
   };
   for (int i = 0; i < 2000; ++i) {
