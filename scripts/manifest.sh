@@ -12,8 +12,12 @@ cd "$(dirname "$0")/.."
     echo "## $s"
     echo
     made="scripts/generate_data.sh $s 300"
-    [ "$s" = quadrotor ] && made="TEST_SEEN=5 TEST_UNSEEN=10 scripts/generate_data.sh quadrotor 30"
-    echo "- made by: \`$made\` (resumable; see docs/DATA.md)"
+    state="resumable; see docs/DATA.md"
+    if [ "$s" = quadrotor ]; then
+      made="TEST_SEEN=5 TEST_UNSEEN=10 scripts/generate_data.sh quadrotor 300"
+      state="stopped at 92-93 training problems per world; the same command resumes"
+    fi
+    echo "- made by: \`$made\` ($state)"
     echo "- records: $(find "$d/records" -name '*.json' | wc -l) files, $(du -sh "$d/records" | cut -f1)"
     python3 -c "import json;m=json.load(open('$d/manifest.json'));print('- paths packed: %d; train tried/solved %d/%d; test tried/solved %d/%d; expert CPU %.0f s'%(m['paths'],m['train']['tried'],m['train']['solved'],m['test']['tried'],m['test']['solved'],m['expert_cpu_seconds']))"
     echo "- configuration: \`$(tr -d '\n ' <"$d/config.json")\`"
