@@ -61,26 +61,27 @@ class ParamReader {
   std::vector<std::string> keys_;
 };
 
-SstSettings sst_settings_from(ParamReader& r) {
-  SstSettings s;
+// The parameters our SST and OMPL's planners share (same names, same meaning).
+template <class Settings>
+Settings sst_like_settings_from(ParamReader& r) {
+  Settings s;
   r.read("min_steps", s.min_steps);
   r.read("max_steps", s.max_steps);
   r.read("delta_near", s.delta_near);
   r.read("delta_drain", s.delta_drain);
   r.read("goal_bias", s.goal_bias);
+  return s;
+}
+
+SstSettings sst_settings_from(ParamReader& r) {
+  SstSettings s = sst_like_settings_from<SstSettings>(r);
   r.read("prune_displaced", s.prune_displaced);
   return s;
 }
 
 #ifdef MPCMPNET_HAVE_OMPL
 OmplSettings ompl_settings_from(ParamReader& r) {
-  OmplSettings s;
-  r.read("min_steps", s.min_steps);
-  r.read("max_steps", s.max_steps);
-  r.read("delta_near", s.delta_near);
-  r.read("delta_drain", s.delta_drain);
-  r.read("goal_bias", s.goal_bias);
-  return s;
+  return sst_like_settings_from<OmplSettings>(r);
 }
 #endif
 

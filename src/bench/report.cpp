@@ -34,12 +34,11 @@ Stat describe(std::vector<double> v) {
 namespace {
 double mean_of(const std::vector<double>& v) { return describe(v).mean; }
 
-// The time by which a fraction q of `runs` runs were solved, from the successes' times.
-double solved_by(std::vector<double> times, int runs, double q) {
+// The time by which a fraction q of `runs` runs were solved, from the successes' sorted times.
+double solved_by(const std::vector<double>& sorted_times, int runs, double q) {
   const auto need = static_cast<std::size_t>(std::ceil(q * runs - 1e-9));
-  if (need == 0 || times.size() < need) return kMissing;
-  std::sort(times.begin(), times.end());
-  return times[need - 1];
+  if (need == 0 || sorted_times.size() < need) return kMissing;
+  return sorted_times[need - 1];
 }
 }  // namespace
 
@@ -73,6 +72,7 @@ std::vector<SummaryLine> summarize(const std::vector<BenchRow>& rows) {
     }
     s.success_pct = s.runs ? 100.0 * s.successes / s.runs : 0.0;
     s.first_solution = describe(first);
+    std::sort(first.begin(), first.end());
     s.solved_by_50 = solved_by(first, s.runs, 0.5);
     s.solved_by_90 = solved_by(first, s.runs, 0.9);
     s.to_reference = describe(ref);
