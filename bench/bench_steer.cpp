@@ -85,7 +85,8 @@ void BM_Rollout(benchmark::State& state) {
   state.counters["steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
 
-// One CEM solve with Path parameters. Counters: rollout steps/s achieved inside CEM (all work
+// One CEM solve with Path parameters, its rollouts over a pool of state.range(0) threads (1:
+// no pool, the single-thread kernel). Counters: rollout steps/s achieved inside CEM (all work
 // of the solve counted in the time), iterations per solve.
 template <class S>
 void BM_SteerPath(benchmark::State& state) {
@@ -93,12 +94,15 @@ void BM_SteerPath(benchmark::State& state) {
   const CemSettings c = cem_defaults<S>(SteerMode::Path);
   SteerScratch<S> sc;
   SteerEdge<S> e;
+  const int threads = static_cast<int>(state.range(0));
+  ThreadPool pool(threads);
+  ThreadPool* use = threads > 1 ? &pool : nullptr;
   std::int64_t steps = 0, its = 0, solves = 0;
   std::size_t k = 0;
   for (auto _ : state) {
     const std::size_t j = k % p.starts.size();
     Rng rng(steer_pair_seed(7, k++));
-    cem_steer<S>(p.w, p.starts[j], p.targets[j], c, rng, sc, e);
+    cem_steer<S>(p.w, p.starts[j], p.targets[j], c, rng, sc, e, use);
     steps += e.steps_simulated;
     its += e.iterations;
     ++solves;
@@ -128,11 +132,15 @@ void BM_BatchTree(benchmark::State& state) {
   state.counters["steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
 
-#define STEER_BENCH(S)                                              \
-  BENCHMARK_TEMPLATE(BM_PropagateScalar, S);                        \
-  BENCHMARK_TEMPLATE(BM_Rollout, S, true)->Name("BM_RolloutLockstep<" #S ">");   \
+#define STEER_BENCH(S)                                                             \
+  BENCHMARK_TEMPLATE(BM_PropagateScalar, S);                                       \
+  BENCHMARK_TEMPLATE(BM_Rollout, S, true)->Name("BM_RolloutLockstep<" #S ">");     \
   BENCHMARK_TEMPLATE(BM_Rollout, S, false)->Name("BM_RolloutSampleMajor<" #S ">"); \
-  BENCHMARK_TEMPLATE(BM_SteerPath, S)->Unit(benchmark::kMicrosecond); \
+  BENCHMARK_TEMPLATE(BM_SteerPath, S)                                              \
+      ->Arg(1)                                                                     \
+      ->Arg(2)                                                                     \
+      ->Unit(benchmark::kMicrosecond)                                              \
+      ->UseRealTime();                                                             \
   BENCHMARK_TEMPLATE(BM_BatchTree, S)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 STEER_BENCH(Acrobot)

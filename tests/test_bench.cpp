@@ -419,7 +419,7 @@ TEST(BenchSuites, PaperSuiteCoversAllTestProblemsWithTheSpecTimeLimits) {
     const bool sst = p.planner == "sst" || p.planner == "ompl-sst";
     EXPECT_EQ(p.spec.anytime, sst) << p.subdir;
     EXPECT_EQ(p.spec.stop_at_reference, sst) << p.subdir;
-    EXPECT_EQ(p.jobs, p.planner == "mpnet-tree" ? 1 : 0)
+    EXPECT_EQ(p.jobs, p.planner.starts_with("mpnet") ? 1 : 0)
         << p.subdir;  // batched CEM uses every core
   }
   auto limit = [&](const std::string& system, const std::string& planner) {

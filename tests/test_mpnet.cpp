@@ -95,6 +95,10 @@ TYPED_TEST(MpnetTest, StagewiseExplorationSolvesWhenTheGeneratorIsUseless) {
   ts.stage2_iterations = 10;
   t.max_iterations = 50000;
   expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts), "mpnet-tree");
+  // With the SST*-style radius schedule in stage 3 (the cart-pole Tree's default).
+  ts.explore_shrink_every = 500;
+  expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts),
+                          "mpnet-tree, shrinking radii");
 }
 
 // Greedy parents: the first greedy_parents pairs of every learned batch start from the active
@@ -146,4 +150,26 @@ TEST(Mpnet, TreeResultDoesNotDependOnThreadCount) {
   EXPECT_EQ(r1.tree_size, r2.tree_size);
   EXPECT_EQ(r1.solved, r2.solved);
   EXPECT_EQ(r1.cost, r2.cost);
+}
+
+// MPC-MPNetPath shares each steer's rollouts over its threads: same plan whatever their number.
+TYPED_TEST(MpnetTest, PathResultDoesNotDependOnThreadCount) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 1);
+  const auto [a, b] = reachable_problem<S>(w, 9);
+  TowardsGoalSampler<S> g;
+  Termination t;
+  t.time_limit_s = 60;
+  t.max_iterations = 150;
+  t.stop_at_first_solution = false;
+  auto s = mpnet_defaults<S>(SteerMode::Path);
+  s.threads = 1;
+  const auto r1 = solve_mpnet_path<S>(w, a, b, g, t, 3, s);
+  s.threads = 2;
+  const auto r2 = solve_mpnet_path<S>(w, a, b, g, t, 3, s);
+  EXPECT_EQ(r1.iterations, r2.iterations);
+  EXPECT_EQ(r1.tree_size, r2.tree_size);
+  EXPECT_EQ(r1.solved, r2.solved);
+  EXPECT_EQ(r1.cost, r2.cost);
+  EXPECT_GT(r1.tree_size, 1);
 }

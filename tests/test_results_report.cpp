@@ -149,6 +149,21 @@ TEST_F(ReportFixture, TableOneMediansAndSuccessRates) {
       std::string::npos);
 }
 
+// Solved within 10 s: the quadrotor SST reached its reference at 20 s only, so it counts
+// there as a success but not within 10 s; every other time in the fixture is at most 10 s.
+TEST_F(ReportFixture, TableOneCountsRunsSolvedWithinTenSeconds) {
+  const auto at = md().find("Solved within 10 s");
+  ASSERT_NE(at, std::string::npos);
+  const std::string table = md().substr(at, md().find("Table I as published") - at);
+  EXPECT_NE(
+      table.find("| SST (to ≤1.2× expert) | 2/4 = 50 % (1/2 = 50 %) | – | 0/2 = 0 % (–) | – |"),
+      std::string::npos)
+      << table;
+  EXPECT_NE(
+      table.find("| MP-Tree | 3/4 = 75 % (2/2 = 100 %) | – | 2/2 = 100 % (1/1 = 100 %) | – |"),
+      std::string::npos);
+}
+
 TEST_F(ReportFixture, PaperFiguresFromSpec) {
   EXPECT_NE(md().find("paper (GTX 1080 + i7×8)"), std::string::npos);
   EXPECT_NE(md().find("| MP-Path — paper | 5.09±6.87 (9.88±8.70) | 4.74±7.37 (7.93±9.13) | "

@@ -356,6 +356,35 @@ TEST(SstTree, WithoutPruningEveryDisplacedRepresentativeStaysActive) {
     EXPECT_GE(tree.witness_representative(static_cast<int>(wi)), 0);
 }
 
+TEST(SstTree, ShrunkRadiiMakeNewWitnessesAndKeepTheInvariants) {
+  // SST*-style shrinking (MPC-MPNet's stage 3): after set_radii, states that the old δ_drain
+  // would have merged into an existing witness found witnesses of their own, so the same
+  // growth leaves more witnesses; the witness invariants still hold.
+  using S = Acrobot;
+  const World w = generate_world("acrobot", 0);
+  SstTree<S> fixed(S::kSstDeltaNear, S::kSstDeltaDrain, S::kDt);
+  SstTree<S> shrunk(S::kSstDeltaNear, S::kSstDeltaDrain, S::kDt);
+  fixed.reset({0, 0, 0, 0});
+  shrunk.reset({0, 0, 0, 0});
+  grow_acrobot_tree(fixed, w, 5000, 9);
+  grow_acrobot_tree(shrunk, w, 5000, 9);
+  ASSERT_EQ(fixed.witness_count(), shrunk.witness_count());  // same growth so far
+  shrunk.set_radii(S::kSstDeltaNear / 4, S::kSstDeltaDrain / 4);
+  EXPECT_DOUBLE_EQ(shrunk.delta_drain(), S::kSstDeltaDrain / 4);
+  grow_acrobot_tree(fixed, w, 5000, 10);
+  grow_acrobot_tree(shrunk, w, 5000, 10);
+  EXPECT_GT(shrunk.witness_count(), fixed.witness_count() + 50);
+  EXPECT_GT(shrunk.active_count(), fixed.active_count());
+  std::set<int> reps;
+  for (std::size_t wi = 0; wi < shrunk.witness_count(); ++wi) {
+    const int rep = shrunk.witness_representative(static_cast<int>(wi));
+    if (rep < 0) continue;
+    EXPECT_TRUE(reps.insert(rep).second) << "node represents two witnesses";
+    EXPECT_TRUE(shrunk.node(rep).active);
+  }
+  EXPECT_EQ(reps.size(), shrunk.active_count());
+}
+
 TEST(Sst, WithoutPruningSolvesAndThePlanVerifies) {
   const AcrobotQuery q = first_acrobot_problem(0);
   const World& w = q.world;

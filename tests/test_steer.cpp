@@ -269,6 +269,37 @@ TYPED_TEST(SteerTest, BatchEqualsOneByOneWhateverTheThreadCount) {
   EXPECT_THROW(b2.cem(w, fewer, targets, c, seed, o1), Error);
 }
 
+// One steer with its rollouts shared by a pool (MPC-MPNetPath) gives the edge of the
+// single-threaded sample-major kernel, whatever the pool's size; CEM and shooting, Path settings.
+TYPED_TEST(SteerTest, PooledRolloutsGiveTheSameEdgeWhateverThePoolSize) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  const CemSettings c = cem_defaults<S>(SteerMode::Path);
+  Rng r(derive_seed(41, {2}));
+  ThreadPool p1(1), p2(2), p3(3);
+  SteerScratch<S> sc1, sc2, sc3;
+  int valid = 0;
+  for (int rep = 0; rep < 6; ++rep) {
+    const auto start = valid_state<S>(w, r);
+    const auto target = rep % 2 ? S::sample_state(r) : reachable_target<S>(start, w, r);
+    SteerEdge<S> e1, e2, e3;
+    Rng a(rep), b(rep), d(rep);
+    cem_steer<S>(w, start, target, c, a, sc1, e1, &p1);
+    cem_steer<S>(w, start, target, c, b, sc2, e2, &p2);
+    cem_steer<S>(w, start, target, c, d, sc3, e3, &p3);
+    EXPECT_TRUE(same_edge<S>(e1, e2)) << "cem, pair " << rep;
+    EXPECT_TRUE(same_edge<S>(e1, e3)) << "cem, pair " << rep;
+    EXPECT_GT(e1.steps_simulated, 0);
+    valid += e1.valid;
+    expect_edge_replays<S>(e2, w);
+    Rng a2(rep), b2(rep);
+    random_shooting<S>(w, start, target, c, 40, a2, sc1, e1, &p1);
+    random_shooting<S>(w, start, target, c, 40, b2, sc2, e2, &p2);
+    EXPECT_TRUE(same_edge<S>(e1, e2)) << "shooting, pair " << rep;
+  }
+  EXPECT_GT(valid, 0);
+}
+
 TYPED_TEST(SteerTest, DegenerateInputsGiveAClearResult) {
   using S = TypeParam;
   const World w = generate_world(S::kName, 0);

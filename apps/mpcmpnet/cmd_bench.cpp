@@ -72,8 +72,13 @@ bench::BenchOutcome run_spec(const bench::SuiteSpec& spec, const std::string& ou
   opt.progress = !o.quiet;
   const Json worlds_by_system = suite.config.at("conditions").at("worlds");
   const int save_plans = o.save_plans;
-  const bench::RunFn fn = [worlds_by_system, save_plans, out](const bench::BenchTask& t) {
+  // Concurrent runs share the cores: each learned planner steers on its share of them.
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads_per_run = std::max(1, cores / std::max(1, jobs));
+  const bench::RunFn fn = [worlds_by_system, save_plans, out,
+                           threads_per_run](const bench::BenchTask& t) {
     PlanQuery q;
+    q.threads = threads_per_run;
     q.world = t.world_data;
     q.start = t.start;
     q.goal = t.goal;
@@ -295,7 +300,7 @@ void register_bench(CLI::App& app) {
   c->add_flag("--stop-at-reference", o.stop_at_reference,
               "with --anytime: stop a run once it reaches factor x reference cost");
   c->add_option("--jobs", o.jobs,
-                "concurrent runs (with --suite: mpnet-tree parts run one at a time on all cores "
+                "concurrent runs (with --suite: mpnet-* parts run one at a time on all cores "
                 "unless --jobs is given)")
       ->capture_default_str();
   c->add_option("--out", o.out, "results folder (created; an existing one is resumed)");

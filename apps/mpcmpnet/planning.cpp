@@ -119,6 +119,8 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
   r.read("stage1_iterations", m.stage1_iterations);
   r.read("stage2_iterations", m.stage2_iterations);
   r.read("shooting_rollouts", m.shooting_rollouts);
+  r.read("explore_shrink_every", m.explore_shrink_every);
+  r.read("explore_shrink", m.explore_shrink);
   r.read("threads", m.threads);
   r.read("n_sample", m.cem.n_sample);
   r.read("n_elite", m.cem.n_elite);
@@ -129,6 +131,10 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
   r.read("step_size", m.cem.step_size);
   r.read("mu_t", m.cem.mu_t);
   r.read("sigma_t", m.cem.sigma_t);
+  if (!(m.explore_shrink > 0 && m.explore_shrink <= 1))
+    fail("--params",
+         "explore_shrink must be in (0, 1] (got " + std::to_string(m.explore_shrink) + ")");
+  if (m.explore_shrink_every < 0) fail("--params", "explore_shrink_every must be at least 0");
   return m;
 }
 #endif
@@ -262,7 +268,8 @@ PlanResult run_planner(const std::string& name, const PlanQuery& q) {
     return visit_system(q.world->system, [&](auto sys) {
       using S = decltype(sys);
       NeuralSampler<S> sampler(models);
-      const MpnetSettings m = mpnet_settings_from<S>(name, r);
+      MpnetSettings m = mpnet_settings_from<S>(name, r);
+      if (!q.params.contains("threads") && q.threads > 0) m.threads = q.threads;
       if (name == "mpnet-tree")
         return solve_mpnet_tree<S>(*q.world, to_state<S>(q.start), to_state<S>(q.goal), sampler,
                                    q.termination, q.seed, m);

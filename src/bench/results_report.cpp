@@ -534,9 +534,17 @@ std::string table_one_section(const Data& d, const std::vector<Method>& methods,
        "drops to ≤ k × the expert (reference) cost; success there means reaching it, over runs "
        "with an "
        "expert cost.\n\n";
-  std::vector<std::vector<std::string>> means, medians, success;
+  std::vector<std::vector<std::string>> means, medians, success, within;
+  // Solved by this time: the protocol's success bar for the learned planners (issue 7: ≥ 95 %
+  // within 10 s), whatever a part's own time limit was.
+  constexpr double kWithinS = 10.0;
+  auto within_fraction = [&](const TimeSample& t) {
+    const auto k =
+        std::count_if(t.times.begin(), t.times.end(), [&](double x) { return x <= kWithinS; });
+    return fraction(static_cast<int>(k), t.runs);
+  };
   for (const auto& m : methods) {
-    std::vector<std::string> mr = {m.label}, dr = {m.label}, sr = {m.label};
+    std::vector<std::string> mr = {m.label}, dr = {m.label}, sr = {m.label}, wr = {m.label};
     for (const auto& sys : d.systems) {
       const TimeSample seen = time_sample(d, m, sys, Split::kSeen);
       const TimeSample unseen = time_sample(d, m, sys, Split::kUnseen);
@@ -545,10 +553,12 @@ std::string table_one_section(const Data& d, const std::vector<Method>& methods,
       dr.push_back(seen_unseen(fmt_num(a.median), fmt_num(b.median)));
       sr.push_back(seen_unseen(fraction(seen.successes, seen.runs),
                                fraction(unseen.successes, unseen.runs)));
+      wr.push_back(seen_unseen(within_fraction(seen), within_fraction(unseen)));
     }
     means.push_back(mr);
     medians.push_back(dr);
     success.push_back(sr);
+    within.push_back(wr);
   }
   o << md_table(system_header(d, "method"), means);
   if (!ref.factors_by_system.empty()) {
@@ -581,6 +591,9 @@ std::string table_one_section(const Data& d, const std::vector<Method>& methods,
   o << md_table(system_header(d, "method"), medians);
   o << "\nSuccess rate, seen (unseen):\n\n";
   o << md_table(system_header(d, "method"), success);
+  o << "\nSolved within " << static_cast<int>(kWithinS)
+    << " s (first solution, or the \"to ≤ k× expert\" time), seen (unseen):\n\n";
+  o << md_table(system_header(d, "method"), within);
 
   o << "\nTable I as published, paper (" << kPaperHardware
     << "): mean ± std s, seen (unseen), from SPEC §9:\n\n";

@@ -56,7 +56,9 @@ std::vector<SuitePart> make_suite(const std::string& suite, const std::vector<st
       s.seeds = {1};
       s.anytime = is_sst_like(planner);
       s.stop_at_reference = s.anytime;
-      part.jobs = planner == "mpnet-tree" ? 1 : 0;
+      // The learned planners steer on all cores (Tree: the pairs of a batch; Path: the rollouts
+      // of its steer), so their parts run one query at a time.
+      part.jobs = planner.starts_with("mpnet") ? 1 : 0;
       if (suite == "paper") {
         s.world_ids = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
         s.problems_per_world = 0;  // all test problems

@@ -53,7 +53,14 @@ struct MpnetSettings {
   std::int64_t stage2_iterations = 0;  // random shooting towards G targets while it ≤ N2
   int shooting_rollouts = 32;          // rollouts per random-shooting steer
   SstSettings exploration;             // stage 3: SST-like random controls
-  int threads = 0;                     // Tree: steering threads (0 = all cores)
+  // Stage 3, SST*-style: every this many iterations (batches for the Tree) both radii shrink by
+  // explore_shrink, so a tree that SST's pruning keeps too sparse for a narrow passage becomes
+  // RRT-like over time (0 = fixed radii).
+  std::int64_t explore_shrink_every = 0;
+  double explore_shrink = 0.5;
+  // Steering threads (0 = all cores): Tree, the pairs of a batch; Path, the rollouts of its one
+  // steer. Results do not depend on it.
+  int threads = 0;
 };
 
 // Per-system defaults: the SPEC §6 table for the mode, stage limits of ours (docs/PLANNERS.md).
@@ -82,8 +89,13 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
       m.batch = 8;
       m.cem.n_sample = 8;
     }
-    m.delta_near = path ? 0.6 : 0.001;
-    m.delta_drain = path ? 0.3 : 0.0005;
+    // Tree: SST's radii (SPEC §4) instead of the SPEC §6 table's 0.001 / 0.0005, with shorter
+    // learned stages (below). Most cart-pole first solutions come from stage 3, and with the
+    // tiny radii it grew an RRT-like tree of ~40 000 nodes. With the radius schedule below,
+    // paper suite (docs/PLANNERS.md): 1.47 s → 0.73 s on seen worlds, cost 1.58 → 1.45 × the
+    // expert's, every problem solved.
+    m.delta_near = path ? 0.6 : 2.0;
+    m.delta_drain = path ? 0.3 : 1.2;
     m.goal_bias = path ? 0.05 : 0.08;
     m.restart_after = 40;
   } else if constexpr (std::is_same_v<S, Car>) {
@@ -121,6 +133,12 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     if (path) {  // measured: 70 % within 10 s instead of 40 % (docs/PLANNERS.md)
       m.stage1_iterations = 1000;
       m.stage2_iterations = 2000;
+    } else {  // with SST's radii, above: 150 / 300 beat 300 / 600 and 300 / 300
+      m.stage1_iterations = 150;
+      m.stage2_iterations = 300;
+      // SST's radii alone left 3 of 158 paper-suite problems unsolved at 50 s (SST itself
+      // fails one at 100 s); halving them every 10 000 stage-3 batches solves those in 2–18 s.
+      m.explore_shrink_every = 10000;
     }
   }
   return m;
@@ -190,6 +208,15 @@ struct Search {
     return id;
   }
 
+  // Called once per stage-3 iteration: the SST*-style radius schedule.
+  void explore_schedule(std::int64_t it) {
+    const std::int64_t every = settings.explore_shrink_every;
+    const std::int64_t k = it - settings.stage2_iterations;
+    if (every > 0 && k > 0 && k % every == 0)
+      tree.set_radii(tree.delta_near() * settings.explore_shrink,
+                     tree.delta_drain() * settings.explore_shrink);
+  }
+
   // One SST iteration (stage 3).
   int explore_once(std::int64_t it, bool& stop) {
     const int parent = tree.best_near(S::sample_state(rng));
@@ -220,10 +247,16 @@ struct Search {
 template <System S>
 PlanResult solve_mpnet_path(const World& world, const typename S::State& start,
                             const typename S::State& goal, LearnedSampler<S>& sampler,
-                            const Termination& term, std::uint64_t seed, MpnetSettings s) {
+                            const Termination& term, std::uint64_t seed, MpnetSettings s,
+                            ThreadPool* pool = nullptr) {
   using namespace mpnet_detail;
   using State = typename S::State;
   validate_cem_settings(s.cem, S::kStateDim, S::kControlDim, "mpnet-path");
+  std::unique_ptr<ThreadPool> own_pool;
+  if (!pool) {
+    own_pool = std::make_unique<ThreadPool>(s.threads);
+    pool = own_pool.get();
+  }
   if (!s.use_discriminator || !sampler.has_discriminator()) s.generator_samples = 1;
   s.generator_samples = std::max(1, s.generator_samples);
   Search<S> search(world, start, goal, term, s, seed);
@@ -245,6 +278,7 @@ PlanResult solve_mpnet_path(const World& world, const typename S::State& start,
   for (; !stop && !search.out_of_budget(it); ++it) {
     const Stage stage = stage_of(it, s);
     if (stage == Stage::Explore) {
+      search.explore_schedule(it);
       search.explore_once(it, stop);
       continue;
     }
@@ -267,10 +301,10 @@ PlanResult solve_mpnet_path(const World& world, const typename S::State& start,
     }
     const int parent = search.tree.best_near(search.tree.node(current).x);
     if (stage == Stage::Cem)
-      cem_steer<S>(world, search.tree.node(parent).x, target, s.cem, search.rng, scratch, e);
+      cem_steer<S>(world, search.tree.node(parent).x, target, s.cem, search.rng, scratch, e, pool);
     else
       random_shooting<S>(world, search.tree.node(parent).x, target, s.cem, s.shooting_rollouts,
-                         search.rng, scratch, e);
+                         search.rng, scratch, e, pool);
     const int id = search.offer(parent, e, it, stop);
     if (id < 0) {
       jump();
@@ -313,6 +347,7 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
   for (; !stop && !search.out_of_budget(it); ++it) {
     const Stage stage = stage_of(it, s);
     if (stage == Stage::Explore) {
+      search.explore_schedule(it);
       for (int k = 0; k < np && !stop; ++k) search.explore_once(it, stop);
       continue;
     }

@@ -69,6 +69,14 @@ class SstTree {
 
   int nearest_active(const State& x) const { return active_.nearest(x); }
 
+  // New radii for the queries that follow (SST*, Li, Littlefield, Bekris 2016, shrinks them over
+  // time). Both are read per query only: existing witnesses keep their representatives, and a
+  // state farther than the new δ_drain from every witness becomes a new witness.
+  void set_radii(double delta_near, double delta_drain) {
+    delta_near_ = delta_near;
+    delta_drain_ = delta_drain;
+  }
+
   // SST's witness competition for a new state reached from `parent` through `edge`, ending in
   // x at `cost`. Returns the new node's id, or −1 when the witness's representative is
   // at least as cheap (the state is then discarded).

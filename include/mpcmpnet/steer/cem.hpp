@@ -158,6 +158,9 @@ struct SteerScratch {
   std::vector<double> mu_u, sig_u, mu_t, sig_t;  // [nt][C], [nt]
   std::vector<double> best_u;                    // [nt][C]
   std::vector<int> best_steps;                   // [nt]
+  // Per-chunk results of a rollout split over a pool (rollout_best).
+  std::vector<std::int64_t> chunk_steps;
+  std::vector<unsigned char> chunk_valid;
   bool any_valid_step = false;  // some rollout of this solve made ≥ 1 valid step
 
   void prepare(int n_sample, int n_t) {
@@ -211,19 +214,22 @@ inline int duration_steps(double t, double dt) {
   return static_cast<int>(std::floor(t / dt + 1e-9));
 }
 
-// Rolls out the n sequences in scratch (u, steps) from x0: fills x (final states), loss, hit,
-// done. Returns the number of integration steps simulated. Sample-major: each sequence runs to
-// its end with its state in registers, then the next (the fastest order measured, see
-// docs/benchmarks/steer.md); the step is exactly propagate<S>'s (euler_step_valid<S>).
+// Rolls out sequences [i0, i1) of scratch (u, steps) from x0: fills x (final states), loss,
+// hit, done of those samples. Returns the number of integration steps simulated; `any_valid`
+// is set when one of them made a valid step. Sample-major: each sequence runs to its end with
+// its state in registers, then the next (the fastest order measured, see
+// docs/benchmarks/steer.md); the step is exactly propagate<S>'s (euler_step_valid<S>). Samples
+// touch only their own slots, so disjoint ranges may run on different threads.
 template <System S>
-std::int64_t rollout(const World& w, const typename S::State& x0, const typename S::State& target,
-                     const CemSettings& c, SteerScratch<S>& sc) {
+std::int64_t rollout_range(const World& w, const typename S::State& x0,
+                           const typename S::State& target, const CemSettings& c,
+                           SteerScratch<S>& sc, int i0, int i1, bool& any_valid) {
   constexpr int D = S::kStateDim, C = S::kControlDim;
   const int n = sc.n, nt = sc.nt;
   double* X = sc.x.data();
   const double r = c.converge_r;
   std::int64_t simulated = 0;
-  for (int i = 0; i < n; ++i) {
+  for (int i = i0; i < i1; ++i) {
     typename S::State x = x0;
     StepCache<S> cx = step_cache<S>(x0), c_next{};
     int done = 0;
@@ -253,8 +259,18 @@ std::int64_t rollout(const World& w, const typename S::State& x0, const typename
     sc.done[i] = done;
     sc.hit[i] = hit;
     sc.loss[i] = steer_loss<S>(x, target, c) + (hit ? c.collision_penalty : 0.0);
-    sc.any_valid_step |= done > 0;
+    any_valid |= done > 0;
   }
+  return simulated;
+}
+
+// All n sequences in scratch, on the calling thread.
+template <System S>
+std::int64_t rollout(const World& w, const typename S::State& x0, const typename S::State& target,
+                     const CemSettings& c, SteerScratch<S>& sc) {
+  bool any_valid = false;
+  const std::int64_t simulated = rollout_range<S>(w, x0, target, c, sc, 0, sc.n, any_valid);
+  sc.any_valid_step |= any_valid;
   return simulated;
 }
 
@@ -322,12 +338,38 @@ std::int64_t rollout_lockstep(const World& w, const typename S::State& x0, const
   return simulated;
 }
 
-// The kernel CEM and shooting use: the faster of the two as measured per system (acrobot:
-// short Tree rollouts, lock-step ahead; the others: sample-major). Identical results.
+// The kernel CEM and shooting use. Without a pool, the faster of the two as measured per
+// system (acrobot: short Tree rollouts, lock-step ahead; the others: sample-major). With a pool
+// (one steer at a time, as in MPC-MPNetPath) always sample-major, its samples split into chunks
+// that the workers take in turn, so the result cannot depend on the pool's size even where the
+// compiler contracts the two kernels' arithmetic differently: every sample runs the same code
+// and lands in its own slots.
 template <System S>
 std::int64_t rollout_best(const World& w, const typename S::State& x0,
                           const typename S::State& target, const CemSettings& c,
-                          SteerScratch<S>& sc) {
+                          SteerScratch<S>& sc, ThreadPool* pool = nullptr) {
+  if (pool && (pool->size() == 1 || sc.n == 1)) return rollout<S>(w, x0, target, c, sc);
+  if (pool) {
+    // Several chunks per worker: rollouts end early at obstacles, so lengths vary.
+    const int chunks = std::min(sc.n, 4 * pool->size());
+    if (sc.chunk_steps.size() < static_cast<std::size_t>(chunks)) {
+      sc.chunk_steps.resize(static_cast<std::size_t>(chunks));
+      sc.chunk_valid.resize(static_cast<std::size_t>(chunks));
+    }
+    pool->parallel_for(static_cast<std::size_t>(chunks), [&](std::size_t k, int) {
+      const int i0 = static_cast<int>(static_cast<std::int64_t>(sc.n) * k / chunks);
+      const int i1 = static_cast<int>(static_cast<std::int64_t>(sc.n) * (k + 1) / chunks);
+      bool any_valid = false;
+      sc.chunk_steps[k] = rollout_range<S>(w, x0, target, c, sc, i0, i1, any_valid);
+      sc.chunk_valid[k] = any_valid;
+    });
+    std::int64_t simulated = 0;
+    for (int k = 0; k < chunks; ++k) {
+      simulated += sc.chunk_steps[static_cast<std::size_t>(k)];
+      sc.any_valid_step |= sc.chunk_valid[static_cast<std::size_t>(k)] != 0;
+    }
+    return simulated;
+  }
   if constexpr (std::is_same_v<S, Acrobot>)
     return rollout_lockstep<S>(w, x0, target, c, sc);
   else
@@ -433,9 +475,12 @@ void keep_best(SteerScratch<S>& sc, int i) {
 
 // One steering problem. `c` must pass validate_cem_settings (cem_defaults do). Deterministic in
 // (inputs, the state of rng). `e` is overwritten (its segment buffer is reused).
+// With a pool, each iteration's rollouts are shared by its workers (same result); leave it out
+// when many steers run in parallel instead (BatchSteer).
 template <System S>
 void cem_steer(const World& w, const typename S::State& start, const typename S::State& target,
-               const CemSettings& c, Rng& rng, SteerScratch<S>& sc, SteerEdge<S>& e) {
+               const CemSettings& c, Rng& rng, SteerScratch<S>& sc, SteerEdge<S>& e,
+               ThreadPool* pool = nullptr) {
   using namespace steer_detail;
   constexpr int C = S::kControlDim;
   if (!begin_edge<S>(w, start, target, c, e)) return;
@@ -468,7 +513,7 @@ void cem_steer(const World& w, const typename S::State& start, const typename S:
         sc.T(s, i) = t;
         sc.Steps(s, i) = duration_steps(t, S::kDt);
       }
-    e.steps_simulated += rollout_best<S>(w, start, target, c, sc);
+    e.steps_simulated += rollout_best<S>(w, start, target, c, sc, pool);
     e.rollouts += n;
     for (int i = 0; i < n; ++i) sc.order[i] = i;
     std::partial_sort(sc.order.begin(), sc.order.begin() + ne, sc.order.begin() + n,
@@ -527,11 +572,11 @@ SteerEdge<S> cem_steer(const World& w, const typename S::State& start,
 
 // n_rollouts sequences of c.n_t segments, controls uniform in the bounds and durations uniform
 // in [0, c.t_max]; the lowest-loss one (collision penalty included) gives the edge, built as for
-// CEM. Rollouts are done in chunks of c.n_sample.
+// CEM. Rollouts are done in chunks of c.n_sample (shared by the pool's workers, if given).
 template <System S>
 void random_shooting(const World& w, const typename S::State& start,
                      const typename S::State& target, const CemSettings& c, int n_rollouts,
-                     Rng& rng, SteerScratch<S>& sc, SteerEdge<S>& e) {
+                     Rng& rng, SteerScratch<S>& sc, SteerEdge<S>& e, ThreadPool* pool = nullptr) {
   using namespace steer_detail;
   constexpr int C = S::kControlDim;
   if (!begin_edge<S>(w, start, target, c, e)) return;
@@ -550,7 +595,7 @@ void random_shooting(const World& w, const typename S::State& start,
         sc.T(s, i) = t;
         sc.Steps(s, i) = duration_steps(t, S::kDt);
       }
-    e.steps_simulated += rollout_best<S>(w, start, target, c, sc);
+    e.steps_simulated += rollout_best<S>(w, start, target, c, sc, pool);
     e.rollouts += n;
     int top = 0;
     for (int i = 1; i < n; ++i)
