@@ -133,43 +133,36 @@ TYPED_TEST(MpnetTest, TreeGreedyParentsAreTheNodeNearestTheGoal) {
   EXPECT_EQ(g.violations, 0);
 }
 
-TEST(Mpnet, TreeResultDoesNotDependOnThreadCount) {
-  const World w = generate_world("car", 1);
-  const auto [a, b] = reachable_problem<Car>(w, 9);
-  TowardsGoalSampler<Car> g;
-  Termination t;
-  t.time_limit_s = 60;
-  t.max_iterations = 6;
-  t.stop_at_first_solution = false;
-  auto s = mpnet_defaults<Car>(SteerMode::Tree);
-  s.batch = 12;
-  s.threads = 1;
-  const auto r1 = solve_mpnet_tree<Car>(w, a, b, g, t, 3, s);
-  s.threads = 2;
-  const auto r2 = solve_mpnet_tree<Car>(w, a, b, g, t, 3, s);
-  EXPECT_EQ(r1.tree_size, r2.tree_size);
-  EXPECT_EQ(r1.solved, r2.solved);
-  EXPECT_EQ(r1.cost, r2.cost);
-}
-
-// MPC-MPNetPath shares each steer's rollouts over its threads: same plan whatever their number.
-TYPED_TEST(MpnetTest, PathResultDoesNotDependOnThreadCount) {
+// Both planners steer on their threads (Tree: the pairs of a batch; Path: the rollouts of its
+// steer): the same run with 1 and 2 threads gives the same tree and plan.
+TYPED_TEST(MpnetTest, ResultsDoNotDependOnThreadCount) {
   using S = TypeParam;
   const World w = generate_world(S::kName, 1);
   const auto [a, b] = reachable_problem<S>(w, 9);
   TowardsGoalSampler<S> g;
   Termination t;
   t.time_limit_s = 60;
-  t.max_iterations = 150;
   t.stop_at_first_solution = false;
-  auto s = mpnet_defaults<S>(SteerMode::Path);
-  s.threads = 1;
-  const auto r1 = solve_mpnet_path<S>(w, a, b, g, t, 3, s);
-  s.threads = 2;
-  const auto r2 = solve_mpnet_path<S>(w, a, b, g, t, 3, s);
-  EXPECT_EQ(r1.iterations, r2.iterations);
-  EXPECT_EQ(r1.tree_size, r2.tree_size);
-  EXPECT_EQ(r1.solved, r2.solved);
-  EXPECT_EQ(r1.cost, r2.cost);
-  EXPECT_GT(r1.tree_size, 1);
+  auto expect_same = [&](const char* planner, auto solve, MpnetSettings s) {
+    s.threads = 1;
+    const PlanResult r1 = solve(s);
+    s.threads = 2;
+    const PlanResult r2 = solve(s);
+    EXPECT_EQ(r1.iterations, r2.iterations) << planner;
+    EXPECT_EQ(r1.tree_size, r2.tree_size) << planner;
+    EXPECT_EQ(r1.solved, r2.solved) << planner;
+    EXPECT_EQ(r1.cost, r2.cost) << planner;
+    EXPECT_GT(r1.tree_size, 1) << planner;
+  };
+  t.max_iterations = 6;
+  auto tree = mpnet_defaults<S>(SteerMode::Tree);
+  tree.batch = 12;
+  expect_same(
+      "mpnet-tree",
+      [&](const MpnetSettings& s) { return solve_mpnet_tree<S>(w, a, b, g, t, 3, s); }, tree);
+  t.max_iterations = 150;
+  expect_same(
+      "mpnet-path",
+      [&](const MpnetSettings& s) { return solve_mpnet_path<S>(w, a, b, g, t, 3, s); },
+      mpnet_defaults<S>(SteerMode::Path));
 }

@@ -288,6 +288,19 @@ GrowthCounts grow_acrobot_tree(SstTree<Acrobot>& tree, const World& w, int itera
   return counts;
 }
 
+// Each witness has at most one representative, representatives are active, and every active
+// node represents exactly one witness (the root represents witness 0).
+void expect_one_witness_per_active_node(const SstTree<Acrobot>& tree) {
+  std::set<int> reps;
+  for (std::size_t wi = 0; wi < tree.witness_count(); ++wi) {
+    const int rep = tree.witness_representative(static_cast<int>(wi));
+    if (rep < 0) continue;
+    EXPECT_TRUE(reps.insert(rep).second) << "node represents two witnesses";
+    EXPECT_TRUE(tree.node(rep).active);
+  }
+  EXPECT_EQ(reps.size(), tree.active_count());
+}
+
 }  // namespace
 
 TEST(SstTree, WitnessInvariantsHoldWhileGrowing) {
@@ -326,15 +339,7 @@ TEST(SstTree, WitnessInvariantsHoldWhileGrowing) {
   }
   EXPECT_EQ(alive, tree.alive_count());
   EXPECT_EQ(active, tree.active_count());
-  std::set<int> reps;
-  for (std::size_t wi = 0; wi < tree.witness_count(); ++wi) {
-    const int rep = tree.witness_representative(static_cast<int>(wi));
-    if (rep < 0) continue;
-    EXPECT_TRUE(reps.insert(rep).second) << "node represents two witnesses";
-    EXPECT_TRUE(tree.node(rep).active);
-  }
-  // Every active node represents exactly one witness (the root represents witness 0).
-  EXPECT_EQ(reps.size(), active);
+  expect_one_witness_per_active_node(tree);
 }
 
 TEST(SstTree, WithoutPruningEveryDisplacedRepresentativeStaysActive) {
@@ -375,14 +380,7 @@ TEST(SstTree, ShrunkRadiiMakeNewWitnessesAndKeepTheInvariants) {
   grow_acrobot_tree(shrunk, w, 5000, 10);
   EXPECT_GT(shrunk.witness_count(), fixed.witness_count() + 50);
   EXPECT_GT(shrunk.active_count(), fixed.active_count());
-  std::set<int> reps;
-  for (std::size_t wi = 0; wi < shrunk.witness_count(); ++wi) {
-    const int rep = shrunk.witness_representative(static_cast<int>(wi));
-    if (rep < 0) continue;
-    EXPECT_TRUE(reps.insert(rep).second) << "node represents two witnesses";
-    EXPECT_TRUE(shrunk.node(rep).active);
-  }
-  EXPECT_EQ(reps.size(), shrunk.active_count());
+  expect_one_witness_per_active_node(shrunk);
 }
 
 TEST(Sst, WithoutPruningSolvesAndThePlanVerifies) {

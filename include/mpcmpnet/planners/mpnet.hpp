@@ -79,8 +79,10 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
       m.cem.n_sample = 8;
       m.cem.n_t = 2;
     }
-    m.delta_near = path ? 0.4 : 1.0;
-    m.delta_drain = path ? 0.2 : 0.1;
+    // Path: SST's radii (SPEC §4; the table's 0.4 / 0.2) with 1000 / 2000 learned iterations
+    // (below): 3.07 s → 1.54 s on 20 test problems at the same cost (docs/PLANNERS.md).
+    m.delta_near = 1.0;
+    m.delta_drain = path ? 0.5 : 0.1;
     m.goal_bias = path ? 0.05 : 0.08;
     m.restart_after = 1;
   } else if constexpr (std::is_same_v<S, CartPole>) {
@@ -94,8 +96,8 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     // tiny radii it grew an RRT-like tree of ~40 000 nodes. With the radius schedule below,
     // paper suite (docs/PLANNERS.md): 1.47 s → 0.73 s on seen worlds, cost 1.58 → 1.45 × the
     // expert's, every problem solved.
-    m.delta_near = path ? 0.6 : 2.0;
-    m.delta_drain = path ? 0.3 : 1.2;
+    m.delta_near = 2.0;  // Path too (the table's 0.6 / 0.3), with 300 / 600 and the schedule
+    m.delta_drain = 1.2;
     m.goal_bias = path ? 0.05 : 0.08;
     m.restart_after = 40;
   } else if constexpr (std::is_same_v<S, Car>) {
@@ -129,10 +131,19 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
   }
   m.stage1_iterations = path ? 3000 : 300;
   m.stage2_iterations = path ? 6000 : 600;
-  if constexpr (std::is_same_v<S, CartPole>) {
-    if (path) {  // measured: 70 % within 10 s instead of 40 % (docs/PLANNERS.md)
+  if constexpr (std::is_same_v<S, Acrobot>) {
+    if (path) {
       m.stage1_iterations = 1000;
       m.stage2_iterations = 2000;
+    }
+  }
+  if constexpr (std::is_same_v<S, CartPole>) {
+    if (path) {
+      // With SST's radii: 3.02 s → 1.72 s on 20 test problems, cost 9.32 → 6.70, all solved
+      // (docs/PLANNERS.md; the SPEC radii needed N1 1000 / N2 2000 to solve 70 % in 10 s).
+      m.stage1_iterations = 300;
+      m.stage2_iterations = 600;
+      m.explore_shrink_every = 80000;  // single iterations: about the Tree's 10 000 batches of 8
     } else {  // with SST's radii, above: 150 / 300 beat 300 / 600 and 300 / 300
       m.stage1_iterations = 150;
       m.stage2_iterations = 300;
