@@ -18,8 +18,9 @@ struct PlanQuery {
   Json params = Json::object();  // planner-specific settings (e.g. {"min_steps": 5})
   std::string model;             // learned planners: model folder or TorchScript file
                                  // ("" = the shipped models/<system>)
-  int threads = 0;               // learned planners' steering threads when params has no "threads"
-                    // (0 = all cores; the bench gives each of its concurrent runs a share)
+  // Learned planners' steering threads when params has no "threads" (0 = all cores; the bench
+  // gives each of its concurrent runs a share).
+  int threads = 0;
 };
 
 // The model a learned planner uses for `system`: `requested` if given, else the shipped
