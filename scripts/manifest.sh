@@ -14,8 +14,8 @@ cd "$(dirname "$0")/.."
     made="scripts/generate_data.sh $s 300"
     state="resumable; see docs/DATA.md"
     if [ "$s" = quadrotor ]; then
-      made="TEST_SEEN=5 TEST_UNSEEN=10 scripts/generate_data.sh quadrotor 300"
-      state="stopped at 92-93 training problems per world; the same command resumes"
+      made="scripts/generate_data.sh quadrotor 300"
+      state="test sets complete; training stopped at 155-156 problems per world; the same command resumes"
     fi
     echo "- made by: \`$made\` ($state)"
     echo "- records: $(find "$d/records" -name '*.json' | wc -l) files, $(du -sh "$d/records" | cut -f1)"
