@@ -15,7 +15,7 @@ cd "$(dirname "$0")/.."
     state="resumable; see docs/DATA.md"
     if [ "$s" = quadrotor ]; then
       made="scripts/generate_data.sh quadrotor 300"
-      state="test sets complete; training stopped at 155-156 problems per world; the same command resumes"
+      state="test sets complete; training stopped at 165-166 problems per world; the same command resumes"
     fi
     echo "- made by: \`$made\` ($state)"
     echo "- records: $(find "$d/records" -name '*.json' | wc -l) files, $(du -sh "$d/records" | cut -f1)"
