@@ -56,8 +56,11 @@ void BM_PropagateScalar(benchmark::State& state) {
 
 // The rollout kernels of CEM alone: 32 samples, Tree parameters' segment count, random
 // controls/durations as in shooting. Lockstep = all samples advance one step at a time over the
-// SoA state; SampleMajor = each sample runs to its end (what CEM uses). Counter: steps/s.
-template <class S, bool kLockstep>
+// SoA state; SampleMajor = what CEM uses (each sample runs to its end; on systems with a lane
+// step, four samples per register); SampleMajorScalar = the one-sample-at-a-time kernel, for
+// the lane kernel's gain. Counter: steps/s.
+enum class Kernel { Lockstep, SampleMajor, SampleMajorScalar };
+template <class S, Kernel kKernel>
 void BM_Rollout(benchmark::State& state) {
   Problems<S> p(64);
   const CemSettings c = cem_defaults<S>(SteerMode::Tree);
@@ -77,10 +80,15 @@ void BM_Rollout(benchmark::State& state) {
       }
     state.ResumeTiming();
     const std::size_t j = k++ % p.starts.size();
-    if constexpr (kLockstep)
+    if constexpr (kKernel == Kernel::Lockstep) {
       steps += steer_detail::rollout_lockstep<S>(p.w, p.starts[j], p.targets[j], c, sc);
-    else
+    } else if constexpr (kKernel == Kernel::SampleMajor) {
       steps += steer_detail::rollout<S>(p.w, p.starts[j], p.targets[j], c, sc);
+    } else {
+      bool any_valid = false;
+      steps += steer_detail::rollout_range_scalar<S>(p.w, p.starts[j], p.targets[j], c, sc, 0, n,
+                                                     any_valid);
+    }
   }
   state.counters["steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
@@ -132,15 +140,17 @@ void BM_BatchTree(benchmark::State& state) {
   state.counters["steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
 
-#define STEER_BENCH(S)                                                             \
-  BENCHMARK_TEMPLATE(BM_PropagateScalar, S);                                       \
-  BENCHMARK_TEMPLATE(BM_Rollout, S, true)->Name("BM_RolloutLockstep<" #S ">");     \
-  BENCHMARK_TEMPLATE(BM_Rollout, S, false)->Name("BM_RolloutSampleMajor<" #S ">"); \
-  BENCHMARK_TEMPLATE(BM_SteerPath, S)                                              \
-      ->Arg(1)                                                                     \
-      ->Arg(2)                                                                     \
-      ->Unit(benchmark::kMicrosecond)                                              \
-      ->UseRealTime();                                                             \
+#define STEER_BENCH(S)                                                                           \
+  BENCHMARK_TEMPLATE(BM_PropagateScalar, S);                                                     \
+  BENCHMARK_TEMPLATE(BM_Rollout, S, Kernel::Lockstep)->Name("BM_RolloutLockstep<" #S ">");       \
+  BENCHMARK_TEMPLATE(BM_Rollout, S, Kernel::SampleMajor)->Name("BM_RolloutSampleMajor<" #S ">"); \
+  BENCHMARK_TEMPLATE(BM_Rollout, S, Kernel::SampleMajorScalar)                                   \
+      ->Name("BM_RolloutSampleMajorScalar<" #S ">");                                             \
+  BENCHMARK_TEMPLATE(BM_SteerPath, S)                                                            \
+      ->Arg(1)                                                                                   \
+      ->Arg(2)                                                                                   \
+      ->Unit(benchmark::kMicrosecond)                                                            \
+      ->UseRealTime();                                                                           \
   BENCHMARK_TEMPLATE(BM_BatchTree, S)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 STEER_BENCH(Acrobot)

@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <stdexcept>
 #include <vector>
@@ -213,6 +214,92 @@ TYPED_TEST(SteerTest, RolloutKernelsAgree) {
       for (int d = 0; d < S::kStateDim; ++d) EXPECT_NEAR(a.x[d * 32 + i], b.x[d * 32 + i], 1e-9);
     }
   }
+}
+
+// The quadrotor's lane step (four states per register) is the scalar Euler step bit for bit:
+// valid and colliding states, a zero quaternion (enforce_bounds' identity branch), velocities
+// beyond the clip bounds.
+TEST(QuadrotorLanes, LaneStepIsTheScalarStepBitForBit) {
+  using S = Quadrotor;
+  const World w = generate_world(S::kName, 0);
+  Rng r(21);
+  int valid = 0, invalid = 0;
+  for (int rep = 0; rep < 2000; ++rep) {
+    S::State xs[4];
+    S::Control us[4];
+    for (int j = 0; j < 4; ++j) {
+      xs[j] = S::sample_state(r);  // some collide: the step must say so
+      for (int i = 7; i < 13; ++i) xs[j][i] *= 1.5;
+      if (rep % 97 == 0 && j == 1) xs[j][3] = xs[j][4] = xs[j][5] = xs[j][6] = 0.0;
+      us[j] = sample_control<S>(r);
+    }
+    simd::f64x4 x[S::kStateDim], u[S::kControlDim], next[S::kStateDim];
+    for (int d = 0; d < S::kStateDim; ++d)
+      x[d] = simd::f64x4{xs[0][d], xs[1][d], xs[2][d], xs[3][d]};
+    for (int q = 0; q < S::kControlDim; ++q)
+      u[q] = simd::f64x4{us[0][q], us[1][q], us[2][q], us[3][q]};
+    const simd::mask4 ok = S::step_valid_lanes(x, u, S::kDt, w, next);
+    for (int j = 0; j < 4; ++j) {
+      S::State n;
+      StepCache<S> c{}, cn{};
+      const bool scalar_ok = euler_step_valid<S>(xs[j], c, us[j], S::kDt, w, n, cn);
+      ASSERT_EQ(ok[j] != 0, scalar_ok) << "rep " << rep << " lane " << j;
+      (scalar_ok ? valid : invalid)++;
+      S::State enforced = xs[j];
+      euler_step<S>(enforced, us[j], S::kDt);
+      for (int d = 0; d < S::kStateDim; ++d) {
+        ASSERT_EQ(std::memcmp(&next[d][j], &enforced[d], sizeof(double)), 0)
+            << "rep " << rep << " lane " << j << " component " << d;
+      }
+    }
+  }
+  EXPECT_GT(valid, 1000);
+  EXPECT_GT(invalid, 100);  // measured: 189 of 8000 collide
+}
+
+// The lane rollout kernel gives what the scalar kernel gives, bit for bit, on every range of
+// samples (the chunks of a pool): Tree and Path settings, zero-step segments, targets close
+// enough to converge.
+TEST(QuadrotorLanes, LaneRolloutsEqualScalarRollouts) {
+  using S = Quadrotor;
+  const World w = generate_world(S::kName, 0);
+  Rng r(22);
+  int converged = 0;
+  for (int rep = 0; rep < 120; ++rep) {
+    CemSettings c = cem_defaults<S>(rep % 2 ? SteerMode::Path : SteerMode::Tree);
+    const auto start = valid_state<S>(w, r);
+    auto target = S::sample_state(r);
+    if (rep % 3 == 0) {  // a target a few steps away
+      target = start;
+      target[0] += 0.02;
+      c.converge_r = 0.1;
+    }
+    const int n = 32, i0 = rep % 7, i1 = n - rep % 5;
+    SteerScratch<S> a, b;
+    a.prepare(n, c.n_t);
+    b.prepare(n, c.n_t);
+    for (int i = 0; i < n; ++i)
+      for (int s = 0; s < c.n_t; ++s) {
+        for (int q = 0; q < S::kControlDim; ++q)
+          a.U(s, q, i) = b.U(s, q, i) = r.uniform(S::kControlLo[q], S::kControlHi[q]);
+        const int steps =
+            r.uniform01() < 0.15 ? 0 : steer_detail::duration_steps(r.uniform(0, c.t_max), S::kDt);
+        a.Steps(s, i) = b.Steps(s, i) = steps;
+      }
+    bool va = false, vb = false;
+    const auto sa = steer_detail::rollout_range_scalar<S>(w, start, target, c, a, i0, i1, va);
+    const auto sb = steer_detail::rollout_range_lanes<S>(w, start, target, c, b, i0, i1, vb);
+    ASSERT_EQ(sa, sb) << "rep " << rep;
+    ASSERT_EQ(va, vb);
+    for (int i = i0; i < i1; ++i) {
+      ASSERT_EQ(a.done[i], b.done[i]) << "rep " << rep << " sample " << i;
+      ASSERT_EQ(a.hit[i], b.hit[i]);
+      ASSERT_EQ(std::memcmp(&a.loss[i], &b.loss[i], sizeof(double)), 0);
+      for (int d = 0; d < S::kStateDim; ++d) ASSERT_EQ(a.x[d * n + i], b.x[d * n + i]);
+      converged += !a.hit[i] && a.loss[i] < c.converge_r;
+    }
+  }
+  EXPECT_GT(converged, 10);
 }
 
 TYPED_TEST(SteerTest, SameSeedSameEdge) {

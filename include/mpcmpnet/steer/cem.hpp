@@ -221,9 +221,9 @@ inline int duration_steps(double t, double dt) {
 // docs/benchmarks/steer.md); the step is exactly propagate<S>'s (euler_step_valid<S>). Samples
 // touch only their own slots, so disjoint ranges may run on different threads.
 template <System S>
-std::int64_t rollout_range(const World& w, const typename S::State& x0,
-                           const typename S::State& target, const CemSettings& c,
-                           SteerScratch<S>& sc, int i0, int i1, bool& any_valid) {
+std::int64_t rollout_range_scalar(const World& w, const typename S::State& x0,
+                                  const typename S::State& target, const CemSettings& c,
+                                  SteerScratch<S>& sc, int i0, int i1, bool& any_valid) {
   constexpr int D = S::kStateDim, C = S::kControlDim;
   const int n = sc.n, nt = sc.nt;
   double* X = sc.x.data();
@@ -262,6 +262,125 @@ std::int64_t rollout_range(const World& w, const typename S::State& x0,
     any_valid |= done > 0;
   }
   return simulated;
+}
+
+// Lanes whose state may have loss < r: a superset, steer_loss_below decides per lane. Only the
+// quadrotor's position test (the cheap rejection of steer_loss_below) is vectorised.
+template <System S>
+simd::mask4 steer_loss_maybe_below_lanes(const simd::f64x4* x, const typename S::State& target,
+                                         const CemSettings& c, double r) {
+  if constexpr (std::is_same_v<S, Quadrotor>) {
+    if (c.loss == LossKind::Metric) {
+      simd::f64x4 dp{};
+      for (int i = 0; i < 3; ++i) dp += (x[i] - target[i]) * (x[i] - target[i]);
+      return dp < r * r;
+    }
+  }
+  return ~simd::mask4{};
+}
+
+// rollout_range_scalar with four samples per register, for systems with a lane step: each lane
+// runs one sample, and a lane whose sample ends takes the next one of [i0, i1), so the lanes
+// stay busy although rollouts end at different steps. Lane j computes exactly what the scalar
+// kernel computes for its sample (HasLaneStep), so results do not depend on which lane or
+// chunk a sample ran in.
+template <System S>
+requires HasLaneStep<S> std::int64_t rollout_range_lanes(const World& w,
+                                                         const typename S::State& x0,
+                                                         const typename S::State& target,
+                                                         const CemSettings& c, SteerScratch<S>& sc,
+                                                         int i0, int i1, bool& any_valid) {
+  constexpr int D = S::kStateDim, C = S::kControlDim, L = simd::kLanes;
+  using V = simd::f64x4;
+  const int n = sc.n, nt = sc.nt;
+  double* X = sc.x.data();
+  const double r = c.converge_r;
+  V x[D], u[C], next[D];
+  int sample[L], seg[L], left[L], done[L];
+  int pending = i0, running = 0;
+  auto lane_state = [&](int j) {
+    typename S::State s;
+    for (int d = 0; d < D; ++d) s[d] = x[d][j];
+    return s;
+  };
+  auto finish = [&](int i, const typename S::State& xs, int n_done, bool hit) {
+    for (int d = 0; d < D; ++d) X[d * n + i] = xs[d];
+    sc.done[i] = n_done;
+    sc.hit[i] = hit;
+    sc.loss[i] = steer_loss<S>(xs, target, c) + (hit ? c.collision_penalty : 0.0);
+    any_valid |= n_done > 0;
+  };
+  // Puts the next sample with at least one step into lane j (samples without are finished at
+  // x0); false when none is left.
+  auto load = [&](int j) {
+    while (pending < i1) {
+      const int i = pending++;
+      int s = 0;
+      while (s < nt && sc.Steps(s, i) == 0) ++s;
+      if (s == nt) {
+        finish(i, x0, 0, false);
+        continue;
+      }
+      sample[j] = i;
+      seg[j] = s;
+      left[j] = sc.Steps(s, i);
+      done[j] = 0;
+      for (int d = 0; d < D; ++d) x[d][j] = x0[d];
+      for (int q = 0; q < C; ++q) u[q][j] = sc.U(s, q, i);
+      return true;
+    }
+    sample[j] = -1;
+    return false;
+  };
+  for (int d = 0; d < D; ++d) x[d] = simd::broadcast(x0[d]);
+  for (int q = 0; q < C; ++q) u[q] = V{};
+  for (int j = 0; j < L; ++j) running += load(j);
+  std::int64_t simulated = 0;
+  while (running > 0) {
+    const simd::mask4 valid = S::step_valid_lanes(x, u, S::kDt, w, next);
+    for (int d = 0; d < D; ++d) x[d] = simd::select(valid, next[d], x[d]);  // invalid: keep
+    const simd::mask4 maybe = steer_loss_maybe_below_lanes<S>(x, target, c, r);
+    for (int j = 0; j < L; ++j) {
+      const int i = sample[j];
+      if (i < 0) continue;
+      ++simulated;
+      bool end = false, hit = false;
+      if (!valid[j]) {
+        end = hit = true;
+      } else {
+        ++done[j];
+        if (maybe[j] && steer_loss_below<S>(lane_state(j), target, c, r)) {
+          end = true;
+        } else if (--left[j] == 0) {
+          int s2 = seg[j] + 1;
+          while (s2 < nt && sc.Steps(s2, i) == 0) ++s2;
+          if (s2 >= nt) {
+            end = true;
+          } else {
+            seg[j] = s2;
+            left[j] = sc.Steps(s2, i);
+            for (int q = 0; q < C; ++q) u[q][j] = sc.U(s2, q, i);
+          }
+        }
+      }
+      if (end) {
+        finish(i, lane_state(j), done[j], hit);
+        if (!load(j)) --running;
+      }
+    }
+  }
+  return simulated;
+}
+
+// Rolls out sequences [i0, i1): the lane kernel where the system has one, else the scalar one.
+template <System S>
+std::int64_t rollout_range(const World& w, const typename S::State& x0,
+                           const typename S::State& target, const CemSettings& c,
+                           SteerScratch<S>& sc, int i0, int i1, bool& any_valid) {
+  if constexpr (HasLaneStep<S>)
+    return rollout_range_lanes<S>(w, x0, target, c, sc, i0, i1, any_valid);
+  else
+    return rollout_range_scalar<S>(w, x0, target, c, sc, i0, i1, any_valid);
 }
 
 // All n sequences in scratch, on the calling thread.

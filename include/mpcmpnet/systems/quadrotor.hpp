@@ -6,6 +6,7 @@
 
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
+#include "mpcmpnet/core/simd.hpp"
 #include "mpcmpnet/world/collision.hpp"
 
 namespace mpcmpnet {
@@ -38,10 +39,13 @@ struct Quadrotor {
   static constexpr double kInvMass = 1.0, kBeta = 1.0, kG = 9.81, kArm = 0.25;
   static constexpr double kQuatTolerance = 1e-6;  // |‖q‖ − 1| accepted for input states
 
-  static void derivative(const State& x, const Control& u, State& dx) {
-    const double qx = x[3], qy = x[4], qz = x[5], qw = x[6];
-    const double ox = 0.5 * x[10], oy = 0.5 * x[11], oz = 0.5 * x[12];
-    const double delta = qx * ox + qy * oy + qz * oz;
+  // f(x, u) for a double or for four lanes of simd::f64x4 (step_valid_lanes): one expression,
+  // so both evaluate the same IEEE operations in the same order.
+  template <class T>
+  static void derivative_of(const T* x, const T* u, T* dx) {
+    const T qx = x[3], qy = x[4], qz = x[5], qw = x[6];
+    const T ox = 0.5 * x[10], oy = 0.5 * x[11], oz = 0.5 * x[12];
+    const T delta = qx * ox + qy * oy + qz * oz;
     dx[0] = x[7];
     dx[1] = x[8];
     dx[2] = x[9];
@@ -49,12 +53,15 @@ struct Quadrotor {
     dx[4] = oy - delta * qy;
     dx[5] = oz - delta * qz;
     dx[6] = -delta * qw;
-    dx[7] = kInvMass * (-2 * u[0] * (qw * qy + qx * qz)) - kBeta * x[7];
-    dx[8] = kInvMass * (-2 * u[0] * (qy * qz - qw * qx)) - kBeta * x[8];
+    dx[7] = kInvMass * (-2.0 * u[0] * (qw * qy + qx * qz)) - kBeta * x[7];
+    dx[8] = kInvMass * (-2.0 * u[0] * (qy * qz - qw * qx)) - kBeta * x[8];
     dx[9] = kInvMass * (-u[0] * (qw * qw - qx * qx - qy * qy + qz * qz)) - kBeta * x[9] - kG;
     dx[10] = u[1];
     dx[11] = u[2];
     dx[12] = u[3];
+  }
+  static void derivative(const State& x, const Control& u, State& dx) {
+    derivative_of(x.data(), u.data(), dx.data());
   }
 
   static void normalize_quaternion(State& x) {
@@ -87,14 +94,18 @@ struct Quadrotor {
 
   // Columns 0 and 1 of R(q) (body x and y axes in the world); column 2 is the thrust direction
   // of the dynamics, (2(qx qz + qw qy), 2(qy qz − qw qx), qw² − qx² − qy² + qz²).
+  template <class T>
+  static void body_axes_of(const T* x, T c0[3], T c1[3]) {
+    const T qx = x[3], qy = x[4], qz = x[5], qw = x[6];
+    c0[0] = 1.0 - 2.0 * (qy * qy + qz * qz);
+    c0[1] = 2.0 * (qx * qy + qz * qw);
+    c0[2] = 2.0 * (qx * qz - qy * qw);
+    c1[0] = 2.0 * (qx * qy - qz * qw);
+    c1[1] = 1.0 - 2.0 * (qx * qx + qz * qz);
+    c1[2] = 2.0 * (qy * qz + qx * qw);
+  }
   static void body_axes(const State& x, double c0[3], double c1[3]) {
-    const double qx = x[3], qy = x[4], qz = x[5], qw = x[6];
-    c0[0] = 1 - 2 * (qy * qy + qz * qz);
-    c0[1] = 2 * (qx * qy + qz * qw);
-    c0[2] = 2 * (qx * qz - qy * qw);
-    c1[0] = 2 * (qx * qy - qz * qw);
-    c1[1] = 1 - 2 * (qx * qx + qz * qz);
-    c1[2] = 2 * (qy * qz + qx * qw);
+    body_axes_of(x.data(), c0, c1);
   }
 
   // World positions of the four arm tips p + R(q)·b, b = (±0.25, 0, 0), (0, ±0.25, 0).
@@ -124,6 +135,46 @@ struct Quadrotor {
     for (const Box& b : w.boxes)
       if (boxes_overlap(body, b)) return true;
     return false;
+  }
+
+  // Lane kernel of the CEM rollouts (steer/cem.hpp): four states at once, x[d] holding
+  // component d of each. One Euler step per lane with bounds enforced and validity checked, as
+  // euler_step_valid<Quadrotor> does: the same elementwise IEEE operations in the same order
+  // (derivative_of and body_axes_of are shared; sqrt and division are exact), so every lane is
+  // bit-identical to the scalar step. Returns the lanes whose new state is valid; `next` holds
+  // the new states (meaningful where valid).
+  static simd::mask4 step_valid_lanes(const simd::f64x4* x, const simd::f64x4* u, double dt,
+                                      const World& w, simd::f64x4* next) {
+    using V = simd::f64x4;
+    V dx[kStateDim];
+    derivative_of(x, u, dx);
+    for (int i = 0; i < kStateDim; ++i) next[i] = x[i] + dt * dx[i];
+    // enforce_bounds()
+    const V n =
+        simd::sqrt(next[3] * next[3] + next[4] * next[4] + next[5] * next[5] + next[6] * next[6]);
+    const simd::mask4 nonzero = n > 0.0;
+    for (int i = 3; i < 7; ++i)
+      next[i] = simd::select(nonzero, next[i] / n, simd::broadcast(i == 6 ? 1.0 : 0.0));
+    for (int i = 7; i < 13; ++i)
+      next[i] = simd::min(simd::max(next[i], simd::broadcast(-1.0)), simd::broadcast(1.0));
+    // in_bounds()
+    simd::mask4 ok = ~simd::mask4{};
+    for (int i = 0; i < kStateDim; ++i) ok &= (next[i] >= kStateLo[i]) & (next[i] <= kStateHi[i]);
+    const V n2 = next[3] * next[3] + next[4] * next[4] + next[5] * next[5] + next[6] * next[6];
+    ok &= simd::abs(simd::sqrt(n2) - 1.0) <= kQuatTolerance;
+    // collides(): the axis-aligned box around the arms vs every obstacle.
+    V c0[3], c1[3], lo[3], hi[3];
+    body_axes_of(next, c0, c1);
+    for (int i = 0; i < 3; ++i) {
+      const V h = kArm * simd::max(simd::abs(c0[i]), simd::abs(c1[i]));
+      lo[i] = next[i] - h;
+      hi[i] = next[i] + h;
+    }
+    simd::mask4 hit{};
+    for (const Box& b : w.boxes)
+      hit |= (lo[0] <= b.hi[0]) & (b.lo[0] <= hi[0]) & (lo[1] <= b.hi[1]) & (b.lo[1] <= hi[1]) &
+             (lo[2] <= b.hi[2]) & (b.lo[2] <= hi[2]);
+    return ok & ~hit;
   }
 
   static double distance(const State& a, const State& b) {

@@ -10,6 +10,7 @@
 #include "mpcmpnet/core/io.hpp"
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
+#include "mpcmpnet/core/simd.hpp"
 #include "mpcmpnet/world/world.hpp"
 
 namespace mpcmpnet {
@@ -70,6 +71,15 @@ inline StepCache<S> step_cache(const typename S::State& x) {
   else
     return {};
 }
+
+// Optional: `simd::mask4 step_valid_lanes(x, u, dt, w, next)` advancing four states at once
+// (x[d] = component d of each), bit-identical per lane to euler_step_valid<S>. Systems whose
+// dynamics need libm sin/cos cannot offer it (vector sin/cos differ from libm's). The CEM
+// rollouts then run four samples per register.
+template <class S>
+concept HasLaneStep = requires(const simd::f64x4* x, simd::f64x4* next, double dt, const World& w) {
+  { S::step_valid_lanes(x, x, dt, w, next) } -> std::same_as<simd::mask4>;
+};
 
 template <System S>
 inline void clip_control(typename S::Control& u) {
