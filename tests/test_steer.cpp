@@ -238,7 +238,7 @@ TEST(QuadrotorLanes, LaneStepIsTheScalarStepBitForBit) {
       x[d] = simd::f64x4{xs[0][d], xs[1][d], xs[2][d], xs[3][d]};
     for (int q = 0; q < S::kControlDim; ++q)
       u[q] = simd::f64x4{us[0][q], us[1][q], us[2][q], us[3][q]};
-    const simd::mask4 ok = S::step_valid_lanes(x, u, S::kDt, w, next);
+    const simd::mask4 ok = S::step_valid_lanes(x, u, S::kDt, w.boxes, next);
     for (int j = 0; j < 4; ++j) {
       S::State n;
       StepCache<S> c{}, cn{};

@@ -332,12 +332,34 @@ requires HasLaneStep<S> std::int64_t rollout_range_lanes(const World& w,
     sample[j] = -1;
     return false;
   };
+  // The obstacles within reach of the longest rollout of the range (a few of the world's):
+  // the others cannot be touched, so leaving them out changes no result.
+  int horizon = 0;
+  for (int i = i0; i < i1; ++i) {
+    int steps = 0;
+    for (int s = 0; s < nt; ++s) steps += sc.Steps(s, i);
+    horizon = std::max(horizon, steps);
+  }
+  constexpr int kMaxNear = 64;
+  Box near_boxes[kMaxNear];
+  int n_near = 0;
+  for (const Box& b : w.boxes) {
+    if (!S::box_reachable(x0, horizon, S::kDt, b)) continue;
+    if (n_near == kMaxNear) {
+      n_near = -1;  // too many: test them all
+      break;
+    }
+    near_boxes[n_near++] = b;
+  }
+  const std::span<const Box> boxes =
+      n_near < 0 ? std::span<const Box>(w.boxes) : std::span<const Box>(near_boxes, n_near);
+
   for (int d = 0; d < D; ++d) x[d] = simd::broadcast(x0[d]);
   for (int q = 0; q < C; ++q) u[q] = V{};
   for (int j = 0; j < L; ++j) running += load(j);
   std::int64_t simulated = 0;
   while (running > 0) {
-    const simd::mask4 valid = S::step_valid_lanes(x, u, S::kDt, w, next);
+    const simd::mask4 valid = S::step_valid_lanes(x, u, S::kDt, boxes, next);
     for (int d = 0; d < D; ++d) x[d] = simd::select(valid, next[d], x[d]);  // invalid: keep
     const simd::mask4 maybe = steer_loss_maybe_below_lanes<S>(x, target, c, r);
     for (int j = 0; j < L; ++j) {

@@ -3,6 +3,7 @@
 // (x, y, z, qx, qy, qz, qw, vx, vy, vz, wx, wy, wz); control (u0 thrust, u1..u3 angular accel).
 #include <array>
 #include <cmath>
+#include <span>
 
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
@@ -143,8 +144,9 @@ struct Quadrotor {
   // (derivative_of and body_axes_of are shared; sqrt and division are exact), so every lane is
   // bit-identical to the scalar step. Returns the lanes whose new state is valid; `next` holds
   // the new states (meaningful where valid).
+  // `boxes`: the obstacles to test, at least those box_reachable() keeps.
   static simd::mask4 step_valid_lanes(const simd::f64x4* x, const simd::f64x4* u, double dt,
-                                      const World& w, simd::f64x4* next) {
+                                      std::span<const Box> boxes, simd::f64x4* next) {
     using V = simd::f64x4;
     V dx[kStateDim];
     derivative_of(x, u, dx);
@@ -171,10 +173,22 @@ struct Quadrotor {
       hi[i] = next[i] + h;
     }
     simd::mask4 hit{};
-    for (const Box& b : w.boxes)
+    for (const Box& b : boxes)
       hit |= (lo[0] <= b.hi[0]) & (b.lo[0] <= hi[0]) & (lo[1] <= b.hi[1]) & (b.lo[1] <= hi[1]) &
              (lo[2] <= b.hi[2]) & (b.lo[2] <= hi[2]);
     return ok & ~hit;
+  }
+
+  // Whether the arms can touch box b within `steps` steps from x: every step moves each
+  // position coordinate by dt·v with |v| ≤ max(1, |v(x)|) (velocities are clipped to [−1, 1]
+  // after each step), and the arms reach kArm from the centre. The margin covers rounding.
+  static bool box_reachable(const State& x, int steps, double dt, const Box& b) {
+    for (int i = 0; i < 3; ++i) {
+      const double reach =
+          steps * dt * std::max(1.0, std::fabs(x[7 + i])) + kArm * (1 + 1e-9) + 1e-6;
+      if (b.lo[i] > x[i] + reach || b.hi[i] < x[i] - reach) return false;
+    }
+    return true;
   }
 
   static double distance(const State& a, const State& b) {

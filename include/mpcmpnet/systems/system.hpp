@@ -3,6 +3,7 @@
 // over a System; the registry (registry.hpp) instantiates them once per system.
 #include <array>
 #include <concepts>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -72,13 +73,17 @@ inline StepCache<S> step_cache(const typename S::State& x) {
     return {};
 }
 
-// Optional: `simd::mask4 step_valid_lanes(x, u, dt, w, next)` advancing four states at once
-// (x[d] = component d of each), bit-identical per lane to euler_step_valid<S>. Systems whose
-// dynamics need libm sin/cos cannot offer it (vector sin/cos differ from libm's). The CEM
-// rollouts then run four samples per register.
+// Optional: `simd::mask4 step_valid_lanes(x, u, dt, boxes, next)` advancing four states at once
+// (x[d] = component d of each), bit-identical per lane to euler_step_valid<S> when `boxes`
+// holds every obstacle that `box_reachable(x0, steps, dt, box)` keeps for the rollout from x0.
+// Systems whose dynamics need libm sin/cos cannot offer it (vector sin/cos differ from libm's).
+// The CEM rollouts then run four samples per register against the obstacles within reach.
 template <class S>
-concept HasLaneStep = requires(const simd::f64x4* x, simd::f64x4* next, double dt, const World& w) {
-  { S::step_valid_lanes(x, x, dt, w, next) } -> std::same_as<simd::mask4>;
+concept HasLaneStep = requires(const simd::f64x4* x, simd::f64x4* next, double dt,
+                               std::span<const Box> boxes, const typename S::State& s,
+                               const Box& b) {
+  { S::step_valid_lanes(x, x, dt, boxes, next) } -> std::same_as<simd::mask4>;
+  { S::box_reachable(s, 1, dt, b) } -> std::same_as<bool>;
 };
 
 template <System S>
