@@ -23,6 +23,9 @@ endif()
 if(MPCMPNET_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Without -march=x86-64-v3 the 32-byte lane vectors (core/simd.hpp) are passed in memory; GCC
+  # notes the ABI change once per file, moot for inline header code.
+  add_compile_options(-Wno-psabi)
 endif()
 
 find_package(nlohmann_json REQUIRED)
