@@ -15,7 +15,7 @@ cd "$(dirname "$0")/.."
     state="resumable; see docs/DATA.md"
     if [ "$s" = quadrotor ]; then
       made="scripts/generate_data.sh quadrotor 300"
-      state="test sets complete; training stopped at 165-166 problems per world; the same command resumes"
+      state="complete: test sets 20 per seen world and 50 per unseen world, 300 training problems per world (session 8)"
     fi
     echo "- made by: \`$made\` ($state)"
     echo "- records: $(find "$d/records" -name '*.json' | wc -l) files, $(du -sh "$d/records" | cut -f1)"
