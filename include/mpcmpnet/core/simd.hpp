@@ -45,8 +45,4 @@ inline f64x4 min(f64x4 a, f64x4 b) {
   return select(b < a, b, a);
 }
 
-inline bool any(mask4 m) {
-  return (m[0] | m[1] | m[2] | m[3]) != 0;
-}
-
 }  // namespace mpcmpnet::simd

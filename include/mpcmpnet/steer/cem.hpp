@@ -354,6 +354,7 @@ requires HasLaneStep<S> std::int64_t rollout_range_lanes(const World& w,
   const std::span<const Box> boxes =
       n_near < 0 ? std::span<const Box>(w.boxes) : std::span<const Box>(near_boxes, n_near);
 
+  // Lanes left without a sample still step (their results are ignored): give them x0.
   for (int d = 0; d < D; ++d) x[d] = simd::broadcast(x0[d]);
   for (int q = 0; q < C; ++q) u[q] = V{};
   for (int j = 0; j < L; ++j) running += load(j);
