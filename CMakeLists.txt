@@ -66,8 +66,12 @@ if(NOT MPCMPNET_CORE_ONLY)
   file(GLOB MPCMPNET_NN_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/nn/*.cpp)
   if(MPCMPNET_NN_SOURCES)
     find_package(Torch REQUIRED)
+    find_package(Eigen3 3.3 REQUIRED NO_MODULE)
     add_library(mpcmpnet_nn ${MPCMPNET_NN_SOURCES})
-    target_link_libraries(mpcmpnet_nn PUBLIC mpcmpnet ${TORCH_LIBRARIES})
+    target_link_libraries(mpcmpnet_nn PUBLIC mpcmpnet ${TORCH_LIBRARIES} PRIVATE Eigen3::Eigen)
+    # Planning-time network inference (src/nn/inference.cpp): FMAs allowed, nothing there has
+    # to match another translation unit bit for bit.
+    set_source_files_properties(${CMAKE_SOURCE_DIR}/src/nn/inference.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
   endif()
 
   file(GLOB MPCMPNET_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/mpcmpnet/*.cpp)

@@ -95,8 +95,12 @@ void register_nn_bench(CLI::App& app) {
     m.set_world(std::vector<float>(m.voxel_cells(), 0.0f));
     std::vector<double> goal(static_cast<std::size_t>(nx), 0.1);
     if (system == "quadrotor") goal[3] = goal[4] = goal[5] = 0, goal[6] = 1;
-    std::printf("%-6s %14s %14s %14s %14s\n", "batch", "sample_next", "predict_next", "score", "set_world");
-    for (int n : {1, 5, 64, 128}) {
+    // Both inference paths side by side in one run (libtorch-backend models; TorchScript
+    // models only have the libtorch one).
+    const bool has_fast = m.fast_inference();
+    std::printf("%-6s %-7s %14s %14s %14s %14s\n", "batch", "path", "sample_next", "predict_next",
+                "score", "set_world");
+    for (int n : {1, 5, 8, 16, 64, 128}) {
       std::vector<double> x(static_cast<std::size_t>(n * nx)), out(x.size()), s(static_cast<std::size_t>(n));
       for (int i = 0; i < n; ++i)
         for (int k = 0; k < nx; ++k) x[static_cast<std::size_t>(i * nx + k)] = goal[static_cast<std::size_t>(k)];
@@ -111,12 +115,20 @@ void register_nn_bench(CLI::App& app) {
         std::sort(t.begin(), t.end());
         return t[t.size() / 2] * 1e6;
       };
-      const double a = time([&](int r) { m.sample_next(x.data(), n, goal.data(), out.data(), static_cast<std::uint64_t>(r)); });
-      const double b = time([&](int) { m.predict_next(x.data(), n, goal.data(), out.data()); });
-      const double d = time([&](int) { m.score(x.data(), n, goal.data(), s.data()); });
-      const double w = time([&](int) { m.set_world(std::vector<float>(m.voxel_cells(), 0.0f)); });
-      std::printf("%-6d %11.1f us %11.1f us %11.1f us %11.1f us\n", n, a, b, d, w);
+      for (const bool fast : {true, false}) {
+        if (fast && !has_fast) continue;
+        m.set_fast_inference(fast);
+        const double a = time([&](int r) {
+          m.sample_next(x.data(), n, goal.data(), out.data(), static_cast<std::uint64_t>(r));
+        });
+        const double b = time([&](int) { m.predict_next(x.data(), n, goal.data(), out.data()); });
+        const double d = time([&](int) { m.score(x.data(), n, goal.data(), s.data()); });
+        const double w = time([&](int) { m.set_world(std::vector<float>(m.voxel_cells(), 0.0f)); });
+        std::printf("%-6d %-7s %11.1f us %11.1f us %11.1f us %11.1f us\n", n,
+                    fast ? "fast" : "libtorch", a, b, d, w);
+      }
     }
+    m.set_fast_inference(has_fast);
   });
 }
 

@@ -193,6 +193,47 @@ struct NeuralModels::Impl {
   torch::Tensor zg, zd, zj;  // cached world encodings [1, ·]
   bool has_world = false;
   std::string source;
+  // libtorch-free inference (inference.hpp), on by default for libtorch-backend models.
+  bool fast = false;
+  InferenceMlp gen_fast, disc_fast;
+  InferenceMlp::Scratch scratch;
+  std::vector<float> zg_host, zd_host, xs, constant, ys;
+
+  void build_fast() {
+    fast = false;
+    if (jit || !net->gen->has_hidden_layers() || !net->disc->has_hidden_layers()) return;
+    const int zgd = net->enc_g->out_dim, zdd = net->enc_d->out_dim;
+    gen_fast = net->gen->to_inference(zgd, sys.nx, sys.nx);
+    disc_fast = net->disc->to_inference(zdd, sys.nx, sys.nx);
+    fast = true;
+  }
+  // Normalised rows into xs and the constant input part [z | goal] into `constant`.
+  void fast_inputs(const double* states, int n, const double* goal, const std::vector<float>& z) {
+    const auto nx = static_cast<std::size_t>(sys.nx);
+    xs.resize(static_cast<std::size_t>(n) * nx);
+    normalize_rows(sys, states, n, xs.data());
+    constant.assign(z.begin(), z.end());
+    constant.resize(z.size() + nx);
+    normalize_rows(sys, goal, 1, constant.data() + z.size());
+    ys.resize(static_cast<std::size_t>(n) * nx);
+  }
+  // G on the fast path: the network's output, plus x (predict_delta), quaternion renormalised.
+  void fast_generate(const double* states, int n, const double* goal, double* out, Rng* rng) {
+    fast_inputs(states, n, goal, zg_host);
+    gen_fast.forward(xs.data(), n, constant.data(), rng, ys.data(), scratch);
+    const int nx = sys.nx;
+    if (net->predict_delta) {
+      for (std::size_t k = 0; k < ys.size(); ++k) ys[k] += xs[k];
+      if (sys.quat >= 0)
+        for (int r = 0; r < n; ++r) {
+          float* q = ys.data() + static_cast<std::size_t>(r) * nx + sys.quat;
+          const float norm =
+              std::max(std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]), 1e-6f);
+          for (int k = 0; k < 4; ++k) q[k] /= norm;
+        }
+    }
+    denormalize_rows(sys, ys.data(), n, out);
+  }
 
   void require_world() const {
     if (!has_world) fail(source, "set_world() must be called before sampling or scoring");
@@ -215,6 +256,15 @@ int NeuralModels::state_dim() const { return impl_->sys.nx; }
 std::size_t NeuralModels::voxel_cells() const { return impl_->sys.cells; }
 const Json& NeuralModels::metadata() const { return impl_->meta; }
 bool NeuralModels::is_torchscript() const { return impl_->jit; }
+bool NeuralModels::fast_inference() const {
+  return impl_->fast;
+}
+void NeuralModels::set_fast_inference(bool on) {
+  if (on)
+    impl_->build_fast();
+  else
+    impl_->fast = false;
+}
 
 Json nnimpl::model_metadata(const SystemInfo& s, const Json& arch) {
   Json m;
@@ -266,6 +316,7 @@ NeuralModels NeuralModels::create_untrained(const std::string& system, const Jso
   impl->net->eval();
   impl->meta = model_metadata(impl->sys, impl->arch);
   impl->source = "untrained " + system + " model";
+  impl->build_fast();
   return NeuralModels(std::move(impl));
 }
 
@@ -307,6 +358,7 @@ NeuralModels NeuralModels::load(const std::string& path, const std::string& syst
       impl->net = make_net(impl->sys, impl->arch);
       load_net_checked(impl->net, (fs::path(path) / m.value("weights", std::string("weights.pt"))).string());
       impl->net->eval();
+      impl->build_fast();
     } else {
       fail(mj, "unknown backend '" + backend + "' (expected libtorch or torchscript)");
     }
@@ -350,6 +402,12 @@ void NeuralModels::set_world(const std::vector<float>& voxels) {
   } else {
     I.zg = I.net->enc_g->forward(v);
     I.zd = I.net->enc_d->forward(v);
+    auto host = [](const torch::Tensor& z) {
+      const torch::Tensor c = z.to(torch::kFloat32).contiguous();
+      return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+    };
+    I.zg_host = host(I.zg);
+    I.zd_host = host(I.zd);
   }
   I.has_world = true;
 }
@@ -375,6 +433,11 @@ void NeuralModels::sample_next(const double* states, int n, const double* goal, 
   Impl& I = *impl_;
   I.require_world();
   if (n <= 0) return;
+  if (I.fast) {
+    Rng rng(seed);
+    I.fast_generate(states, n, goal, out, &rng);
+    return;
+  }
   c10::InferenceMode guard;
   torch::Tensor x = I.rows(states, n), g = I.goal_rows(goal, n);
   torch::Tensor y;
@@ -392,6 +455,10 @@ void NeuralModels::predict_next(const double* states, int n, const double* goal,
   Impl& I = *impl_;
   I.require_world();
   if (n <= 0) return;
+  if (I.fast) {
+    I.fast_generate(states, n, goal, out, nullptr);
+    return;
+  }
   c10::InferenceMode guard;
   torch::Tensor x = I.rows(states, n), g = I.goal_rows(goal, n);
   torch::Tensor y;
@@ -414,6 +481,14 @@ void NeuralModels::score(const double* states, int n, const double* goal, double
   Impl& I = *impl_;
   I.require_world();
   if (n <= 0) return;
+  if (I.fast) {
+    I.fast_inputs(states, n, goal, I.zd_host);
+    I.disc_fast.forward(I.xs.data(), n, I.constant.data(), nullptr, I.ys.data(), I.scratch);
+    // torch multiplies in float: the same product here
+    for (int i = 0; i < n; ++i)
+      out[i] = I.ys[static_cast<std::size_t>(i)] * static_cast<float>(I.time_scale);
+    return;
+  }
   c10::InferenceMode guard;
   torch::Tensor x = I.rows(states, n), g = I.goal_rows(goal, n);
   torch::Tensor y;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "inference.hpp"
 #include "mpcmpnet/core/io.hpp"
 #include "mpcmpnet/core/rng.hpp"
 
@@ -14,20 +15,12 @@ namespace mpcmpnet::nnimpl {
 
 enum class DropMode { kOff, kTorch, kMask };
 
-// Dropout mask (values 0 or 1/(1−p)) from our own xoshiro stream: 16 random bits per element,
-// 4 elements per 64-bit draw (torch's Bernoulli is ~⅔ of the inference cost at batch 1).
+// Dropout mask (values 0 or 1/(1−p)) from our own xoshiro stream (dropout_mask, inference.hpp;
+// torch's Bernoulli is ~⅔ of the inference cost at batch 1).
 inline torch::Tensor rng_mask(Rng& rng, std::int64_t rows, std::int64_t cols, double p) {
   torch::Tensor m = torch::empty({rows, cols}, torch::kFloat32);
-  float* d = m.data_ptr<float>();
-  const std::int64_t n = rows * cols;
-  const auto threshold = static_cast<std::uint32_t>(p * 65536.0 + 0.5);
-  const float keep = static_cast<float>(1.0 / (1.0 - p));
-  std::int64_t i = 0;
-  while (i < n) {
-    std::uint64_t r = rng.next();
-    for (int k = 0; k < 4 && i < n; ++k, ++i, r >>= 16)
-      d[i] = (static_cast<std::uint32_t>(r & 0xffffu) >= threshold) ? keep : 0.0f;
-  }
+  std::vector<std::uint64_t> draws;
+  dropout_mask(rng, static_cast<std::size_t>(rows * cols), p, m.data_ptr<float>(), draws);
   return m;
 }
 
@@ -195,6 +188,63 @@ class MlpImpl : public torch::nn::Module {
     return s;
   }
   double dropout_p() const { return p_; }
+
+  // The same network for libtorch-free inference (inference.hpp), for inputs laid out as
+  // [prefix | var | suffix] of which only `var` differs between the rows of a call.
+  InferenceMlp to_inference(int prefix, int var, int suffix) const {
+    auto host = [](const torch::Tensor& t) { return t.detach().to(torch::kFloat32).contiguous(); };
+    auto slope = [&](const std::vector<torch::nn::PReLU>& a, std::size_t i) {
+      return prelu_ ? host(a[i]->weight).data_ptr<float>()[0] : 0.01f;
+    };
+    auto range = [](int begin, int end) {
+      std::vector<int> v;
+      for (int i = begin; i < end; ++i) v.push_back(i);
+      return v;
+    };
+    const int in0 = prefix + var + suffix;
+    std::vector<int> var_cols = range(prefix, prefix + var), const_cols = range(0, prefix);
+    for (int i = prefix + var; i < in0; ++i) const_cols.push_back(i);
+    std::vector<InferenceMlp::Block> blocks;
+    int d = in0;
+    for (std::size_t i = 0; i < l1_.size(); ++i) {
+      InferenceMlp::Block b;
+      const torch::Tensor w = host(l1_[i]->weight), bias = host(l1_[i]->bias);
+      const int h = static_cast<int>(w.size(0));
+      const float* wp = w.data_ptr<float>();
+      if (i == 0) {
+        b.l1_var = DenseLayer(wp, d, var_cols, nullptr, h);
+        b.l1_const = DenseLayer(wp, d, const_cols, bias.data_ptr<float>(), h);
+      } else {
+        b.l1_var = DenseLayer(wp, d, range(0, d), bias.data_ptr<float>(), h);
+      }
+      b.slope1 = slope(a1_, i);
+      if (residual_) {
+        const torch::Tensor w2 = host(l2_[i]->weight), b2 = host(l2_[i]->bias);
+        b.l2 = DenseLayer(w2.data_ptr<float>(), h, range(0, h), b2.data_ptr<float>(), h);
+        b.slope2 = slope(a2_, i);
+        if (proj_[i]) {
+          const torch::Tensor ws = host(proj_[i]->weight);
+          if (i == 0) {
+            b.skip_var = DenseLayer(ws.data_ptr<float>(), d, var_cols, nullptr, h);
+            b.skip_const = DenseLayer(ws.data_ptr<float>(), d, const_cols, nullptr, h);
+          } else {
+            b.skip_var = DenseLayer(ws.data_ptr<float>(), d, range(0, d), nullptr, h);
+          }
+        } else {
+          b.identity_skip = true;
+        }
+      }
+      b.dropout = drop_[i];
+      blocks.push_back(std::move(b));
+      d = h;
+    }
+    const torch::Tensor wo = host(out_->weight), bo = host(out_->bias);
+    DenseLayer out(wo.data_ptr<float>(), d, range(0, d), bo.data_ptr<float>(),
+                   static_cast<int>(wo.size(0)));
+    return InferenceMlp(std::move(blocks), std::move(out), residual_, p_, quat_offset_, prefix, var,
+                        suffix);
+  }
+  bool has_hidden_layers() const { return !l1_.empty(); }
 
  private:
   torch::Tensor act(const torch::Tensor& v, std::size_t i, int which) {

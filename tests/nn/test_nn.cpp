@@ -180,6 +180,79 @@ TEST(Models, OutputsAreProjectedAndDropoutVaries) {
   }
 }
 
+// The planners' libtorch-free inference (src/nn/inference.hpp) computes what libtorch does, to
+// float rounding, with the same dropout masks for the same seed: every default architecture,
+// a residual generator with identity skips, the register-blocked (≤ 16 rows) and the Eigen
+// (> 16 rows) kernels.
+TEST(Models, FastInferenceEqualsLibtorch) {
+  const Json identity_skips = Json::parse(R"({
+    "encoder": {"convs": [{"out": 4, "kernel": 6, "stride": 2}], "fc": [16, 8]},
+    "generator": {"type": "residual", "hidden": [14, 14], "activation": "prelu", "dropout": 0.3,
+                  "dropout_layers": [0, 1]},
+    "discriminator": {"type": "residual", "hidden": [14, 7], "activation": "prelu"}})");
+  struct Case {
+    const char* system;
+    Json arch;
+  };
+  const Case cases[] = {
+      {"acrobot", {}}, {"cartpole", {}}, {"car", {}}, {"quadrotor", {}}, {"car", identity_skips}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(std::string(c.system) + " " + c.arch.dump());
+    NeuralModels m = NeuralModels::create_untrained(c.system, c.arch, 3);
+    ASSERT_TRUE(m.fast_inference());
+    const int nx = m.state_dim();
+    std::vector<float> vox(m.voxel_cells(), 0.0f);
+    for (std::size_t i = 0; i < vox.size(); i += 5) vox[i] = 1.0f;
+    m.set_world(vox);
+    visit_system(c.system, [&](auto sys) {
+      using S = decltype(sys);
+      Rng rng(7);
+      const typename S::State goal = S::sample_state(rng);
+      for (int n : {1, 5, 8, 17, 40}) {
+        SCOPED_TRACE("rows " + std::to_string(n));
+        std::vector<double> x;
+        for (int r = 0; r < n; ++r) {
+          const typename S::State s = S::sample_state(rng);
+          x.insert(x.end(), s.begin(), s.end());
+        }
+        std::vector<double> fast(x.size()), slow(x.size()), fs(n), ss(n);
+        auto compare = [&](const std::vector<double>& a, const std::vector<double>& b) {
+          for (std::size_t k = 0; k < a.size(); ++k)  // angles may wrap at ±π
+            EXPECT_NEAR(std::remainder(a[k] - b[k], 2 * kPi), 0.0, 2e-4 * (1 + std::fabs(a[k])))
+                << k;
+        };
+        for (int mode = 0; mode < 3; ++mode) {
+          for (bool on : {true, false}) {
+            m.set_fast_inference(on);
+            std::vector<double>& out = on ? fast : slow;
+            std::vector<double>& sc = on ? fs : ss;
+            if (mode == 0) m.sample_next(x.data(), n, goal.data(), out.data(), 42);
+            if (mode == 1) m.predict_next(x.data(), n, goal.data(), out.data());
+            if (mode == 2) m.score(x.data(), n, goal.data(), sc.data());
+          }
+          if (mode < 2)
+            compare(fast, slow);
+          else
+            compare(fs, ss);
+        }
+        // The sampled rows are not the mean: dropout was on in both.
+        m.set_fast_inference(true);
+        std::vector<double> mean(x.size());
+        m.predict_next(x.data(), n, goal.data(), mean.data());
+        m.sample_next(x.data(), n, goal.data(), fast.data(), 42);
+        EXPECT_NE(mean, fast);
+      }
+    });
+  }
+  // TorchScript models have only the libtorch path.
+  const fs::path dir = temp_dir("fast_jit");
+  NeuralModels m = NeuralModels::create_untrained("car", kSmall, 6);
+  m.export_torchscript((dir / "model.ts").string());
+  NeuralModels j = NeuralModels::load((dir / "model.ts").string(), "car");
+  j.set_fast_inference(true);
+  EXPECT_FALSE(j.fast_inference());
+}
+
 TEST(Models, SaveLoadIdenticalAndBadFilesRefused) {
   const fs::path dir = temp_dir("model");
   NeuralModels m = NeuralModels::create_untrained("car", kSmall, 4);

@@ -44,6 +44,12 @@ class NeuralModels {
   std::size_t voxel_cells() const;
   const Json& metadata() const;  // model.json contents
   bool is_torchscript() const;
+  // Planning-time inference without libtorch (src/nn/inference.hpp): on by default for
+  // libtorch-backend models, 3–5× faster at the planners' batch sizes; outputs equal
+  // libtorch's to float rounding, dropout masks the same for the same seed. Off: every call
+  // goes through libtorch (tests and nn-bench compare the two). TorchScript models: always off.
+  bool fast_inference() const;
+  void set_fast_inference(bool on);
 
   // Encodes the world once; later calls use the cached encoding. Layout of world/voxel.hpp.
   void set_world(const std::vector<float>& voxels);
