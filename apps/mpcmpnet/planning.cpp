@@ -95,7 +95,9 @@ typename S::State to_state(const std::vector<double>& v) {
 #ifdef MPCMPNET_HAVE_NN
 // Loaded models stay cached for the process (bench runs many queries with the same model).
 NeuralModels& cached_models(const std::string& path, const std::string& system) {
-  static std::map<std::string, std::unique_ptr<NeuralModels>> cache;
+  // One copy per thread: a NeuralModels holds the world encoding and inference scratch, so
+  // concurrent in-process bench runs (--in-process --jobs N) must not share one.
+  static thread_local std::map<std::string, std::unique_ptr<NeuralModels>> cache;
   auto& slot = cache[path + "|" + system];
   if (!slot) {
     set_torch_threads(1);

@@ -200,7 +200,6 @@ TEST(Models, FastInferenceEqualsLibtorch) {
     SCOPED_TRACE(std::string(c.system) + " " + c.arch.dump());
     NeuralModels m = NeuralModels::create_untrained(c.system, c.arch, 3);
     ASSERT_TRUE(m.fast_inference());
-    const int nx = m.state_dim();
     std::vector<float> vox(m.voxel_cells(), 0.0f);
     for (std::size_t i = 0; i < vox.size(); i += 5) vox[i] = 1.0f;
     m.set_world(vox);

@@ -25,6 +25,7 @@ Json resolve_architecture(const std::string& system, const Json& overrides);
 // libtorch threads: intra-op threads and OpenBLAS threads (1 avoids oversubscription).
 void set_torch_threads(int intra_op_threads);
 
+// Not thread-safe: a model holds its world encoding and inference scratch; use one per thread.
 class NeuralModels {
  public:
   // `path`: a model folder (model.json + weights.pt, or model.json naming a TorchScript
