@@ -2,10 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <numeric>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include "mpcmpnet/core/thread_pool.hpp"
@@ -461,6 +463,27 @@ TEST(ThreadPool, RunsEveryIndexOnceAndReusesWorkers) {
   }
   ThreadPool def;
   EXPECT_GE(def.size(), 1);
+}
+
+// Workers spin, then sleep (thread_pool.hpp): calls that come while they spin, after they have
+// gone to sleep, or while the caller has to wait for a slow worker all complete, every index once.
+TEST(ThreadPool, SpinningAndSleepingWorkersServeEveryCall) {
+  for (int threads : {2, 3}) {
+    ThreadPool pool(threads);
+    for (int round = 0; round < 120; ++round) {
+      if (round % 10 == 0)
+        std::this_thread::sleep_for(std::chrono::milliseconds(3));  // workers sleep
+      const std::size_t n = static_cast<std::size_t>(1 + round % 9);
+      std::vector<std::atomic<int>> hits(n);
+      pool.parallel_for(n, [&](std::size_t i, int) {
+        if (round % 7 == 0 && i == 0)
+          std::this_thread::sleep_for(std::chrono::milliseconds(2));  // caller waits
+        hits[i].fetch_add(1);
+      });
+      for (std::size_t i = 0; i < n; ++i)
+        ASSERT_EQ(hits[i].load(), 1) << "round " << round << " index " << i;
+    }
+  }
 }
 
 TEST(ThreadPool, PropagatesExceptionsAndStaysUsable) {

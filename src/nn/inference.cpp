@@ -94,7 +94,7 @@ inline void activate(float* y, int n, int ld, float slope) {
 void apply_dropout(float* y, int n, int width, int ld, double p, Rng& rng,
                    std::vector<std::uint64_t>& draws, std::vector<float>& mask) {
   const std::size_t total = static_cast<std::size_t>(n) * width;
-  mask.resize(total + 8);
+  mask.resize(total);
   dropout_mask(rng, total, p, mask.data(), draws);
   for (int r = 0; r < n; ++r) {
     float* v = y + static_cast<std::size_t>(r) * ld;
@@ -120,9 +120,8 @@ void dropout_mask(Rng& rng, std::size_t count, double p, float* out,
   std::int32_t keep_bits;
   std::memcpy(&keep_bits, &keep, sizeof keep_bits);
   const std::size_t nd = (count + 3) / 4;
-  draws.resize(nd + 1);
+  draws.resize(nd);
   for (std::size_t k = 0; k < nd; ++k) draws[k] = rng.next();
-  draws[nd] = 0;
   std::size_t k = 0;
   for (; 4 * k + 8 <= count; k += 2) {
     u16x8 bits;  // lane j = bits 16j … 16j+15 of draws[k], then of draws[k + 1]

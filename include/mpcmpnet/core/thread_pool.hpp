@@ -10,6 +10,12 @@
 // parallel_for calls are serialised (one at a time per pool); calling parallel_for from inside
 // fn on the same pool is not supported (it would deadlock) and throws instead. The first
 // exception thrown by fn is rethrown in the caller after every claimed index has finished.
+//
+// Waiting spins briefly before it blocks: the planners call parallel_for every few hundred
+// microseconds (CEM iterations of one steer, Tree batches), and on a VM each futex sleep and
+// wake-up cost tens of microseconds (16 % of the quadrotor's MP-Path profile). Workers spin
+// for about kSpinPauses pause instructions after a call, then sleep on the condition variable;
+// the caller is woken only if it sleeps.
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
@@ -21,6 +27,10 @@
 #include <stdexcept>
 #include <thread>
 #include <vector>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
 
 namespace mpcmpnet {
 
@@ -42,6 +52,7 @@ class ThreadPool {
     {
       std::lock_guard<std::mutex> lk(m_);
       stop_ = true;
+      stop_flag_.store(true, std::memory_order_relaxed);
     }
     cv_work_.notify_all();
     for (auto& t : workers_) t.join();
@@ -62,22 +73,29 @@ class ThreadPool {
       return;
     }
     std::function<void(std::size_t, int)> task = [&fn](std::size_t i, int w) { fn(i, w); };
+    bool wake;
     {
       std::lock_guard<std::mutex> lk(m_);
       task_ = &task;
       n_ = n;
       next_.store(0, std::memory_order_relaxed);
       error_ = nullptr;
-      busy_ = static_cast<int>(workers_.size());
-      ++generation_;
+      busy_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
+      generation_.fetch_add(1, std::memory_order_release);
+      wake = sleepers_ > 0;  // sleepers_ changes only under m_
     }
-    cv_work_.notify_all();
+    if (wake) cv_work_.notify_all();
     {
       CallGuard g(this);
       run_indices(0);
     }
+    for (int k = 0; k < kSpinPauses && busy_.load(std::memory_order_acquire) != 0; ++k) pause();
     std::unique_lock<std::mutex> lk(m_);
-    cv_done_.wait(lk, [this] { return busy_ == 0; });
+    if (busy_.load(std::memory_order_acquire) != 0) {
+      caller_sleeps_ = true;
+      cv_done_.wait(lk, [this] { return busy_.load(std::memory_order_acquire) == 0; });
+      caller_sleeps_ = false;
+    }
     task_ = nullptr;
     if (error_) {
       std::exception_ptr e = error_;
@@ -112,23 +130,42 @@ class ThreadPool {
     }
   }
 
+  static void pause() {
+#if defined(__x86_64__) || defined(__i386__)
+    _mm_pause();
+#else
+    std::this_thread::yield();
+#endif
+  }
+
   void worker_loop(int w) {
     current() = this;
     std::uint64_t seen = 0;
     for (;;) {
+      for (int k = 0; k < kSpinPauses && generation_.load(std::memory_order_acquire) == seen &&
+                      !stop_flag_.load(std::memory_order_relaxed);
+           ++k)
+        pause();
       {
         std::unique_lock<std::mutex> lk(m_);
-        cv_work_.wait(lk, [&] { return stop_ || generation_ != seen; });
+        if (!stop_ && generation_.load(std::memory_order_relaxed) == seen) {
+          ++sleepers_;
+          cv_work_.wait(
+              lk, [&] { return stop_ || generation_.load(std::memory_order_relaxed) != seen; });
+          --sleepers_;
+        }
         if (stop_) return;
-        seen = generation_;
+        seen = generation_.load(std::memory_order_relaxed);
       }
       run_indices(w);
-      {
-        std::lock_guard<std::mutex> lk(m_);
-        if (--busy_ == 0) cv_done_.notify_one();
+      if (busy_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+        std::lock_guard<std::mutex> lk(m_);  // the caller checks busy_ and sleeps under m_
+        if (caller_sleeps_) cv_done_.notify_one();
       }
     }
   }
+
+  static constexpr int kSpinPauses = 4096;  // ~50–100 µs
 
   int size_ = 1;
   std::vector<std::thread> workers_;
@@ -139,9 +176,12 @@ class ThreadPool {
   std::size_t n_ = 0;
   std::atomic<std::size_t> next_{0};
   std::exception_ptr error_;
-  int busy_ = 0;
-  std::uint64_t generation_ = 0;
+  std::atomic<int> busy_{0};                  // workers still running the current call
+  std::atomic<std::uint64_t> generation_{0};  // bumped (under m_) by every call
+  int sleepers_ = 0;                          // workers blocked on cv_work_ (under m_)
+  bool caller_sleeps_ = false;                // the caller blocked on cv_done_ (under m_)
   bool stop_ = false;
+  std::atomic<bool> stop_flag_{false};  // stop_, readable while spinning
 };
 
 }  // namespace mpcmpnet
