@@ -136,6 +136,15 @@ void dropout_mask(Rng& rng, std::size_t count, double p, float* out,
   }
 }
 
+void normalize_quaternions(float* rows, int n, int ld, int offset) {
+  for (int r = 0; r < n; ++r) {
+    float* q = rows + static_cast<std::size_t>(r) * ld + offset;
+    const float norm =
+        std::max(std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]), 1e-6f);
+    for (int k = 0; k < 4; ++k) q[k] /= norm;
+  }
+}
+
 DenseLayer::DenseLayer(const float* weight, int weight_cols, const std::vector<int>& inputs,
                        const float* bias, int out)
     : in_(static_cast<int>(inputs.size())),
@@ -251,16 +260,10 @@ void InferenceMlp::forward(const float* x, int n, const float* constant, Rng* rn
   const int PO = out_.padded_out(), no = out_.out();
   float* o = cur == s.a.data() ? s.b.data() : s.a.data();
   out_.apply(cur, ld, n, o, PO);
-  for (int r = 0; r < n; ++r) {
-    float* dst = y + static_cast<std::size_t>(r) * no;
-    std::copy(o + static_cast<std::size_t>(r) * PO, o + static_cast<std::size_t>(r) * PO + no, dst);
-    if (quat_ >= 0) {
-      float* q = dst + quat_;
-      const float norm =
-          std::max(std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]), 1e-6f);
-      for (int k = 0; k < 4; ++k) q[k] /= norm;
-    }
-  }
+  for (int r = 0; r < n; ++r)
+    std::copy(o + static_cast<std::size_t>(r) * PO, o + static_cast<std::size_t>(r) * PO + no,
+              y + static_cast<std::size_t>(r) * no);
+  if (quat_ >= 0) normalize_quaternions(y, n, no, quat_);
 }
 
 }  // namespace mpcmpnet::nnimpl

@@ -19,6 +19,10 @@ namespace mpcmpnet::nnimpl {
 void dropout_mask(Rng& rng, std::size_t count, double p, float* out,
                   std::vector<std::uint64_t>& draws);
 
+// Rescales rows[r·ld + offset … + 3] (a quaternion) to unit norm (norm clamped at 1e-6, as
+// the libtorch networks do).
+void normalize_quaternions(float* rows, int n, int ld, int offset);
+
 // One Linear(in, out) restricted to some of its input columns: y = x · W[:, cols]ᵀ (+ b).
 class DenseLayer {
  public:
@@ -31,7 +35,6 @@ class DenseLayer {
   int in() const { return in_; }
   int out() const { return out_; }
   int padded_out() const { return padded_; }  // y's row width: out rounded up to kPanel
-  bool empty() const { return in_ == 0 && out_ == 0; }
   // y (n × padded_out, row stride ldy) = x (n × in, row stride ldx) · Wᵀ + b; with
   // `bias_row`, a per-call row (padded_out values) is added instead of the bias.
   void apply(const float* x, int ldx, int n, float* y, int ldy,
@@ -66,10 +69,6 @@ class InferenceMlp {
   InferenceMlp() = default;
   InferenceMlp(std::vector<Block> blocks, DenseLayer out, bool residual, double dropout_p,
                int quat_offset, int prefix, int var, int suffix);
-  bool empty() const { return blocks_.empty() && out_.empty(); }
-  int var_dim() const { return var_; }
-  int out_dim() const { return out_.out(); }
-
   // y (n × out_dim) for rows x (n × var_dim) and the constant parts (prefix_dim + suffix_dim
   // values, prefix first). rng non-null: dropout masks from it, as nnimpl::rng_mask draws them.
   void forward(const float* x, int n, const float* constant, Rng* rng, float* y, Scratch& s) const;

@@ -193,19 +193,18 @@ struct NeuralModels::Impl {
   torch::Tensor zg, zd, zj;  // cached world encodings [1, ·]
   bool has_world = false;
   std::string source;
-  // libtorch-free inference (inference.hpp), on by default for libtorch-backend models.
-  bool fast = false;
+  // libtorch-free inference (inference.hpp): built once when the weights are in place, on by
+  // default for libtorch-backend models.
+  bool fast_available = false, fast = false;
   InferenceMlp gen_fast, disc_fast;
   InferenceMlp::Scratch scratch;
   std::vector<float> zg_host, zd_host, xs, constant, ys;
 
   void build_fast() {
-    fast = false;
     if (jit || !net->gen->has_hidden_layers() || !net->disc->has_hidden_layers()) return;
-    const int zgd = net->enc_g->out_dim, zdd = net->enc_d->out_dim;
-    gen_fast = net->gen->to_inference(zgd, sys.nx, sys.nx);
-    disc_fast = net->disc->to_inference(zdd, sys.nx, sys.nx);
-    fast = true;
+    gen_fast = net->gen->to_inference(net->enc_g->out_dim, sys.nx, sys.nx);
+    disc_fast = net->disc->to_inference(net->enc_d->out_dim, sys.nx, sys.nx);
+    fast_available = fast = true;
   }
   // Normalised rows into xs and the constant input part [z | goal] into `constant`.
   void fast_inputs(const double* states, int n, const double* goal, const std::vector<float>& z) {
@@ -221,16 +220,9 @@ struct NeuralModels::Impl {
   void fast_generate(const double* states, int n, const double* goal, double* out, Rng* rng) {
     fast_inputs(states, n, goal, zg_host);
     gen_fast.forward(xs.data(), n, constant.data(), rng, ys.data(), scratch);
-    const int nx = sys.nx;
     if (net->predict_delta) {
       for (std::size_t k = 0; k < ys.size(); ++k) ys[k] += xs[k];
-      if (sys.quat >= 0)
-        for (int r = 0; r < n; ++r) {
-          float* q = ys.data() + static_cast<std::size_t>(r) * nx + sys.quat;
-          const float norm =
-              std::max(std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]), 1e-6f);
-          for (int k = 0; k < 4; ++k) q[k] /= norm;
-        }
+      if (sys.quat >= 0) normalize_quaternions(ys.data(), n, sys.nx, sys.quat);
     }
     denormalize_rows(sys, ys.data(), n, out);
   }
@@ -260,10 +252,7 @@ bool NeuralModels::fast_inference() const {
   return impl_->fast;
 }
 void NeuralModels::set_fast_inference(bool on) {
-  if (on)
-    impl_->build_fast();
-  else
-    impl_->fast = false;
+  impl_->fast = on && impl_->fast_available;
 }
 
 Json nnimpl::model_metadata(const SystemInfo& s, const Json& arch) {

@@ -51,8 +51,7 @@ class ThreadPool {
   ~ThreadPool() {
     {
       std::lock_guard<std::mutex> lk(m_);
-      stop_ = true;
-      stop_flag_.store(true, std::memory_order_relaxed);
+      stop_.store(true, std::memory_order_relaxed);
     }
     cv_work_.notify_all();
     for (auto& t : workers_) t.join();
@@ -143,7 +142,7 @@ class ThreadPool {
     std::uint64_t seen = 0;
     for (;;) {
       for (int k = 0; k < kSpinPauses && generation_.load(std::memory_order_acquire) == seen &&
-                      !stop_flag_.load(std::memory_order_relaxed);
+                      !stop_.load(std::memory_order_relaxed);
            ++k)
         pause();
       {
@@ -180,8 +179,7 @@ class ThreadPool {
   std::atomic<std::uint64_t> generation_{0};  // bumped (under m_) by every call
   int sleepers_ = 0;                          // workers blocked on cv_work_ (under m_)
   bool caller_sleeps_ = false;                // the caller blocked on cv_done_ (under m_)
-  bool stop_ = false;
-  std::atomic<bool> stop_flag_{false};  // stop_, readable while spinning
+  std::atomic<bool> stop_{false};             // set under m_; read by spinning workers too
 };
 
 }  // namespace mpcmpnet
