@@ -218,21 +218,38 @@ TYPED_TEST(SteerTest, RolloutKernelsAgree) {
   }
 }
 
-// The quadrotor's lane step (four states per register) is the scalar Euler step bit for bit:
-// valid and colliding states, a zero quaternion (enforce_bounds' identity branch), velocities
-// beyond the clip bounds.
-TEST(QuadrotorLanes, LaneStepIsTheScalarStepBitForBit) {
-  using S = Quadrotor;
+// The systems with a lane step (four states per register, system.hpp HasLaneStep).
+template <class S>
+class LaneTest : public ::testing::Test {};
+using LaneSystems = ::testing::Types<Quadrotor, Car>;
+TYPED_TEST_SUITE(LaneTest, LaneSystems);
+
+// States that reach the lane step's corner cases: the quadrotor's velocities beyond the clip
+// bounds and a zero quaternion (enforce_bounds' identity branch); the car's heading next to
+// ±π, so the step wraps it.
+template <class S>
+typename S::State lane_test_state(Rng& r, int rep, int lane) {
+  typename S::State x = S::sample_state(r);  // some collide: the step must say so
+  if constexpr (std::is_same_v<S, Quadrotor>) {
+    for (int i = 7; i < 13; ++i) x[i] *= 1.5;
+    if (rep % 97 == 0 && lane == 1) x[3] = x[4] = x[5] = x[6] = 0.0;
+  } else if constexpr (std::is_same_v<S, Car>) {
+    if (rep % 5 == 0) x[2] = (lane % 2 ? kPi : -kPi) - (lane % 2 ? 1 : -1) * 1e-4 * r.uniform01();
+  }
+  return x;
+}
+
+// The lane step is the scalar Euler step bit for bit, valid and invalid states alike.
+TYPED_TEST(LaneTest, LaneStepIsTheScalarStepBitForBit) {
+  using S = TypeParam;
   const World w = generate_world(S::kName, 0);
   Rng r(21);
   int valid = 0, invalid = 0;
   for (int rep = 0; rep < 2000; ++rep) {
-    S::State xs[4];
-    S::Control us[4];
+    typename S::State xs[4];
+    typename S::Control us[4];
     for (int j = 0; j < 4; ++j) {
-      xs[j] = S::sample_state(r);  // some collide: the step must say so
-      for (int i = 7; i < 13; ++i) xs[j][i] *= 1.5;
-      if (rep % 97 == 0 && j == 1) xs[j][3] = xs[j][4] = xs[j][5] = xs[j][6] = 0.0;
+      xs[j] = lane_test_state<S>(r, rep, j);
       us[j] = sample_control<S>(r);
     }
     simd::f64x4 x[S::kStateDim], u[S::kControlDim], next[S::kStateDim];
@@ -242,12 +259,13 @@ TEST(QuadrotorLanes, LaneStepIsTheScalarStepBitForBit) {
       u[q] = simd::f64x4{us[0][q], us[1][q], us[2][q], us[3][q]};
     const simd::mask4 ok = S::step_valid_lanes(x, u, S::kDt, w.boxes, next);
     for (int j = 0; j < 4; ++j) {
-      S::State n;
-      StepCache<S> c{}, cn{};
+      typename S::State n;
+      const StepCache<S> c = step_cache<S>(xs[j]);
+      StepCache<S> cn{};
       const bool scalar_ok = euler_step_valid<S>(xs[j], c, us[j], S::kDt, w, n, cn);
       ASSERT_EQ(ok[j] != 0, scalar_ok) << "rep " << rep << " lane " << j;
       (scalar_ok ? valid : invalid)++;
-      S::State enforced = xs[j];
+      typename S::State enforced = xs[j];
       euler_step<S>(enforced, us[j], S::kDt);
       for (int d = 0; d < S::kStateDim; ++d) {
         ASSERT_EQ(std::memcmp(&next[d][j], &enforced[d], sizeof(double)), 0)
@@ -256,17 +274,17 @@ TEST(QuadrotorLanes, LaneStepIsTheScalarStepBitForBit) {
     }
   }
   EXPECT_GT(valid, 1000);
-  EXPECT_GT(invalid, 100);  // measured: 189 of 8000 collide
+  EXPECT_GT(invalid, 100);  // measured: quadrotor 189, car 1060 of 8000 collide
 }
 
 // The lane rollout kernel gives what the scalar kernel gives, bit for bit, on every range of
 // samples (the chunks of a pool): Tree and Path settings, zero-step segments, targets close
 // enough to converge.
-TEST(QuadrotorLanes, LaneRolloutsEqualScalarRollouts) {
-  using S = Quadrotor;
+TYPED_TEST(LaneTest, LaneRolloutsEqualScalarRollouts) {
+  using S = TypeParam;
   const World w = generate_world(S::kName, 0);
   Rng r(22);
-  int converged = 0;
+  int converged = 0, hits = 0;
   for (int rep = 0; rep < 120; ++rep) {
     CemSettings c = cem_defaults<S>(rep % 2 ? SteerMode::Path : SteerMode::Tree);
     const auto start = valid_state<S>(w, r);
@@ -275,6 +293,7 @@ TEST(QuadrotorLanes, LaneRolloutsEqualScalarRollouts) {
       target = start;
       target[0] += 0.02;
       c.converge_r = 0.1;
+      c.loss = LossKind::Metric;
     }
     const int n = 32, i0 = rep % 7, i1 = n - rep % 5;
     SteerScratch<S> a, b;
@@ -299,9 +318,11 @@ TEST(QuadrotorLanes, LaneRolloutsEqualScalarRollouts) {
       ASSERT_EQ(std::memcmp(&a.loss[i], &b.loss[i], sizeof(double)), 0);
       for (int d = 0; d < S::kStateDim; ++d) ASSERT_EQ(a.x[d * n + i], b.x[d * n + i]);
       converged += !a.hit[i] && a.loss[i] < c.converge_r;
+      hits += a.hit[i];
     }
   }
   EXPECT_GT(converged, 10);
+  EXPECT_GT(hits, 10);
 }
 
 TYPED_TEST(SteerTest, SameSeedSameEdge) {

@@ -2,9 +2,12 @@
 // First-order car (SPEC §1.3): unicycle kinematics, heading measured clockwise (ẏ = −v·sin θ).
 #include <array>
 #include <cmath>
+#include <span>
 
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
+#include "mpcmpnet/core/simd.hpp"
+#include "mpcmpnet/core/trig.hpp"
 #include "mpcmpnet/world/collision.hpp"
 
 namespace mpcmpnet {
@@ -36,10 +39,15 @@ struct Car {
   static constexpr double kLength = 2.0, kWidth = 1.0;
 
   // cos θ and sin θ, shared by the dynamics and the collision check (system.hpp, HasStepCache).
+  // From sincos_poly, not libm: its four-lane form is bit-identical, which gives the car a lane
+  // step (below) for the CEM rollouts.
   struct StepCache {
     double cos_th, sin_th;
   };
-  static StepCache step_cache(const State& x) { return {std::cos(x[2]), std::sin(x[2])}; }
+  static StepCache step_cache(const State& x) {
+    const SinCos<double> t = sincos_poly(x[2]);
+    return {t.cos, t.sin};
+  }
 
   static void derivative(const State&, const StepCache& c, const Control& u, State& dx) {
     dx[0] = u[0] * c.cos_th;
@@ -67,7 +75,8 @@ struct Car {
 
   // Corners of the body rectangle, counter-clockwise from front-left.
   static std::array<std::array<double, 2>, 4> corners(const State& x) {
-    const double ax = std::cos(x[2]), ay = -std::sin(x[2]);  // heading
+    const StepCache c = step_cache(x);
+    const double ax = c.cos_th, ay = -c.sin_th;              // heading
     const double px = -ay, py = ax;                          // across
     const double hl = kLength / 2, hw = kWidth / 2;
     return {{{x[0] + hl * ax + hw * px, x[1] + hl * ay + hw * py},
@@ -83,6 +92,50 @@ struct Car {
     return false;
   }
   static bool collides(const State& x, const World& w) { return collides(x, step_cache(x), w); }
+
+  // Lane kernel of the CEM rollouts (steer/cem.hpp): four states at once, x[d] holding
+  // component d of each; one Euler step per lane with the heading wrapped and validity checked,
+  // the same IEEE operations in the same order as euler_step_valid<Car> (derivative,
+  // wrap_angle_once, in_bounds, oriented_rect_hits_rect), so every lane is bit-identical to the
+  // scalar step. Returns the lanes whose new state is valid. `boxes`: at least the obstacles
+  // box_reachable() keeps.
+  static simd::mask4 step_valid_lanes(const simd::f64x4* x, const simd::f64x4* u, double dt,
+                                      std::span<const Box> boxes, simd::f64x4* next) {
+    using V = simd::f64x4;
+    const SinCos<V> t = sincos_poly(x[2]);
+    next[0] = x[0] + dt * (u[0] * t.cos);
+    next[1] = x[1] + dt * (-u[0] * t.sin);
+    next[2] = x[2] + dt * u[1];
+    next[2] = simd::select(next[2] < -kPi, next[2] + 2 * kPi,
+                           simd::select(next[2] > kPi, next[2] - 2 * kPi, next[2]));
+    simd::mask4 ok = ~simd::mask4{};
+    for (int i = 0; i < kStateDim; ++i) ok &= (next[i] >= kStateLo[i]) & (next[i] <= kStateHi[i]);
+    const SinCos<V> tn = sincos_poly(next[2]);
+    const V ax = tn.cos, ay = -tn.sin, px = -ay, py = ax;
+    const V fax = simd::abs(ax), fay = simd::abs(ay), fpx = simd::abs(px), fpy = simd::abs(py);
+    constexpr double hl = kLength / 2, hw = kWidth / 2;
+    simd::mask4 hit{};
+    for (const Box& b : boxes) {  // oriented_rect_hits_rect, its four tests and-ed
+      const double bcx = 0.5 * (b.lo[0] + b.hi[0]), bcy = 0.5 * (b.lo[1] + b.hi[1]);
+      const double bhx = 0.5 * (b.hi[0] - b.lo[0]), bhy = 0.5 * (b.hi[1] - b.lo[1]);
+      const V dx = next[0] - bcx, dy = next[1] - bcy;
+      hit |= ~(simd::abs(dx) > bhx + hl * fax + hw * fpx) &
+             ~(simd::abs(dy) > bhy + hl * fay + hw * fpy) &
+             ~(simd::abs(dx * ax + dy * ay) > hl + bhx * fax + bhy * fay) &
+             ~(simd::abs(dx * px + dy * py) > hw + bhx * fpx + bhy * fpy);
+    }
+    return ok & ~hit;
+  }
+
+  // Whether the body can touch box b within `steps` steps from x: the centre moves at most
+  // dt·v_max per step and the body reaches its half-diagonal from it. The margin covers rounding.
+  static bool box_reachable(const State& x, int steps, double dt, const Box& b) {
+    const double reach = steps * dt * kControlHi[0] +
+                         std::sqrt(kLength * kLength + kWidth * kWidth) / 2 * (1 + 1e-9) + 1e-6;
+    for (int i = 0; i < 2; ++i)
+      if (b.lo[i] > x[i] + reach || b.hi[i] < x[i] - reach) return false;
+    return true;
+  }
 
   static double distance(const State& a, const State& b) {
     const double dx = a[0] - b[0], dy = a[1] - b[1], dth = angle_distance(a[2], b[2]);

@@ -76,7 +76,8 @@ inline StepCache<S> step_cache(const typename S::State& x) {
 // Optional: `simd::mask4 step_valid_lanes(x, u, dt, boxes, next)` advancing four states at once
 // (x[d] = component d of each), bit-identical per lane to euler_step_valid<S> when `boxes`
 // holds every obstacle that `box_reachable(x0, steps, dt, box)` keeps for the rollout from x0.
-// Systems whose dynamics need libm sin/cos cannot offer it (vector sin/cos differ from libm's).
+// Systems whose dynamics call libm sin/cos cannot offer it (no four-lane libm matches it bit
+// for bit); those that take sin/cos from sincos_poly (core/trig.hpp) can, as the car does.
 // The CEM rollouts then run four samples per register against the obstacles within reach.
 template <class S>
 concept HasLaneStep = requires(const simd::f64x4* x, simd::f64x4* next, double dt,
