@@ -358,10 +358,28 @@ requires HasLaneStep<S> std::int64_t rollout_range_lanes(const World& w,
   for (int d = 0; d < D; ++d) x[d] = simd::broadcast(x0[d]);
   for (int q = 0; q < C; ++q) u[q] = V{};
   for (int j = 0; j < L; ++j) running += load(j);
+  // The lane step cache (HasLaneStepCache) follows x; after a lane takes a new sample it is
+  // recomputed for all lanes (a function of the state alone: the same bits).
+  constexpr bool cached = HasLaneStepCache<S>;
+  constexpr int K = [] {
+    if constexpr (cached)
+      return S::kLaneCacheDim;
+    else
+      return 1;
+  }();
+  [[maybe_unused]] V cache[K], cache_next[K];
+  if constexpr (cached) S::lane_cache(x, cache);
   std::int64_t simulated = 0;
   while (running > 0) {
-    const simd::mask4 valid = S::step_valid_lanes(x, u, S::kDt, boxes, next);
+    simd::mask4 valid;
+    if constexpr (cached) {
+      valid = S::step_valid_lanes(x, cache, u, S::kDt, boxes, next, cache_next);
+      for (int k = 0; k < K; ++k) cache[k] = simd::select(valid, cache_next[k], cache[k]);
+    } else {
+      valid = S::step_valid_lanes(x, u, S::kDt, boxes, next);
+    }
     for (int d = 0; d < D; ++d) x[d] = simd::select(valid, next[d], x[d]);  // invalid: keep
+    [[maybe_unused]] bool reloaded = false;
     const simd::mask4 maybe = steer_loss_maybe_below_lanes<S>(x, target, c, r);
     for (int j = 0; j < L; ++j) {
       const int i = sample[j];
@@ -388,9 +406,14 @@ requires HasLaneStep<S> std::int64_t rollout_range_lanes(const World& w,
       }
       if (end) {
         finish(i, lane_state(j), done[j], hit);
-        if (!load(j)) --running;
+        if (load(j))
+          reloaded = true;
+        else
+          --running;
       }
     }
+    if constexpr (cached)
+      if (reloaded) S::lane_cache(x, cache);
   }
   return simulated;
 }

@@ -98,20 +98,26 @@ struct Car {
   // the same IEEE operations in the same order as euler_step_valid<Car> (derivative,
   // wrap_angle_once, in_bounds, oriented_rect_hits_rect), so every lane is bit-identical to the
   // scalar step. Returns the lanes whose new state is valid. `boxes`: at least the obstacles
-  // box_reachable() keeps.
-  static simd::mask4 step_valid_lanes(const simd::f64x4* x, const simd::f64x4* u, double dt,
-                                      std::span<const Box> boxes, simd::f64x4* next) {
+  // box_reachable() keeps. The cache is cos θ and sin θ of x (of next in c_next), as StepCache.
+  static constexpr int kLaneCacheDim = 2;
+  static void lane_cache(const simd::f64x4* x, simd::f64x4* c) {
+    const SinCos<simd::f64x4> t = sincos_poly(x[2]);
+    c[0] = t.cos;
+    c[1] = t.sin;
+  }
+  static simd::mask4 step_valid_lanes(const simd::f64x4* x, const simd::f64x4* c,
+                                      const simd::f64x4* u, double dt, std::span<const Box> boxes,
+                                      simd::f64x4* next, simd::f64x4* c_next) {
     using V = simd::f64x4;
-    const SinCos<V> t = sincos_poly(x[2]);
-    next[0] = x[0] + dt * (u[0] * t.cos);
-    next[1] = x[1] + dt * (-u[0] * t.sin);
+    next[0] = x[0] + dt * (u[0] * c[0]);
+    next[1] = x[1] + dt * (-u[0] * c[1]);
     next[2] = x[2] + dt * u[1];
     next[2] = simd::select(next[2] < -kPi, next[2] + 2 * kPi,
                            simd::select(next[2] > kPi, next[2] - 2 * kPi, next[2]));
     simd::mask4 ok = ~simd::mask4{};
     for (int i = 0; i < kStateDim; ++i) ok &= (next[i] >= kStateLo[i]) & (next[i] <= kStateHi[i]);
-    const SinCos<V> tn = sincos_poly(next[2]);
-    const V ax = tn.cos, ay = -tn.sin, px = -ay, py = ax;
+    lane_cache(next, c_next);
+    const V ax = c_next[0], ay = -c_next[1], px = -ay, py = ax;
     const V fax = simd::abs(ax), fay = simd::abs(ay), fpx = simd::abs(px), fpy = simd::abs(py);
     constexpr double hl = kLength / 2, hw = kWidth / 2;
     simd::mask4 hit{};
@@ -125,6 +131,12 @@ struct Car {
              ~(simd::abs(dx * px + dy * py) > hw + bhx * fpx + bhy * fpy);
     }
     return ok & ~hit;
+  }
+  static simd::mask4 step_valid_lanes(const simd::f64x4* x, const simd::f64x4* u, double dt,
+                                      std::span<const Box> boxes, simd::f64x4* next) {
+    simd::f64x4 c[kLaneCacheDim], c_next[kLaneCacheDim];
+    lane_cache(x, c);
+    return step_valid_lanes(x, c, u, dt, boxes, next, c_next);
   }
 
   // Whether the body can touch box b within `steps` steps from x: the centre moves at most

@@ -87,6 +87,18 @@ concept HasLaneStep = requires(const simd::f64x4* x, simd::f64x4* next, double d
   { S::box_reachable(s, 1, dt, b) } -> std::same_as<bool>;
 };
 
+// Optional with a lane step: a per-lane cache of what the step computes from the state (the
+// lane form of HasStepCache), `kLaneCacheDim` vectors filled by `lane_cache(x, cache)`, and
+// `step_valid_lanes(x, cache, u, dt, boxes, next, cache_next)`, which also fills the cache of
+// `next`. The cache is a function of the state alone, so recomputing it gives the same bits.
+template <class S>
+concept HasLaneStepCache = HasLaneStep<S> &&
+    requires(const simd::f64x4* x, simd::f64x4* next, double dt, std::span<const Box> boxes) {
+  { S::kLaneCacheDim } -> std::convertible_to<int>;
+  S::lane_cache(x, next);
+  { S::step_valid_lanes(x, x, x, dt, boxes, next, next) } -> std::same_as<simd::mask4>;
+};
+
 template <System S>
 inline void clip_control(typename S::Control& u) {
   for (int i = 0; i < S::kControlDim; ++i) u[i] = clip(u[i], S::kControlLo[i], S::kControlHi[i]);
