@@ -293,7 +293,6 @@ TYPED_TEST(LaneTest, LaneRolloutsEqualScalarRollouts) {
       target = start;
       target[0] += 0.02;
       c.converge_r = 0.1;
-      c.loss = LossKind::Metric;
     }
     const int n = 32, i0 = rep % 7, i1 = n - rep % 5;
     SteerScratch<S> a, b;

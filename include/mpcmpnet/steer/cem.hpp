@@ -264,11 +264,23 @@ std::int64_t rollout_range_scalar(const World& w, const typename S::State& x0,
   return simulated;
 }
 
-// Lanes whose state may have loss < r: a superset, steer_loss_below decides per lane. Only the
-// quadrotor's position test (the cheap rejection of steer_loss_below) is vectorised.
+// Lanes whose state may have loss < r: a superset, steer_loss_below decides per lane. Weighted
+// losses: the sum of the terms of the components that are not angles, each computed as the
+// scalar loss computes it; the angle terms are ≥ 0, and adding them never lowers a rounded sum.
+// The quadrotor's metric: its position term, the cheap rejection of steer_loss_below.
 template <System S>
 simd::mask4 steer_loss_maybe_below_lanes(const simd::f64x4* x, const typename S::State& target,
                                          const CemSettings& c, double r) {
+  if (c.loss == LossKind::WeightedL2 || c.loss == LossKind::WeightedL1) {
+    const bool l2 = c.loss == LossKind::WeightedL2;
+    simd::f64x4 l{};
+    for (int i = 0; i < S::kStateDim; ++i) {
+      if (S::kIsAngle[i]) continue;
+      const simd::f64x4 d = x[i] - target[i];
+      l += l2 ? steer_weight<S>(c, i) * d * d : steer_weight<S>(c, i) * simd::abs(d);
+    }
+    return l2 ? l < r * r : l < r;
+  }
   if constexpr (std::is_same_v<S, Quadrotor>) {
     if (c.loss == LossKind::Metric) {
       simd::f64x4 dp{};
