@@ -180,6 +180,13 @@ struct Search {
   double best_cost = std::numeric_limits<double>::infinity();
   std::vector<EdgeSegment<S>> edge;
   SstSettings explore;
+  struct Explored {
+    State sample;
+    EdgeSegment<S> seg;  // seg.end: the propagated state
+    int parent = -1;
+    bool valid = false;
+  };
+  std::vector<Explored> batch_;  // explore_batch's
 
   Search(const World& w, const State& start, const State& g, const Termination& t,
          const MpnetSettings& s, std::uint64_t seed)
@@ -241,6 +248,36 @@ struct Search {
     seg.end = x;
     edge.assign(1, seg);
     return accept(parent, x, cost, it, stop);
+  }
+
+  // `n` SST iterations at once (the Tree's stage 3): states, controls and durations drawn in
+  // order, then the BestNear queries and propagations on the pool's threads (the tree is only
+  // read meanwhile), then the edges offered in order with their parents pinned. Each query
+  // sees the tree as it was before the batch, as the learned stages' pairs do. Results do not
+  // depend on the number of threads.
+  void explore_batch(int n, std::int64_t it, bool& stop, ThreadPool& pool) {
+    batch_.resize(static_cast<std::size_t>(n));
+    for (auto& b : batch_) {
+      b.sample = S::sample_state(rng);
+      b.seg.control = sample_control<S>(rng);
+      b.seg.steps = static_cast<int>(rng.uniform_int(explore.min_steps, explore.max_steps));
+    }
+    pool.parallel_for(batch_.size(), [&](std::size_t k, int) {
+      Explored& b = batch_[k];
+      b.parent = tree.best_near(b.sample);
+      b.seg.end = tree.node(b.parent).x;
+      b.valid = propagate<S>(b.seg.end, b.seg.control, b.seg.steps, world) == b.seg.steps;
+    });
+    for (const auto& b : batch_) tree.pin(b.parent);
+    for (const auto& b : batch_) {
+      if (stop) break;
+      if (!b.valid) continue;
+      const double cost = tree.node(b.parent).cost + b.seg.steps * S::kDt;
+      if (!(cost < best_cost)) continue;
+      edge.assign(1, b.seg);
+      accept(b.parent, b.seg.end, cost, it, stop);
+    }
+    for (const auto& b : batch_) tree.unpin(b.parent);
   }
 
   PlanResult finish(std::int64_t iterations) {
@@ -359,7 +396,7 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
     const Stage stage = stage_of(it, s);
     if (stage == Stage::Explore) {
       search.explore_schedule(it);
-      for (int k = 0; k < np && !stop; ++k) search.explore_once(it, stop);
+      search.explore_batch(np, it, stop, *pool);
       continue;
     }
     const int greedy = std::min(np, s.greedy_parents);

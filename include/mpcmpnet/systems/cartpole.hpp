@@ -2,9 +2,12 @@
 // Cart-pole (SPEC §1.2): a cart on a track, pole hanging at θ = 0, force on the cart.
 #include <array>
 #include <cmath>
+#include <span>
 
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
+#include "mpcmpnet/core/simd.hpp"
+#include "mpcmpnet/core/trig.hpp"
 #include "mpcmpnet/world/collision.hpp"
 
 namespace mpcmpnet {
@@ -39,7 +42,11 @@ struct CartPole {
   struct StepCache {
     double sin_th, cos_th;
   };
-  static StepCache step_cache(const State& x) { return {std::sin(x[2]), std::cos(x[2])}; }
+  // From sincos_poly, not libm: its four-lane form is bit-identical (the lane step, below).
+  static StepCache step_cache(const State& x) {
+    const SinCos<double> t = sincos_poly(x[2]);
+    return {t.sin, t.cos};
+  }
 
   static void derivative(const State& x, const Control& u, State& dx) {
     derivative(x, step_cache(x), u, dx);
@@ -88,6 +95,75 @@ struct CartPole {
     return segment_hits_any(p.px, p.py, p.ex, p.ey, w);
   }
   static bool collides(const State& x, const World& w) { return collides(x, step_cache(x), w); }
+
+  // Lane kernel of the CEM rollouts (steer/cem.hpp): four states at once, x[d] holding
+  // component d of each, with sin θ and cos θ as the lane cache (system.hpp,
+  // HasLaneStepCache). The same IEEE operations in the same order as euler_step_valid<CartPole>
+  // (derivative, enforce_bounds, in_bounds, segment_hits_rect), so every lane is bit-identical
+  // to the scalar step. Returns the lanes whose new state is valid. `boxes`: at least the
+  // obstacles box_reachable() keeps.
+  static constexpr int kLaneCacheDim = 2;
+  static void lane_cache(const simd::f64x4* x, simd::f64x4* c) {
+    const SinCos<simd::f64x4> t = sincos_poly(x[2]);
+    c[0] = t.sin;
+    c[1] = t.cos;
+  }
+  static simd::mask4 step_valid_lanes(const simd::f64x4* x, const simd::f64x4* cache,
+                                      const simd::f64x4* u, double dt, std::span<const Box> boxes,
+                                      simd::f64x4* next, simd::f64x4* c_next) {
+    using V = simd::f64x4;
+    const V s = cache[0], c = cache[1], w = x[3];
+    const V D = (M + m) * (I + m * L * L) - m * m * L * L * c * c;
+    const V f = u[0] + m * L * w * w * s;
+    next[0] = x[0] + dt * x[1];
+    next[1] = x[1] + dt * (((I + m * L * L) * f + m * m * L * L * g * s * c) / D);
+    next[2] = x[2] + dt * w;
+    next[3] = x[3] + dt * ((-m * L * c * f - (M + m) * m * g * L * s) / D);
+    // enforce_bounds()
+    for (int i : {1, 3})
+      next[i] =
+          simd::min(simd::max(next[i], simd::broadcast(kStateLo[i])), simd::broadcast(kStateHi[i]));
+    next[2] = simd::select(next[2] < -kPi, next[2] + 2 * kPi,
+                           simd::select(next[2] > kPi, next[2] - 2 * kPi, next[2]));
+    simd::mask4 ok = ~simd::mask4{};
+    for (int i = 0; i < kStateDim; ++i) ok &= (next[i] >= kStateLo[i]) & (next[i] <= kStateHi[i]);
+    lane_cache(next, c_next);
+    // collides(): the pole from (x, H) to its free end, segment_hits_rect per box.
+    const V x0 = next[0], ex = next[0] + L * c_next[0], ey = H - L * c_next[1];
+    const V dx = ex - x0, dy = ey - H;
+    simd::mask4 hit{};
+    for (const Box& b : boxes) {
+      const V p[4] = {-dx, dx, -dy, dy};
+      const V q[4] = {x0 - b.lo[0], b.hi[0] - x0, simd::broadcast(H - b.lo[1]),
+                      simd::broadcast(b.hi[1] - H)};
+      V t0 = simd::broadcast(0.0), t1 = simd::broadcast(1.0);
+      simd::mask4 inside = ~simd::mask4{};
+      for (int i = 0; i < 4; ++i) {
+        const simd::mask4 zero = p[i] == 0.0, neg = p[i] < 0.0, pos = ~zero & ~neg;
+        inside &= ~(zero & (q[i] < 0.0));
+        const V t = q[i] / p[i];
+        inside &= ~(neg & (t > t1)) & ~(pos & (t < t0));
+        t0 = simd::select(neg & (t > t0), t, t0);
+        t1 = simd::select(pos & (t < t1), t, t1);
+      }
+      hit |= inside;
+    }
+    return ok & ~hit;
+  }
+  static simd::mask4 step_valid_lanes(const simd::f64x4* x, const simd::f64x4* u, double dt,
+                                      std::span<const Box> boxes, simd::f64x4* next) {
+    simd::f64x4 c[kLaneCacheDim], c_next[kLaneCacheDim];
+    lane_cache(x, c);
+    return step_valid_lanes(x, c, u, dt, boxes, next, c_next);
+  }
+
+  // Whether the pole can touch box b within `steps` steps from x: the cart moves at most
+  // dt·|v|max per step, and the pole reaches L from the pivot (x, H). The margin covers rounding.
+  static bool box_reachable(const State& x, int steps, double dt, const Box& b) {
+    const double pole = L * (1 + 1e-9) + 1e-6, reach = steps * dt * kStateHi[1] + pole;
+    if (b.lo[0] > x[0] + reach || b.hi[0] < x[0] - reach) return false;
+    return !(b.lo[1] > H + pole || b.hi[1] < H - pole);
+  }
 
   static double distance(const State& a, const State& b) {
     const double dx = a[0] - b[0], dv = a[1] - b[1], dw = a[3] - b[3];
