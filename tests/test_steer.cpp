@@ -260,7 +260,7 @@ TYPED_TEST(LaneTest, LaneStepIsTheScalarStepBitForBit) {
       x[d] = simd::f64x4{xs[0][d], xs[1][d], xs[2][d], xs[3][d]};
     for (int q = 0; q < S::kControlDim; ++q)
       u[q] = simd::f64x4{us[0][q], us[1][q], us[2][q], us[3][q]};
-    const simd::mask4 ok = S::step_valid_lanes(x, u, S::kDt, w.boxes, next);
+    const simd::mask4 ok = step_valid_lanes<S>(x, u, S::kDt, w.boxes, next);
     for (int j = 0; j < 4; ++j) {
       typename S::State n;
       const StepCache<S> c = step_cache<S>(xs[j]);

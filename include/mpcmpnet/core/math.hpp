@@ -3,6 +3,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "mpcmpnet/core/simd.hpp"
+
 namespace mpcmpnet {
 
 inline constexpr double kPi = std::numbers::pi;
@@ -13,6 +15,10 @@ inline double wrap_angle_once(double a) {
   if (a < -kPi) return a + 2 * kPi;
   if (a > kPi) return a - 2 * kPi;
   return a;
+}
+// The same per lane, the same comparisons and additions.
+inline simd::f64x4 wrap_angle_once(simd::f64x4 a) {
+  return simd::select(a < -kPi, a + 2 * kPi, simd::select(a > kPi, a - 2 * kPi, a));
 }
 
 // Full wrap into [−π, π] for arbitrary inputs (sampling, metrics).

@@ -3,6 +3,8 @@
 // lane kernels: every operation here is an elementwise IEEE operation (add, mul, div, sqrt,
 // compare, select), so lane j of a result equals the scalar computation on lane j bit for bit
 // (the build disables FMA contraction). No transcendental functions: those differ from libm.
+#include <array>
+#include <cstddef>
 #include <cstdint>
 
 #if defined(__AVX__)
@@ -43,6 +45,16 @@ inline f64x4 max(f64x4 a, f64x4 b) {
 }
 inline f64x4 min(f64x4 a, f64x4 b) {
   return select(b < a, b, a);
+}
+
+// Lanes whose point lies in the closed box [lo, hi] in every component (NaN is outside): the
+// lane form of a system's in_bounds.
+template <std::size_t D>
+inline mask4 in_box(const f64x4* x, const std::array<double, D>& lo,
+                    const std::array<double, D>& hi) {
+  mask4 ok = ~mask4{};
+  for (std::size_t i = 0; i < D; ++i) ok &= (x[i] >= lo[i]) & (x[i] <= hi[i]);
+  return ok;
 }
 
 }  // namespace mpcmpnet::simd

@@ -235,26 +235,11 @@ struct Search {
                      tree.delta_drain() * settings.explore_shrink);
   }
 
-  // One SST iteration (stage 3).
-  int explore_once(std::int64_t it, bool& stop) {
-    const int parent = tree.best_near(S::sample_state(rng));
-    EdgeSegment<S> seg;
-    seg.control = sample_control<S>(rng);
-    seg.steps = static_cast<int>(rng.uniform_int(explore.min_steps, explore.max_steps));
-    State x = tree.node(parent).x;
-    if (propagate<S>(x, seg.control, seg.steps, world) < seg.steps) return -1;
-    const double cost = tree.node(parent).cost + seg.steps * S::kDt;
-    if (!(cost < best_cost)) return -1;
-    seg.end = x;
-    edge.assign(1, seg);
-    return accept(parent, x, cost, it, stop);
-  }
-
-  // `n` SST iterations at once (the Tree's stage 3): states, controls and durations drawn in
-  // order, then the BestNear queries and propagations on the pool's threads (the tree is only
-  // read meanwhile), then the edges offered in order with their parents pinned. Each query
-  // sees the tree as it was before the batch, as the learned stages' pairs do. Results do not
-  // depend on the number of threads.
+  // `n` SST iterations of stage 3 (MP-Path: one at a time; the Tree: a batch): states,
+  // controls and durations drawn in order, then the BestNear queries and propagations on the
+  // pool's threads (the tree is only read meanwhile), then the edges offered in order with
+  // their parents pinned. Each query sees the tree as it was before the batch, as the learned
+  // stages' pairs do. Results do not depend on the number of threads.
   void explore_batch(int n, std::int64_t it, bool& stop, ThreadPool& pool) {
     batch_.resize(static_cast<std::size_t>(n));
     for (auto& b : batch_) {
@@ -327,7 +312,7 @@ PlanResult solve_mpnet_path(const World& world, const typename S::State& start,
     const Stage stage = stage_of(it, s);
     if (stage == Stage::Explore) {
       search.explore_schedule(it);
-      search.explore_once(it, stop);
+      search.explore_batch(1, it, stop, *pool);
       continue;
     }
     State target;

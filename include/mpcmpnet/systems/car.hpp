@@ -112,10 +112,8 @@ struct Car {
     next[0] = x[0] + dt * (u[0] * c[0]);
     next[1] = x[1] + dt * (-u[0] * c[1]);
     next[2] = x[2] + dt * u[1];
-    next[2] = simd::select(next[2] < -kPi, next[2] + 2 * kPi,
-                           simd::select(next[2] > kPi, next[2] - 2 * kPi, next[2]));
-    simd::mask4 ok = ~simd::mask4{};
-    for (int i = 0; i < kStateDim; ++i) ok &= (next[i] >= kStateLo[i]) & (next[i] <= kStateHi[i]);
+    next[2] = wrap_angle_once(next[2]);
+    const simd::mask4 ok = simd::in_box(next, kStateLo, kStateHi);
     lane_cache(next, c_next);
     const V ax = c_next[0], ay = -c_next[1], px = -ay, py = ax;
     const V fax = simd::abs(ax), fay = simd::abs(ay), fpx = simd::abs(px), fpy = simd::abs(py);
@@ -132,13 +130,6 @@ struct Car {
     }
     return ok & ~hit;
   }
-  static simd::mask4 step_valid_lanes(const simd::f64x4* x, const simd::f64x4* u, double dt,
-                                      std::span<const Box> boxes, simd::f64x4* next) {
-    simd::f64x4 c[kLaneCacheDim], c_next[kLaneCacheDim];
-    lane_cache(x, c);
-    return step_valid_lanes(x, c, u, dt, boxes, next, c_next);
-  }
-
   // Whether the body can touch box b within `steps` steps from x: the centre moves at most
   // dt·v_max per step and the body reaches its half-diagonal from it. The margin covers rounding.
   static bool box_reachable(const State& x, int steps, double dt, const Box& b) {

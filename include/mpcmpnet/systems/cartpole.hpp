@@ -123,10 +123,8 @@ struct CartPole {
     for (int i : {1, 3})
       next[i] =
           simd::min(simd::max(next[i], simd::broadcast(kStateLo[i])), simd::broadcast(kStateHi[i]));
-    next[2] = simd::select(next[2] < -kPi, next[2] + 2 * kPi,
-                           simd::select(next[2] > kPi, next[2] - 2 * kPi, next[2]));
-    simd::mask4 ok = ~simd::mask4{};
-    for (int i = 0; i < kStateDim; ++i) ok &= (next[i] >= kStateLo[i]) & (next[i] <= kStateHi[i]);
+    next[2] = wrap_angle_once(next[2]);
+    const simd::mask4 ok = simd::in_box(next, kStateLo, kStateHi);
     lane_cache(next, c_next);
     // collides(): the pole from (x, H) to its free end, segment_hits_rect per box.
     const V x0 = next[0], ex = next[0] + L * c_next[0], ey = H - L * c_next[1];
@@ -150,13 +148,6 @@ struct CartPole {
     }
     return ok & ~hit;
   }
-  static simd::mask4 step_valid_lanes(const simd::f64x4* x, const simd::f64x4* u, double dt,
-                                      std::span<const Box> boxes, simd::f64x4* next) {
-    simd::f64x4 c[kLaneCacheDim], c_next[kLaneCacheDim];
-    lane_cache(x, c);
-    return step_valid_lanes(x, c, u, dt, boxes, next, c_next);
-  }
-
   // Whether the pole can touch box b within `steps` steps from x: the cart moves at most
   // dt·|v|max per step, and the pole reaches L from the pivot (x, H). The margin covers rounding.
   static bool box_reachable(const State& x, int steps, double dt, const Box& b) {

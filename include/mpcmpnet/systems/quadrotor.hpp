@@ -160,8 +160,7 @@ struct Quadrotor {
     for (int i = 7; i < 13; ++i)
       next[i] = simd::min(simd::max(next[i], simd::broadcast(-1.0)), simd::broadcast(1.0));
     // in_bounds()
-    simd::mask4 ok = ~simd::mask4{};
-    for (int i = 0; i < kStateDim; ++i) ok &= (next[i] >= kStateLo[i]) & (next[i] <= kStateHi[i]);
+    simd::mask4 ok = simd::in_box(next, kStateLo, kStateHi);
     const V n2 = next[3] * next[3] + next[4] * next[4] + next[5] * next[5] + next[6] * next[6];
     ok &= simd::abs(simd::sqrt(n2) - 1.0) <= kQuatTolerance;
     // collides(): the axis-aligned box around the arms vs every obstacle.

@@ -73,31 +73,50 @@ inline StepCache<S> step_cache(const typename S::State& x) {
     return {};
 }
 
-// Optional: `simd::mask4 step_valid_lanes(x, u, dt, boxes, next)` advancing four states at once
-// (x[d] = component d of each), bit-identical per lane to euler_step_valid<S> when `boxes`
-// holds every obstacle that `box_reachable(x0, steps, dt, box)` keeps for the rollout from x0.
-// Systems whose dynamics call libm sin/cos cannot offer it (no four-lane libm matches it bit
-// for bit); those that take sin/cos from sincos_poly (core/trig.hpp) can, as the car does.
-// The CEM rollouts then run four samples per register against the obstacles within reach.
+// Optional: a lane step advancing four states at once (x[d] = component d of each),
+// bit-identical per lane to euler_step_valid<S> when `boxes` holds every obstacle that
+// `box_reachable(x0, steps, dt, box)` keeps for the rollout from x0, in one of two forms:
+// `simd::mask4 step_valid_lanes(x, u, dt, boxes, next)`, or, for a system with a per-lane cache
+// of what the step computes from the state (the lane form of HasStepCache), `kLaneCacheDim`
+// vectors filled by `lane_cache(x, cache)` and `step_valid_lanes(x, cache, u, dt, boxes, next,
+// cache_next)`, which also fills the cache of `next`. The cache is a function of the state
+// alone, so recomputing it gives the same bits. Systems whose dynamics call libm sin/cos cannot
+// offer a lane step (no four-lane libm matches it bit for bit); those that take sin/cos from
+// sincos_poly (core/trig.hpp) can, as the car and the cart-pole do. The CEM rollouts then run
+// four samples per register against the obstacles within reach.
 template <class S>
-concept HasLaneStep = requires(const simd::f64x4* x, simd::f64x4* next, double dt,
-                               std::span<const Box> boxes, const typename S::State& s,
-                               const Box& b) {
-  { S::step_valid_lanes(x, x, dt, boxes, next) } -> std::same_as<simd::mask4>;
-  { S::box_reachable(s, 1, dt, b) } -> std::same_as<bool>;
-};
-
-// Optional with a lane step: a per-lane cache of what the step computes from the state (the
-// lane form of HasStepCache), `kLaneCacheDim` vectors filled by `lane_cache(x, cache)`, and
-// `step_valid_lanes(x, cache, u, dt, boxes, next, cache_next)`, which also fills the cache of
-// `next`. The cache is a function of the state alone, so recomputing it gives the same bits.
-template <class S>
-concept HasLaneStepCache = HasLaneStep<S> &&
-    requires(const simd::f64x4* x, simd::f64x4* next, double dt, std::span<const Box> boxes) {
+concept HasLaneStepCache = requires(const simd::f64x4* x, simd::f64x4* next, double dt,
+                                    std::span<const Box> boxes) {
   { S::kLaneCacheDim } -> std::convertible_to<int>;
   S::lane_cache(x, next);
   { S::step_valid_lanes(x, x, x, dt, boxes, next, next) } -> std::same_as<simd::mask4>;
 };
+
+template <class S>
+concept HasLaneStep = (HasLaneStepCache<S> ||
+                       requires(const simd::f64x4* x, simd::f64x4* next, double dt,
+                                std::span<const Box> boxes) {
+                         {
+                           S::step_valid_lanes(x, x, dt, boxes, next)
+                           } -> std::same_as<simd::mask4>;
+                       }) &&
+                      requires(const typename S::State& s, double dt, const Box& b) {
+  { S::box_reachable(s, 1, dt, b) } -> std::same_as<bool>;
+};
+
+// One lane step from x alone, whichever form the system offers (the cache, if any, computed
+// here): the lane form of euler_step_valid<S>.
+template <HasLaneStep S>
+inline simd::mask4 step_valid_lanes(const simd::f64x4* x, const simd::f64x4* u, double dt,
+                                    std::span<const Box> boxes, simd::f64x4* next) {
+  if constexpr (HasLaneStepCache<S>) {
+    simd::f64x4 c[S::kLaneCacheDim], c_next[S::kLaneCacheDim];
+    S::lane_cache(x, c);
+    return S::step_valid_lanes(x, c, u, dt, boxes, next, c_next);
+  } else {
+    return S::step_valid_lanes(x, u, dt, boxes, next);
+  }
+}
 
 template <System S>
 inline void clip_control(typename S::Control& u) {
