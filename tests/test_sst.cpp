@@ -383,6 +383,45 @@ TEST(SstTree, ShrunkRadiiMakeNewWitnessesAndKeepTheInvariants) {
   expect_one_witness_per_active_node(shrunk);
 }
 
+// With the goal tested after every step, an edge ends at its first state in the goal region:
+// the plan verifies, its last state is in the goal region and no earlier state of its last
+// segment is.
+TYPED_TEST(SstTest, GoalTestedAtEveryStepEndsTheEdgeInTheGoalAndThePlanVerifies) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  const auto [start, goal] = reachable_problem<S>(w, 4, 2.5);
+  Termination t;
+  t.time_limit_s = 120;
+  t.max_iterations = 300000;
+  SstSettings s;
+  s.goal_check_steps = true;
+  const PlanResult res = solve_sst<S>(w, start, goal, t, 1, s);
+  expect_verified_plan<S>(w, start, goal, res, "sst, goal at every step");
+  ASSERT_FALSE(res.segments.empty());
+  // Replay up to the last segment, then step through it.
+  auto steps_of = [](const PlanSegment& g) {
+    return static_cast<int>(std::lround(g.duration / S::kDt));
+  };
+  auto control_of = [](const PlanSegment& g) {
+    typename S::Control u;
+    for (int q = 0; q < S::kControlDim; ++q) u[q] = g.control[q];
+    return u;
+  };
+  typename S::State x = start;
+  for (std::size_t i = 0; i + 1 < res.segments.size(); ++i) {
+    const int n = steps_of(res.segments[i]);
+    ASSERT_EQ(propagate<S>(x, control_of(res.segments[i]), n, w), n);
+  }
+  const int n = steps_of(res.segments.back());
+  int inside_before_end = 0;
+  for (int k = 0; k < n; ++k) {
+    ASSERT_EQ(propagate<S>(x, control_of(res.segments.back()), 1, w), 1);
+    if (k + 1 < n && S::distance(x, goal) <= S::kGoalRadius) ++inside_before_end;
+  }
+  EXPECT_EQ(inside_before_end, 0);
+  EXPECT_LE(S::distance(x, goal), S::kGoalRadius);
+}
+
 TEST(Sst, WithoutPruningSolvesAndThePlanVerifies) {
   const AcrobotQuery q = first_acrobot_problem(0);
   const World& w = q.world;

@@ -221,18 +221,24 @@ TYPED_TEST(SteerTest, RolloutKernelsAgree) {
 // The systems with a lane step (four states per register, system.hpp HasLaneStep).
 template <class S>
 class LaneTest : public ::testing::Test {};
-using LaneSystems = ::testing::Types<Quadrotor, Car, CartPole>;
+using LaneSystems = ::testing::Types<Quadrotor, Car, CartPole, Acrobot>;
 TYPED_TEST_SUITE(LaneTest, LaneSystems);
 
 // States that reach the lane step's corner cases: the quadrotor's velocities beyond the clip
 // bounds and a zero quaternion (enforce_bounds' identity branch); the car's heading next to
-// ±π, so the step wraps it; the cart-pole's velocities at their clip bounds.
+// ±π, so the step wraps it; the cart-pole's velocities at their clip bounds; the acrobot's
+// angles next to ±π and its velocities at their clip bounds.
 template <class S>
 typename S::State lane_test_state(Rng& r, int rep, int lane) {
   typename S::State x = S::sample_state(r);  // some collide: the step must say so
   if constexpr (std::is_same_v<S, Quadrotor>) {
     for (int i = 7; i < 13; ++i) x[i] *= 1.5;
     if (rep % 97 == 0 && lane == 1) x[3] = x[4] = x[5] = x[6] = 0.0;
+  } else if constexpr (std::is_same_v<S, Acrobot>) {  // both angles wrap, velocities clip
+    if (rep % 5 == 0)
+      for (int a = 0; a < 2; ++a)
+        x[a] = ((lane + a) % 2 ? kPi : -kPi) - ((lane + a) % 2 ? 1 : -1) * 1e-3 * r.uniform01();
+    if (rep % 7 == 0) x[2 + lane % 2] = S::kStateHi[2] * (lane < 2 ? 1 : -1);
   } else {  // car, cart-pole (its velocities at the clip bounds too)
     if (rep % 5 == 0) x[2] = (lane % 2 ? kPi : -kPi) - (lane % 2 ? 1 : -1) * 1e-4 * r.uniform01();
     if constexpr (std::is_same_v<S, CartPole>)

@@ -93,6 +93,37 @@ TYPED_TEST(SystemTest, ZeroStepsLeavesStateUnchanged) {
   EXPECT_EQ(x, x0);
 }
 
+// propagate_until stops right after the first step whose state satisfies the predicate, at the
+// state propagate() reaches in that many steps, and otherwise equals propagate().
+TYPED_TEST(SystemTest, PropagateUntilStopsAtTheFirstStateThatSatisfiesThePredicate) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  Rng r(12);
+  int stopped_runs = 0;
+  for (int i = 0; i < 40; ++i) {
+    typename S::State x0;
+    do x0 = S::sample_state(r);
+    while (!is_valid<S>(x0, w));
+    const auto u = sample_control<S>(r);
+    const int stop_at = 1 + static_cast<int>(r.uniform_int(0, 60));
+    int calls = 0;
+    bool stopped = false;
+    auto x = x0;
+    const int n = propagate_until<S>(
+        x, u, 50, w, [&](const typename S::State&) { return ++calls == stop_at; }, stopped);
+    auto y = x0;
+    const int full = propagate<S>(y, u, 50, w);
+    EXPECT_EQ(stopped, stop_at <= full);
+    EXPECT_EQ(n, stopped ? stop_at : full);
+    EXPECT_EQ(calls, n);
+    auto z = x0;
+    EXPECT_EQ(propagate<S>(z, u, n, w), n);
+    EXPECT_EQ(x, z);
+    stopped_runs += stopped;
+  }
+  EXPECT_GT(stopped_runs, 5);
+}
+
 TEST(Wrap, SingleCorrectionAsSpecified) {
   EXPECT_DOUBLE_EQ(wrap_angle_once(kPi + 0.1), -kPi + 0.1);
   EXPECT_DOUBLE_EQ(wrap_angle_once(-kPi - 0.1), kPi - 0.1);

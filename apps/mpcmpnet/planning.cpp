@@ -76,6 +76,7 @@ Settings sst_like_settings_from(ParamReader& r) {
 SstSettings sst_settings_from(ParamReader& r) {
   SstSettings s = sst_like_settings_from<SstSettings>(r);
   r.read("prune_displaced", s.prune_displaced);
+  r.read("goal_check_steps", s.goal_check_steps);
   return s;
 }
 
@@ -123,6 +124,8 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
   r.read("shooting_rollouts", m.shooting_rollouts);
   r.read("explore_shrink_every", m.explore_shrink_every);
   r.read("explore_shrink", m.explore_shrink);
+  r.read("explore_batch", m.explore_batch);
+  r.read("goal_check_steps", m.exploration.goal_check_steps);
   r.read("threads", m.threads);
   r.read("n_sample", m.cem.n_sample);
   r.read("n_elite", m.cem.n_elite);
@@ -137,6 +140,7 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
     fail("--params",
          "explore_shrink must be in (0, 1] (got " + std::to_string(m.explore_shrink) + ")");
   if (m.explore_shrink_every < 0) fail("--params", "explore_shrink_every must be at least 0");
+  if (m.explore_batch < 1) fail("--params", "explore_batch must be at least 1");
   return m;
 }
 #endif

@@ -53,6 +53,9 @@ struct MpnetSettings {
   std::int64_t stage2_iterations = 0;  // random shooting towards G targets while it ≤ N2
   int shooting_rollouts = 32;          // rollouts per random-shooting steer
   SstSettings exploration;             // stage 3: SST-like random controls
+  // Path: stage-3 SST iterations per batch, run on the pool (one iteration count each batch, as
+  // the Tree's NP). The Tree explores `batch` per batch.
+  int explore_batch = 8;
   // Stage 3, SST*-style: every this many iterations (batches for the Tree) both radii shrink by
   // explore_shrink, so a tree that SST's pruning keeps too sparse for a narrow passage becomes
   // RRT-like over time (0 = fixed radii).
@@ -80,7 +83,8 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
       m.cem.n_t = 2;
     }
     // Path: SST's radii (SPEC §4; the table's 0.4 / 0.2) with 1000 / 2000 learned iterations
-    // (below): 3.07 s → 1.54 s on 20 test problems at the same cost (docs/PLANNERS.md).
+    // (now 500 / 1000, below): 3.07 s → 1.54 s on 20 test problems at the same cost
+    // (docs/PLANNERS.md).
     m.delta_near = 1.0;
     m.delta_drain = path ? 0.5 : 0.1;
     m.goal_bias = path ? 0.05 : 0.08;
@@ -129,24 +133,37 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     m.goal_bias = path ? 0.0 : 0.02;
     m.restart_after = 100;
   }
+  // Stage 3 tests the goal after every step of its propagations (SstSettings::goal_check_steps;
+  // SST itself keeps the paper's end-state test). Session 11, acrobot Tree on 50 seen test
+  // problems: 0.166 → 0.139 s, cost 2.04 → 1.93 × the expert's (docs/PLANNERS.md).
+  m.exploration.goal_check_steps = true;
   m.stage1_iterations = path ? 3000 : 300;
   m.stage2_iterations = path ? 6000 : 600;
   if constexpr (std::is_same_v<S, Acrobot>) {
     if (path) {
-      m.stage1_iterations = 1000;
-      m.stage2_iterations = 2000;
+      // With the four-lane rollouts (session 11), 40 seen test problems: 1000 / 2000 took
+      // 0.590 s at 1.74 × the expert cost, 500 / 1000 0.356 s at 1.83 ×, 300 / 600 0.313 s at
+      // 1.93 × with a 3.4 s outlier (docs/PLANNERS.md).
+      m.stage1_iterations = 500;
+      m.stage2_iterations = 1000;
     }
   }
   if constexpr (std::is_same_v<S, CartPole>) {
     if (path) {
       // With SST's radii: 3.02 s → 1.72 s on 20 test problems, cost 9.32 → 6.70, all solved
       // (docs/PLANNERS.md; the SPEC radii needed N1 1000 / N2 2000 to solve 70 % in 10 s).
-      m.stage1_iterations = 300;
-      m.stage2_iterations = 600;
-      m.explore_shrink_every = 80000;  // single iterations: about the Tree's 10 000 batches of 8
-    } else {  // with SST's radii, above: 150 / 300 beat 300 / 600 and 300 / 300
+      // Session 11, stage 3 in batches of 8 with the goal tested at every step, 100 runs on
+      // seen test problems: 300 / 600 0.934 → 0.675 s; 150 / 150 (no shooting) 0.491 s.
       m.stage1_iterations = 150;
-      m.stage2_iterations = 300;
+      m.stage2_iterations = 150;
+      m.explore_shrink_every = 10000;  // batches of explore_batch, as the Tree's
+    } else {
+      // With SST's radii, above: 150 / 300 beat 300 / 600 and 300 / 300. Session 11, with the
+      // goal tested at every stage-3 step, 2 × 100 runs: 150 / 150 median 0.196 / 0.212 s
+      // against 150 / 300's 0.325 / 0.348 s, means within noise (0.49 / 0.62 against
+      // 0.55 / 0.63 s; docs/PLANNERS.md).
+      m.stage1_iterations = 150;
+      m.stage2_iterations = 150;
       // SST's radii alone left 3 of 158 paper-suite problems unsolved at 50 s (SST itself
       // fails one at 100 s); halving them every 10 000 stage-3 batches solves those in 2–18 s.
       m.explore_shrink_every = 10000;
@@ -235,7 +252,7 @@ struct Search {
                      tree.delta_drain() * settings.explore_shrink);
   }
 
-  // `n` SST iterations of stage 3 (MP-Path: one at a time; the Tree: a batch): states,
+  // `n` SST iterations of stage 3 (MP-Path: explore_batch; the Tree: NP): states,
   // controls and durations drawn in order, then the BestNear queries and propagations on the
   // pool's threads (the tree is only read meanwhile), then the edges offered in order with
   // their parents pinned. Each query sees the tree as it was before the batch, as the learned
@@ -251,7 +268,16 @@ struct Search {
       Explored& b = batch_[k];
       b.parent = tree.best_near(b.sample);
       b.seg.end = tree.node(b.parent).x;
-      b.valid = propagate<S>(b.seg.end, b.seg.control, b.seg.steps, world) == b.seg.steps;
+      if (explore.goal_check_steps) {
+        bool reached = false;
+        const int n = propagate_until<S>(
+            b.seg.end, b.seg.control, b.seg.steps, world,
+            [&](const State& s) { return S::distance(s, goal) <= S::kGoalRadius; }, reached);
+        b.valid = n == b.seg.steps || reached;
+        b.seg.steps = n;
+      } else {
+        b.valid = propagate<S>(b.seg.end, b.seg.control, b.seg.steps, world) == b.seg.steps;
+      }
     });
     for (const auto& b : batch_) tree.pin(b.parent);
     for (const auto& b : batch_) {
@@ -312,7 +338,7 @@ PlanResult solve_mpnet_path(const World& world, const typename S::State& start,
     const Stage stage = stage_of(it, s);
     if (stage == Stage::Explore) {
       search.explore_schedule(it);
-      search.explore_batch(1, it, stop, *pool);
+      search.explore_batch(std::max(1, s.explore_batch), it, stop, *pool);
       continue;
     }
     State target;

@@ -25,6 +25,9 @@ struct SstSettings {
   // 1.5's control::SST does (its pruning loop tests `inactive_` before anything sets it; see
   // docs/BENCHMARKS.md, run G). The witness competition itself is the same in both.
   bool prune_displaced = true;
+  // true: test the goal after every integration step, and end an edge at the first state in
+  // the goal region. false (the paper, SPEC §4; OMPL): only the end state of each edge.
+  bool goal_check_steps = false;
 };
 
 template <System S>
@@ -84,7 +87,16 @@ PlanResult solve_sst(const World& world, const typename S::State& start,
     edge.control = sample_control<S>(rng);
     edge.steps = static_cast<int>(rng.uniform_int(settings.min_steps, settings.max_steps));
     State x = tree.node(parent).x;
-    if (propagate<S>(x, edge.control, edge.steps, world) < edge.steps) continue;
+    if (settings.goal_check_steps) {
+      bool reached = false;
+      const int n = propagate_until<S>(
+          x, edge.control, edge.steps, world,
+          [&](const State& s) { return S::distance(s, goal) <= S::kGoalRadius; }, reached);
+      if (n < edge.steps && !reached) continue;
+      edge.steps = n;
+    } else if (propagate<S>(x, edge.control, edge.steps, world) < edge.steps) {
+      continue;
+    }
     const double cost = tree.node(parent).cost + edge.steps * S::kDt;
     if (!(cost < best_cost)) continue;  // branch and bound
     edge.end = x;

@@ -52,6 +52,27 @@ inline int propagate_visit(typename S::State& x, typename S::Control u, int step
   return steps;
 }
 
+// Euler propagation that also stops, after a valid step, at the first state for which
+// stop(state) holds. Returns the number of valid steps; *stopped says whether stop() ended it.
+template <System S, class Stop>
+inline int propagate_until(typename S::State& x, typename S::Control u, int steps, const World& w,
+                           Stop&& stop, bool& stopped, double dt = S::kDt) {
+  clip_control<S>(u);
+  stopped = false;
+  StepCache<S> c = step_cache<S>(x), c_next{};
+  for (int k = 0; k < steps; ++k) {
+    typename S::State next;
+    if (!euler_step_valid<S>(x, c, u, dt, w, next, c_next)) return k;
+    x = next;
+    c = c_next;
+    if (stop(x)) {
+      stopped = true;
+      return k + 1;
+    }
+  }
+  return steps;
+}
+
 // Applies the (clipped) constant control u for up to `steps` steps from x, which the caller has
 // checked is valid. On return x is the last valid state; the result is the number of valid
 // steps completed (== steps when the whole propagation is valid).

@@ -4,9 +4,12 @@
 // normalisation and SST defaults. Algorithms are templates over this struct.
 #include <array>
 #include <cmath>
+#include <span>
 
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
+#include "mpcmpnet/core/simd.hpp"
+#include "mpcmpnet/core/trig.hpp"
 #include "mpcmpnet/world/collision.hpp"
 
 namespace mpcmpnet {
@@ -43,39 +46,46 @@ struct Acrobot {
   // The dynamics' angles q1 = θ1 − π/2 and q1 + q2, and q2 = θ2, with their sines and cosines.
   // The collision check takes the links from them too (sin θ1 = cos q1, −cos θ1 = sin q1), so
   // one integration step evaluates three sincos instead of five (system.hpp, HasStepCache).
+  // From sincos_poly, not libm: its four-lane form is bit-identical (the lane step, below).
   struct StepCache {
     double c1, s1, c12, s12, c2, s2;
   };
+  template <class T>
+  static std::array<T, 6> angles_sincos(T th1, T th2) {
+    const T q1 = th1 - kPi / 2, q12 = q1 + th2;
+    const SinCos<T> a = sincos_poly(q1), b = sincos_poly(q12), c = sincos_poly(th2);
+    return {a.cos, a.sin, b.cos, b.sin, c.cos, c.sin};
+  }
   static StepCache step_cache(const State& x) {
-    const double q1 = x[0] - kPi / 2, q12 = q1 + x[1];
-    return {std::cos(q1),  std::sin(q1),   std::cos(q12),
-            std::sin(q12), std::cos(x[1]), std::sin(x[1])};
+    const auto t = angles_sincos(x[0], x[1]);
+    return {t[0], t[1], t[2], t[3], t[4], t[5]};
   }
 
-  // The uncached calls evaluate only what they use (the OMPL baseline calls these).
+  // The angular accelerations (ω̇1, ω̇2): one expression for the scalar step (T = double) and
+  // the lane step (T = simd::f64x4), so both round alike.
+  template <class T>
+  static void accelerations(T w1, T w2, T c1, T c12, T c2, T s2, T tau, T& a1, T& a2) {
+    const T d11 = m * lc * lc + m * (l * l + lc * lc + 2 * l * lc * c2) + I1 + I2;
+    constexpr double d22 = m * lc * lc + I2;
+    const T d12 = m * (lc * lc + l * lc * c2) + I2;
+    const T d21 = d12;
+    const T cc1 = -m * l * lc * w2 * w2 * s2 - 2 * m * l * lc * w1 * w2 * s2;
+    const T cc2 = m * l * lc * w1 * w1 * s2;
+    const T g1 = (m * lc + m * l) * g * c1 + m * lc * g * c12;
+    const T g2 = m * lc * g * c12;
+    const T u1 = -damping * w1, u2 = tau - damping * w2;
+    const T det = d11 * d22 - d12 * d21;
+    a1 = (d22 * (u1 - cc1 - g1) - d12 * (u2 - cc2 - g2)) / det;
+    a2 = (d11 * (u2 - cc2 - g2) - d21 * (u1 - cc1 - g1)) / det;
+  }
+
   static void derivative(const State& x, const Control& u, State& dx) {
-    const double q1 = x[0] - kPi / 2, q12 = q1 + x[1];
-    const StepCache c{std::cos(q1), 0.0, std::cos(q12), 0.0, std::cos(x[1]), std::sin(x[1])};
-    derivative(x, c, u, dx);
+    derivative(x, step_cache(x), u, dx);
   }
   static void derivative(const State& x, const StepCache& sc, const Control& u, State& dx) {
-    const double w1 = x[2], w2 = x[3];
-    const double c2 = sc.c2, s2 = sc.s2;
-    const double d11 = m * lc * lc + m * (l * l + lc * lc + 2 * l * lc * c2) + I1 + I2;
-    const double d22 = m * lc * lc + I2;
-    const double d12 = m * (lc * lc + l * lc * c2) + I2;
-    const double d21 = d12;
-    const double cc1 = -m * l * lc * w2 * w2 * s2 - 2 * m * l * lc * w1 * w2 * s2;
-    const double cc2 = m * l * lc * w1 * w1 * s2;
-    const double cq12 = sc.c12;
-    const double g1 = (m * lc + m * l) * g * sc.c1 + m * lc * g * cq12;
-    const double g2 = m * lc * g * cq12;
-    const double u1 = -damping * w1, u2 = u[0] - damping * w2;
-    const double det = d11 * d22 - d12 * d21;
-    dx[0] = w1;
-    dx[1] = w2;
-    dx[2] = (d22 * (u1 - cc1 - g1) - d12 * (u2 - cc2 - g2)) / det;
-    dx[3] = (d11 * (u2 - cc2 - g2) - d21 * (u1 - cc1 - g1)) / det;
+    dx[0] = x[2];
+    dx[1] = x[3];
+    accelerations(x[2], x[3], sc.c1, sc.c12, sc.c2, sc.s2, u[0], dx[2], dx[3]);
   }
 
   // After every Euler step: wrap angles once, clip velocities.
@@ -120,10 +130,50 @@ struct Acrobot {
         return true;
     return false;
   }
-  static bool collides(const State& x, const World& w) {
-    const double q1 = x[0] - kPi / 2, q12 = q1 + x[1];
-    return collides(
-        x, StepCache{std::cos(q1), std::sin(q1), std::cos(q12), std::sin(q12), 0.0, 0.0}, w);
+  static bool collides(const State& x, const World& w) { return collides(x, step_cache(x), w); }
+
+  // Lane kernel of the CEM rollouts (steer/cem.hpp): four states at once, x[d] holding
+  // component d of each, with StepCache's six values as the lane cache (system.hpp,
+  // HasLaneStepCache). The same IEEE operations in the same order as euler_step_valid<Acrobot>
+  // (accelerations, enforce_bounds, in_bounds, the links' segment_hits_rect), so every lane is
+  // bit-identical to the scalar step. Returns the lanes whose new state is valid.
+  static constexpr int kLaneCacheDim = 6;
+  static void lane_cache(const simd::f64x4* x, simd::f64x4* c) {
+    const auto t = angles_sincos(x[0], x[1]);
+    for (int i = 0; i < 6; ++i) c[i] = t[i];
+  }
+  static simd::mask4 step_valid_lanes(const simd::f64x4* x, const simd::f64x4* c,
+                                      const simd::f64x4* u, double dt, std::span<const Box> boxes,
+                                      simd::f64x4* next, simd::f64x4* c_next) {
+    using V = simd::f64x4;
+    V a1, a2;
+    accelerations(x[2], x[3], c[0], c[2], c[4], c[5], u[0], a1, a2);
+    next[0] = wrap_angle_once(x[0] + dt * x[2]);
+    next[1] = wrap_angle_once(x[1] + dt * x[3]);
+    next[2] = x[2] + dt * a1;
+    next[3] = x[3] + dt * a2;
+    for (int i : {2, 3})  // enforce_bounds' clip
+      next[i] =
+          simd::min(simd::max(next[i], simd::broadcast(kStateLo[i])), simd::broadcast(kStateHi[i]));
+    const simd::mask4 ok = simd::in_box(next, kStateLo, kStateHi);
+    lane_cache(next, c_next);
+    // collides(): the links from the base to the elbow and on to the tip.
+    constexpr double L = kLinkDrawLength;
+    const V ex = L * c_next[0], ey = L * c_next[1];
+    const V tx = ex + L * c_next[2], ty = ey + L * c_next[3], zero = simd::broadcast(0.0);
+    simd::mask4 hit{};
+    for (const Box& b : boxes)
+      hit |= segment_hits_rect_lanes(zero, zero, ex, ey, b) |
+             segment_hits_rect_lanes(ex, ey, tx, ty, b);
+    return ok & ~hit;
+  }
+  // Whether the links can touch box b: they stay within 2·L of the base at the origin whatever
+  // the state. The margin covers rounding.
+  static bool box_reachable(const State&, int, double, const Box& b) {
+    const double reach = 2 * kLinkDrawLength * (1 + 1e-9) + 1e-6;
+    for (int i = 0; i < 2; ++i)
+      if (b.lo[i] > reach || b.hi[i] < -reach) return false;
+    return true;
   }
 
   // Euclidean distance between the tips (velocities ignored). dx² + dy² (no hypot), as the

@@ -128,24 +128,9 @@ struct CartPole {
     lane_cache(next, c_next);
     // collides(): the pole from (x, H) to its free end, segment_hits_rect per box.
     const V x0 = next[0], ex = next[0] + L * c_next[0], ey = H - L * c_next[1];
-    const V dx = ex - x0, dy = ey - H;
+    const V y0 = simd::broadcast(H);
     simd::mask4 hit{};
-    for (const Box& b : boxes) {
-      const V p[4] = {-dx, dx, -dy, dy};
-      const V q[4] = {x0 - b.lo[0], b.hi[0] - x0, simd::broadcast(H - b.lo[1]),
-                      simd::broadcast(b.hi[1] - H)};
-      V t0 = simd::broadcast(0.0), t1 = simd::broadcast(1.0);
-      simd::mask4 inside = ~simd::mask4{};
-      for (int i = 0; i < 4; ++i) {
-        const simd::mask4 zero = p[i] == 0.0, neg = p[i] < 0.0, pos = ~zero & ~neg;
-        inside &= ~(zero & (q[i] < 0.0));
-        const V t = q[i] / p[i];
-        inside &= ~(neg & (t > t1)) & ~(pos & (t < t0));
-        t0 = simd::select(neg & (t > t0), t, t0);
-        t1 = simd::select(pos & (t < t1), t, t1);
-      }
-      hit |= inside;
-    }
+    for (const Box& b : boxes) hit |= segment_hits_rect_lanes(x0, y0, ex, ey, b);
     return ok & ~hit;
   }
   // Whether the pole can touch box b within `steps` steps from x: the cart moves at most

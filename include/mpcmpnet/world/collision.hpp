@@ -3,6 +3,7 @@
 // step of every planner.
 #include <cmath>
 
+#include "mpcmpnet/core/simd.hpp"
 #include "mpcmpnet/world/world.hpp"
 
 namespace mpcmpnet {
@@ -29,6 +30,28 @@ inline bool segment_hits_rect(double x0, double y0, double x1, double y1, const 
     }
   }
   return true;
+}
+
+// The same test for four segments at once (lane kernels): the same IEEE operations per lane, so
+// lane j is segment_hits_rect on lane j. A lane that fails one slab stays out (where the scalar
+// test returns early).
+inline simd::mask4 segment_hits_rect_lanes(simd::f64x4 x0, simd::f64x4 y0, simd::f64x4 x1,
+                                           simd::f64x4 y1, const Box& b) {
+  using V = simd::f64x4;
+  const V dx = x1 - x0, dy = y1 - y0;
+  const V p[4] = {-dx, dx, -dy, dy};
+  const V q[4] = {x0 - b.lo[0], b.hi[0] - x0, y0 - b.lo[1], b.hi[1] - y0};
+  V t0 = simd::broadcast(0.0), t1 = simd::broadcast(1.0);
+  simd::mask4 inside = ~simd::mask4{};
+  for (int i = 0; i < 4; ++i) {
+    const simd::mask4 zero = p[i] == 0.0, neg = p[i] < 0.0, pos = ~zero & ~neg;
+    inside &= ~(zero & (q[i] < 0.0));
+    const V t = q[i] / p[i];
+    inside &= ~(neg & (t > t1)) & ~(pos & (t < t0));
+    t0 = simd::select(neg & (t > t0), t, t0);
+    t1 = simd::select(pos & (t < t1), t, t1);
+  }
+  return inside;
 }
 
 inline bool segment_hits_any(double x0, double y0, double x1, double y1, const World& w) {
