@@ -174,12 +174,15 @@ TEST(NearestNeighborsQuadrotor, FindsTheSameRotationWithTheOppositeQuaternionSig
 }
 
 template <class S>
-void expect_sst_solves(const World& w, std::uint64_t problem_seed, std::int64_t iterations) {
+PlanResult expect_sst_solves(const World& w, std::uint64_t problem_seed, std::int64_t iterations,
+                             const SstSettings& s = {}) {
   const auto [start, goal] = reachable_problem<S>(w, problem_seed, 2.5);
   Termination t;
   t.time_limit_s = 120;
   t.max_iterations = iterations;
-  expect_verified_plan<S>(w, start, goal, solve_sst<S>(w, start, goal, t, 1), "sst");
+  PlanResult res = solve_sst<S>(w, start, goal, t, 1, s);
+  expect_verified_plan<S>(w, start, goal, res, "sst");
+  return res;
 }
 
 TYPED_TEST(SstTest, SolvesAnObstacleFreeProblemAndThePlanVerifies) {
@@ -390,13 +393,9 @@ TYPED_TEST(SstTest, GoalTestedAtEveryStepEndsTheEdgeInTheGoalAndThePlanVerifies)
   using S = TypeParam;
   const World w = generate_world(S::kName, 0);
   const auto [start, goal] = reachable_problem<S>(w, 4, 2.5);
-  Termination t;
-  t.time_limit_s = 120;
-  t.max_iterations = 300000;
   SstSettings s;
   s.goal_check_steps = true;
-  const PlanResult res = solve_sst<S>(w, start, goal, t, 1, s);
-  expect_verified_plan<S>(w, start, goal, res, "sst, goal at every step");
+  const PlanResult res = expect_sst_solves<S>(w, 4, 300000, s);
   ASSERT_FALSE(res.segments.empty());
   // Replay up to the last segment, then step through it.
   auto steps_of = [](const PlanSegment& g) {

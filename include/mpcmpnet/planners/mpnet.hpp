@@ -268,16 +268,8 @@ struct Search {
       Explored& b = batch_[k];
       b.parent = tree.best_near(b.sample);
       b.seg.end = tree.node(b.parent).x;
-      if (explore.goal_check_steps) {
-        bool reached = false;
-        const int n = propagate_until<S>(
-            b.seg.end, b.seg.control, b.seg.steps, world,
-            [&](const State& s) { return S::distance(s, goal) <= S::kGoalRadius; }, reached);
-        b.valid = n == b.seg.steps || reached;
-        b.seg.steps = n;
-      } else {
-        b.valid = propagate<S>(b.seg.end, b.seg.control, b.seg.steps, world) == b.seg.steps;
-      }
+      b.valid = propagate_sst_edge<S>(b.seg.end, b.seg.control, b.seg.steps, world, goal,
+                                      explore.goal_check_steps);
     });
     for (const auto& b : batch_) tree.pin(b.parent);
     for (const auto& b : batch_) {

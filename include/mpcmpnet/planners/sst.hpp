@@ -42,6 +42,23 @@ SstSettings resolve_sst_settings(SstSettings s) {
   return s;
 }
 
+// One SST edge from x: `steps` steps of control u. Returns whether it is valid: every step, or,
+// with goal_check_steps, every step up to the first state in the goal region, where the edge
+// then ends (`steps` shortened). x is the edge's end state.
+template <System S>
+inline bool propagate_sst_edge(typename S::State& x, const typename S::Control& u, int& steps,
+                               const World& world, const typename S::State& goal,
+                               bool goal_check_steps) {
+  if (!goal_check_steps) return propagate<S>(x, u, steps, world) == steps;
+  bool reached = false;
+  const int n = propagate_until<S>(
+      x, u, steps, world,
+      [&](const typename S::State& s) { return S::distance(s, goal) <= S::kGoalRadius; }, reached);
+  const bool valid = n == steps || reached;
+  steps = n;
+  return valid;
+}
+
 // Records a new best solution and decides whether the termination asks to stop now.
 inline bool record_solution(PlanResult& r, const Termination& term, double cost, double t,
                             std::int64_t iteration) {
@@ -87,16 +104,8 @@ PlanResult solve_sst(const World& world, const typename S::State& start,
     edge.control = sample_control<S>(rng);
     edge.steps = static_cast<int>(rng.uniform_int(settings.min_steps, settings.max_steps));
     State x = tree.node(parent).x;
-    if (settings.goal_check_steps) {
-      bool reached = false;
-      const int n = propagate_until<S>(
-          x, edge.control, edge.steps, world,
-          [&](const State& s) { return S::distance(s, goal) <= S::kGoalRadius; }, reached);
-      if (n < edge.steps && !reached) continue;
-      edge.steps = n;
-    } else if (propagate<S>(x, edge.control, edge.steps, world) < edge.steps) {
+    if (!propagate_sst_edge<S>(x, edge.control, edge.steps, world, goal, settings.goal_check_steps))
       continue;
-    }
     const double cost = tree.node(parent).cost + edge.steps * S::kDt;
     if (!(cost < best_cost)) continue;  // branch and bound
     edge.end = x;

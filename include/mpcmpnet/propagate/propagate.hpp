@@ -36,24 +36,9 @@ inline bool euler_step_valid(const typename S::State& x, const StepCache<S>& c,
     return !S::collides(next, w);
 }
 
-// Euler propagation calling visit(state) after every valid step (drawing, dense replay).
-template <System S, class Visit>
-inline int propagate_visit(typename S::State& x, typename S::Control u, int steps, const World& w,
-                           Visit&& visit, double dt = S::kDt) {
-  clip_control<S>(u);
-  StepCache<S> c = step_cache<S>(x), c_next{};
-  for (int k = 0; k < steps; ++k) {
-    typename S::State next;
-    if (!euler_step_valid<S>(x, c, u, dt, w, next, c_next)) return k;
-    x = next;
-    c = c_next;
-    visit(x);
-  }
-  return steps;
-}
-
 // Euler propagation that also stops, after a valid step, at the first state for which
-// stop(state) holds. Returns the number of valid steps; *stopped says whether stop() ended it.
+// stop(state) holds. Returns the number of valid steps; `stopped` says whether stop() ended it.
+// The one propagation loop: the functions below are this with a stop() that never holds.
 template <System S, class Stop>
 inline int propagate_until(typename S::State& x, typename S::Control u, int steps, const World& w,
                            Stop&& stop, bool& stopped, double dt = S::kDt) {
@@ -71,6 +56,20 @@ inline int propagate_until(typename S::State& x, typename S::Control u, int step
     }
   }
   return steps;
+}
+
+// Euler propagation calling visit(state) after every valid step (drawing, dense replay).
+template <System S, class Visit>
+inline int propagate_visit(typename S::State& x, typename S::Control u, int steps, const World& w,
+                           Visit&& visit, double dt = S::kDt) {
+  bool stopped = false;
+  return propagate_until<S>(
+      x, u, steps, w,
+      [&](const typename S::State& s) {
+        visit(s);
+        return false;
+      },
+      stopped, dt);
 }
 
 // Applies the (clipped) constant control u for up to `steps` steps from x, which the caller has

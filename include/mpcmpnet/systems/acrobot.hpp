@@ -152,9 +152,7 @@ struct Acrobot {
     next[1] = wrap_angle_once(x[1] + dt * x[3]);
     next[2] = x[2] + dt * a1;
     next[3] = x[3] + dt * a2;
-    for (int i : {2, 3})  // enforce_bounds' clip
-      next[i] =
-          simd::min(simd::max(next[i], simd::broadcast(kStateLo[i])), simd::broadcast(kStateHi[i]));
+    for (int i : {2, 3}) next[i] = clip(next[i], kStateLo[i], kStateHi[i]);  // enforce_bounds()
     const simd::mask4 ok = simd::in_box(next, kStateLo, kStateHi);
     lane_cache(next, c_next);
     // collides(): the links from the base to the elbow and on to the tip.

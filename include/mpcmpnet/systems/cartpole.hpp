@@ -120,9 +120,7 @@ struct CartPole {
     next[2] = x[2] + dt * w;
     next[3] = x[3] + dt * ((-m * L * c * f - (M + m) * m * g * L * s) / D);
     // enforce_bounds()
-    for (int i : {1, 3})
-      next[i] =
-          simd::min(simd::max(next[i], simd::broadcast(kStateLo[i])), simd::broadcast(kStateHi[i]));
+    for (int i : {1, 3}) next[i] = clip(next[i], kStateLo[i], kStateHi[i]);
     next[2] = wrap_angle_once(next[2]);
     const simd::mask4 ok = simd::in_box(next, kStateLo, kStateHi);
     lane_cache(next, c_next);

@@ -157,8 +157,7 @@ struct Quadrotor {
     const simd::mask4 nonzero = n > 0.0;
     for (int i = 3; i < 7; ++i)
       next[i] = simd::select(nonzero, next[i] / n, simd::broadcast(i == 6 ? 1.0 : 0.0));
-    for (int i = 7; i < 13; ++i)
-      next[i] = simd::min(simd::max(next[i], simd::broadcast(-1.0)), simd::broadcast(1.0));
+    for (int i = 7; i < 13; ++i) next[i] = clip(next[i], -1.0, 1.0);
     // in_bounds()
     simd::mask4 ok = simd::in_box(next, kStateLo, kStateHi);
     const V n2 = next[3] * next[3] + next[4] * next[4] + next[5] * next[5] + next[6] * next[6];
