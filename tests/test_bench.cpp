@@ -8,11 +8,16 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "mpcmpnet/bench/bench.hpp"
 #include "mpcmpnet/bench/suites.hpp"
 #include "mpcmpnet/core/error.hpp"
+#include "mpcmpnet/core/io.hpp"
+#include "mpcmpnet/data/pairs.hpp"
+#include "mpcmpnet/problems/problems.hpp"
+#include "mpcmpnet/world/generate.hpp"
 
 namespace mpcmpnet::bench {
 namespace {
@@ -376,6 +381,55 @@ TEST(Bench, OmplLogHasTheDocumentedStructure) {
     EXPECT_EQ(lines[i++], ".");
   }
   EXPECT_EQ(i, lines.size());
+}
+
+// --split keeps the dataset records a default `mpcmpnet train` holds out (validation) or learns
+// from (train): disjoint, together all of them, and only with --dataset.
+TEST(Bench, SplitSelectsTheTrainersValidationRecords) {
+  TempDir dir;
+  fs::create_directories(dir.path / "worlds");
+  fs::create_directories(dir.path / "data" / "records" / "train" / "w00");
+  write_file_atomic((dir.path / "data" / "config.json").string(), Json{{"system", "car"}}.dump());
+  const World w = generate_world("car", 0);
+  save_world((dir.path / "worlds" / "world_00.json").string(), w);
+  const auto problems = generate_problems(w, 60, kDefaultProblemSeed);
+  for (const auto& p : problems) {
+    const int id = 1000 + p.id;
+    const Json record = {{"problem", id},  {"start", p.start}, {"goal", p.goal}, {"cost", 5.0},
+                         {"solved", true}, {"role", "train"},  {"world", 0}};
+    char name[32];
+    std::snprintf(name, sizeof name, "p%05d.json", id);
+    write_file_atomic((dir.path / "data" / "records" / "train" / "w00" / name).string(),
+                      record.dump());
+  }
+  const auto ids = [&](const std::string& split) {
+    SuiteSpec spec;
+    spec.worlds_dirs = {(dir.path / "worlds").string()};
+    spec.world_ids = {0};
+    spec.datasets = {(dir.path / "data").string()};
+    spec.role = "train";
+    spec.split = split;
+    spec.planners = {"sst"};
+    spec.seeds = {1};
+    std::set<int> out;
+    for (const auto& t : build_suite(spec).tasks) out.insert(t.problem);
+    return out;
+  };
+  const std::set<int> all = ids("all"), val = ids("validation"), train = ids("train");
+  EXPECT_EQ(all.size(), 60u);
+  EXPECT_FALSE(val.empty());
+  EXPECT_FALSE(train.empty());
+  for (int id : all) EXPECT_NE(val.count(id), train.count(id)) << id;
+  for (int id : val) EXPECT_TRUE(is_validation_path(0, id, PairOptions{})) << id;
+  EXPECT_THROW(ids("test"), Error);
+  SuiteSpec no_dataset;
+  no_dataset.worlds_dirs = {(dir.path / "worlds").string()};
+  no_dataset.world_ids = {0};
+  no_dataset.problems_per_world = 2;
+  no_dataset.split = "validation";
+  no_dataset.planners = {"sst"};
+  no_dataset.seeds = {1};
+  EXPECT_THROW(build_suite(no_dataset), Error);
 }
 
 TEST(Bench, ParsesIdListsAndSeeds) {

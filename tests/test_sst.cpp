@@ -151,6 +151,49 @@ TYPED_TEST(SstTest, NearestNeighboursStayExactThroughCompactionAndRegrowth) {
   check();
 }
 
+// A bounded nearest query answered before a few insertions, then brought up to date with
+// nearest_within_update, equals the query asked after them — including ties, which the
+// duplicated states below make certain (the older id must win, as in a fresh query).
+TYPED_TEST(SstTest, NearestWithinUpdatedAfterInsertionsEqualsAFreshQuery) {
+  using S = TypeParam;
+  Rng r(17);
+  NearestNeighbors<S> nn;
+  std::vector<typename S::State> pts;
+  int next_id = 0;
+  const auto add = [&](const typename S::State& x) {
+    pts.push_back(x);
+    nn.insert(next_id++, x);
+  };
+  for (int i = 0; i < 1500; ++i) add(S::sample_state(r));
+  for (int round = 0; round < 200; ++round) {
+    const auto x = S::sample_state(r);
+    double d_before = 0;
+    nn.nearest(x, &d_before);
+    const double radius = round % 4 == 0 ? 0.5 * d_before : 1.5 * d_before;
+    double before_d = 0;
+    const int before = nn.nearest_within(x, radius, &before_d);
+    const int first_new = next_id;
+    for (int k = 0; k < 1 + round % 8; ++k) {
+      // New points next to x, one an exact copy of an existing point, and some in the
+      // buffer's absorption (the index rebuilds a level every 32 insertions).
+      auto y = S::sample_state(r);
+      if (k % 3 == 0) y = pts[r.uniform_int(0, static_cast<std::int64_t>(pts.size()) - 1)];
+      if (k % 3 == 1) {
+        y = x;
+        y[0] += r.uniform(-0.3, 0.3) * d_before;
+        S::project(y);
+      }
+      add(y);
+    }
+    double fresh_d = 0, updated_d = 0;
+    const int fresh = nn.nearest_within(x, radius, &fresh_d);
+    const int updated =
+        nn.nearest_within_update(x, radius, before, before_d, first_new, &updated_d);
+    ASSERT_EQ(updated, fresh) << "round " << round;
+    EXPECT_EQ(updated_d, fresh_d);
+  }
+}
+
 // q and −q are one rotation: a stored state is found from a query with the opposite sign, at
 // distance 0, and radius queries see it once.
 TEST(NearestNeighborsQuadrotor, FindsTheSameRotationWithTheOppositeQuaternionSign) {

@@ -24,7 +24,8 @@ namespace fs = std::filesystem;
 
 struct BenchCli {
   std::vector<std::string> worlds, datasets, params;
-  std::string world_ids = "0-9", planners = "sst", seeds = "1", role = "test", out, suite, systems;
+  std::string world_ids = "0-9", planners = "sst", seeds = "1", role = "test", split = "all", out,
+              suite, systems;
   int problems_per_world = 0, jobs = 2, save_plans = 0;
   double time_limit = 10.0, reference_factor = 0.0;
   bool anytime = false, stop_at_reference = false, in_process = false, quiet = false;
@@ -284,6 +285,10 @@ void register_bench(CLI::App& app) {
       ->delimiter(',');
   c->add_option("--role", o.role, "dataset role whose records are the problems")
       ->capture_default_str();
+  c->add_option("--split", o.split,
+                "with --dataset: all, or only the records `mpcmpnet train` holds out for "
+                "validation (validation) or learns from (train), by its default split")
+      ->capture_default_str();
   c->add_option("--planners", o.planners,
                 "comma-separated planner names (with --suite: a subset of its planners)")
       ->capture_default_str();
@@ -318,8 +323,8 @@ void register_bench(CLI::App& app) {
     if (o.save_plans < 0) fail("--save-plans", "must not be negative");
     if (!o.suite.empty()) {
       for (const char* flag :
-           {"--worlds", "--world-ids", "--problems-per-world", "--dataset", "--role", "--seeds",
-            "--anytime", "--reference-factor", "--stop-at-reference", "--params"})
+           {"--worlds", "--world-ids", "--problems-per-world", "--dataset", "--role", "--split",
+            "--seeds", "--anytime", "--reference-factor", "--stop-at-reference", "--params"})
         if (c->count(flag)) fail(flag, std::string("not used with --suite (the suite fixes it)"));
       if (o.out.empty()) o.out = "results/" + o.suite;
       run_suite(o, c);
@@ -334,6 +339,7 @@ void register_bench(CLI::App& app) {
     spec.problems_per_world = o.problems_per_world;
     spec.datasets = o.datasets;
     spec.role = o.role;
+    spec.split = o.split;
     for (const auto& name : split_names(o.planners)) {
       check_planner_name(name);
       spec.planners.push_back(name);

@@ -28,6 +28,7 @@
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/progress.hpp"
 #include "mpcmpnet/core/timer.hpp"
+#include "mpcmpnet/data/pairs.hpp"
 #include "mpcmpnet/problems/problems.hpp"
 
 namespace mpcmpnet::bench {
@@ -297,6 +298,7 @@ Json make_config(const SuiteSpec& spec, const std::map<std::string, std::string>
   cond["problems"] = spec.datasets.empty()
                          ? Json("generated, problem seed " + std::to_string(kDefaultProblemSeed))
                          : Json("dataset role " + spec.role);
+  if (spec.split != "all") cond["split"] = spec.split;  // absent for "all": old folders resume
   cond["worlds"] = worlds_by_system;
   cond["datasets"] = datasets_by_system;
   Json params = Json::object();
@@ -347,6 +349,9 @@ Json merge_config(const Json& stored, const Json& now, const std::string& where)
 Suite build_suite(const SuiteSpec& spec) {
   if (spec.worlds_dirs.empty()) fail("--worlds", "give at least one worlds folder");
   if (spec.world_ids.empty()) fail("--world-ids", "no worlds selected");
+  if (spec.split != "all" && spec.split != "train" && spec.split != "validation")
+    fail("--split", "must be all, train or validation (got '" + spec.split + "')");
+  if (spec.split != "all" && spec.datasets.empty()) fail("--split", "needs --dataset");
   if (spec.planners.empty()) fail("--planners", "no planners");
   if (spec.seeds.empty()) fail("--seeds", "no seeds");
   if (!(spec.time_limit_s > 0)) fail("--time-limit", "must be positive");
@@ -391,6 +396,13 @@ Suite build_suite(const SuiteSpec& spec) {
         // State dimension from the generator: the first generated problem has the right size.
         const std::size_t dim = generate_problems(*wp, 1, kDefaultProblemSeed).at(0).start.size();
         auto probs = dataset_problems(it->second, spec.role, wid, dim);
+        if (spec.split != "all") {
+          const PairOptions split_options;  // the trainer's default split (seed, val_fraction)
+          const bool want_validation = spec.split == "validation";
+          std::erase_if(probs, [&](const RefProblem& rp) {
+            return is_validation_path(wid, rp.p.id, split_options) != want_validation;
+          });
+        }
         if (spec.problems_per_world > 0 && static_cast<int>(probs.size()) > spec.problems_per_world)
           probs.resize(spec.problems_per_world);
         for (auto& rp : probs) items.push_back({wp, std::move(rp.p), rp.reference});

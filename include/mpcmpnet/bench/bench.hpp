@@ -90,6 +90,10 @@ struct SuiteSpec {
   int problems_per_world = 0;  // generated problems 0..N−1 (seed 1); with datasets: cap (0 = all)
   std::vector<std::string> datasets;  // data/<system> folders (one per system) or empty
   std::string role = "test";          // dataset records role
+  // Dataset records: "all", or only those a default `mpcmpnet train` holds out for validation
+  // ("validation", is_validation_path with the default PairOptions) or trains on ("train").
+  // Model selection on training-role problems that no candidate model learned from.
+  std::string split = "all";
   std::vector<std::string> planners;
   std::vector<std::uint64_t> seeds;
   double time_limit_s = 10;

@@ -90,6 +90,29 @@ class NearestNeighbors {
     return r.best_id;
   }
 
+  // A nearest_within(x, radius) answer (`id`, `distance`; id −1 = none within radius) brought
+  // up to date with the ids ≥ first_new_id, when those are the only changes to the set since it
+  // was computed: the answer nearest_within would give now. A linear scan of the new ids, for a
+  // query run in parallel before a few serial insertions (SstTree::add_if_better).
+  int nearest_within_update(const State& x, double radius, int id, double distance,
+                            int first_new_id, double* updated_distance = nullptr) const {
+    const double best = id >= 0 ? distance : radius;
+    NearestResult r{this, &x, best, inflate(best), id};
+    if (first_new_id < static_cast<int>(slot_of_id_.size())) {
+      std::array<double, kDim> e;
+      S::embed(x, e.data());
+      for (int i = std::max(first_new_id, 0); i < static_cast<int>(slot_of_id_.size()); ++i) {
+        const int slot = slot_of_id_[i];
+        if (slot < 0) continue;
+        double d2 = 0;
+        for (int k = 0; k < kDim; ++k) d2 += (points_[slot][k] - e[k]) * (points_[slot][k] - e[k]);
+        if (d2 <= r.worstDist()) r.addPoint(d2, static_cast<std::size_t>(slot));
+      }
+    }
+    if (updated_distance) *updated_distance = r.best_d;
+    return r.best_id;
+  }
+
   // SST's BestNear in one traversal: among live states within radius the one of least key(id)
   // (ties: smallest id); when none is within radius, the nearest (ties: smallest id). Same
   // answer as within() followed by nearest(), whose second traversal it saves.

@@ -110,6 +110,13 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
       m.batch = 8;
       m.cem.n_sample = 8;
     }
+    // One segment and two CEM iterations per edge (SPEC table: Tree 4 segments, Path 2; 3
+    // iterations). Session 12, on the validation split of the training problems (`bench --role
+    // train --split validation`, problems no model learned from; docs/PLANNERS.md): Tree, 602
+    // runs, 0.235 s → 0.152 s to the first solution, cost 1.08 → 0.72 × the expert's; Path, 301
+    // runs, 0.630 s → 0.528 s, 1.09 → 0.89 ×.
+    m.cem.n_t = 1;
+    m.cem.max_it = 2;
     m.delta_near = path ? 0.5 : 0.1;
     m.delta_drain = path ? 0.3 : 0.05;
     m.goal_bias = 0.05;
@@ -202,6 +209,7 @@ struct Search {
     EdgeSegment<S> seg;  // seg.end: the propagated state
     int parent = -1;
     bool valid = false;
+    typename SstTree<S>::WitnessQuery witness;  // of seg.end, when valid
   };
   std::vector<Explored> batch_;  // explore_batch's
 
@@ -234,7 +242,11 @@ struct Search {
   }
 
   int accept(int parent, const State& x, double cost, std::int64_t it, bool& stop) {
-    const int id = tree.add_if_better(parent, x, cost, edge);
+    return accept(parent, x, cost, it, stop, tree.find_witness(x));
+  }
+  int accept(int parent, const State& x, double cost, std::int64_t it, bool& stop,
+             const typename SstTree<S>::WitnessQuery& witness) {
+    const int id = tree.add_if_better(parent, x, cost, edge, witness);
     if (id >= 0 && S::distance(x, goal) <= S::kGoalRadius) {
       best_cost = cost;
       result.segments = to_plan_segments<S>(tree.path_to(id), S::kDt);
@@ -270,6 +282,9 @@ struct Search {
       b.seg.end = tree.node(b.parent).x;
       b.valid = propagate_sst_edge<S>(b.seg.end, b.seg.control, b.seg.steps, world, goal,
                                       explore.goal_check_steps);
+      // The witness search too, unless branch and bound will drop the edge anyway.
+      if (b.valid && tree.node(b.parent).cost + b.seg.steps * S::kDt < best_cost)
+        b.witness = tree.find_witness(b.seg.end);
     });
     for (const auto& b : batch_) tree.pin(b.parent);
     for (const auto& b : batch_) {
@@ -278,7 +293,7 @@ struct Search {
       const double cost = tree.node(b.parent).cost + b.seg.steps * S::kDt;
       if (!(cost < best_cost)) continue;
       edge.assign(1, b.seg);
-      accept(b.parent, b.seg.end, cost, it, stop);
+      accept(b.parent, b.seg.end, cost, it, stop, b.witness);
     }
     for (const auto& b : batch_) tree.unpin(b.parent);
   }

@@ -77,12 +77,34 @@ class SstTree {
     delta_drain_ = delta_drain;
   }
 
+  // The witness search of add_if_better (the nearest witness within δ_drain), run ahead of it:
+  // read-only, so the queries of a batch run on the pool while the tree is not changed, and
+  // add_if_better then only scans the witnesses created since.
+  struct WitnessQuery {
+    int witness = -1;  // −1: none within δ_drain
+    double distance = 0;
+    int witness_count = 0;  // witnesses when the query ran
+  };
+  WitnessQuery find_witness(const State& x) const {
+    WitnessQuery q;
+    q.witness_count = static_cast<int>(representative_.size());
+    q.witness = witnesses_.nearest_within(x, delta_drain_, &q.distance);
+    return q;
+  }
+
   // SST's witness competition for a new state reached from `parent` through `edge`, ending in
   // x at `cost`. Returns the new node's id, or −1 when the witness's representative is
   // at least as cheap (the state is then discarded).
   int add_if_better(int parent, const State& x, double cost, std::span<const Segment> edge) {
+    return add_if_better(parent, x, cost, edge, find_witness(x));
+  }
+
+  // The same with the witness search run earlier (find_witness, same radii): the same result.
+  int add_if_better(int parent, const State& x, double cost, std::span<const Segment> edge,
+                    const WitnessQuery& query) {
     // Only a witness within δ_drain matters, so the search is bounded by it.
-    int witness = witnesses_.nearest_within(x, delta_drain_);
+    int witness = witnesses_.nearest_within_update(x, delta_drain_, query.witness, query.distance,
+                                                   query.witness_count);
     int peer = -1;
     if (witness < 0) {
       witness = static_cast<int>(representative_.size());
