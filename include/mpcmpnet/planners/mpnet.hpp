@@ -109,14 +109,14 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
       // Tuned on a CPU (docs/PLANNERS.md; SPEC table: NP 128, 32 samples).
       m.batch = 8;
       m.cem.n_sample = 8;
+      // One segment and two CEM iterations per edge (SPEC table: 4 segments, 3 iterations).
+      // Session 12, 602 runs on the validation split of the training problems (`bench --role
+      // train --split validation`, problems no model learned from; docs/PLANNERS.md): 0.235 s →
+      // 0.152 s to the first solution, cost 1.08 → 0.72 × the expert's. (Path: 0.630 → 0.528 s
+      // there, but 2 of 273 paper-suite problems then never left a dead end; kept at 2 / 3.)
+      m.cem.n_t = 1;
+      m.cem.max_it = 2;
     }
-    // One segment and two CEM iterations per edge (SPEC table: Tree 4 segments, Path 2; 3
-    // iterations). Session 12, on the validation split of the training problems (`bench --role
-    // train --split validation`, problems no model learned from; docs/PLANNERS.md): Tree, 602
-    // runs, 0.235 s → 0.152 s to the first solution, cost 1.08 → 0.72 × the expert's; Path, 301
-    // runs, 0.630 s → 0.528 s, 1.09 → 0.89 ×.
-    m.cem.n_t = 1;
-    m.cem.max_it = 2;
     m.delta_near = path ? 0.5 : 0.1;
     m.delta_drain = path ? 0.3 : 0.05;
     m.goal_bias = 0.05;
