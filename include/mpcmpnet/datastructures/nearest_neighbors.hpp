@@ -104,8 +104,7 @@ class NearestNeighbors {
       for (int i = std::max(first_new_id, 0); i < static_cast<int>(slot_of_id_.size()); ++i) {
         const int slot = slot_of_id_[i];
         if (slot < 0) continue;
-        double d2 = 0;
-        for (int k = 0; k < kDim; ++k) d2 += (points_[slot][k] - e[k]) * (points_[slot][k] - e[k]);
+        const double d2 = embedded_d2(static_cast<std::size_t>(slot), e);
         if (d2 <= r.worstDist()) r.addPoint(d2, static_cast<std::size_t>(slot));
       }
     }
@@ -189,10 +188,17 @@ class NearestNeighbors {
     }
     for (std::size_t slot = built_; slot < points_.size(); ++slot) {
       if (ids_[slot] < 0) continue;
-      double d2 = 0;
-      for (int k = 0; k < kDim; ++k) d2 += (points_[slot][k] - e[k]) * (points_[slot][k] - e[k]);
+      const double d2 = embedded_d2(slot, e);
       if (d2 <= r.worstDist()) r.addPoint(d2, slot);
     }
+  }
+
+  // Squared embedded distance of a slot's point to e, summed in nanoflann's L2 order so a
+  // linear scan rounds like the trees.
+  double embedded_d2(std::size_t slot, const std::array<double, kDim>& e) const {
+    double d2 = 0;
+    for (int k = 0; k < kDim; ++k) d2 += (points_[slot][k] - e[k]) * (points_[slot][k] - e[k]);
+    return d2;
   }
 
   // Squared embedded radius for a true radius, slightly inflated so floating-point rounding
