@@ -241,12 +241,11 @@ struct Search {
     return accept(parent, e.end_state, cost, it, stop);
   }
 
-  int accept(int parent, const State& x, double cost, std::int64_t it, bool& stop) {
-    return accept(parent, x, cost, it, stop, tree.find_witness(x));
-  }
+  // `witness`: the witness search already run for x (stage 3's batches), else null.
   int accept(int parent, const State& x, double cost, std::int64_t it, bool& stop,
-             const typename SstTree<S>::WitnessQuery& witness) {
-    const int id = tree.add_if_better(parent, x, cost, edge, witness);
+             const typename SstTree<S>::WitnessQuery* witness = nullptr) {
+    const int id = witness ? tree.add_if_better(parent, x, cost, edge, *witness)
+                           : tree.add_if_better(parent, x, cost, edge);
     if (id >= 0 && S::distance(x, goal) <= S::kGoalRadius) {
       best_cost = cost;
       result.segments = to_plan_segments<S>(tree.path_to(id), S::kDt);
@@ -293,7 +292,7 @@ struct Search {
       const double cost = tree.node(b.parent).cost + b.seg.steps * S::kDt;
       if (!(cost < best_cost)) continue;
       edge.assign(1, b.seg);
-      accept(b.parent, b.seg.end, cost, it, stop, b.witness);
+      accept(b.parent, b.seg.end, cost, it, stop, &b.witness);
     }
     for (const auto& b : batch_) tree.unpin(b.parent);
   }

@@ -96,43 +96,16 @@ class SstTree {
   // x at `cost`. Returns the new node's id, or −1 when the witness's representative is
   // at least as cheap (the state is then discarded).
   int add_if_better(int parent, const State& x, double cost, std::span<const Segment> edge) {
-    return add_if_better(parent, x, cost, edge, find_witness(x));
+    // Only a witness within δ_drain matters, so the search is bounded by it.
+    return compete(witnesses_.nearest_within(x, delta_drain_), parent, x, cost, edge);
   }
 
   // The same with the witness search run earlier (find_witness, same radii): the same result.
   int add_if_better(int parent, const State& x, double cost, std::span<const Segment> edge,
                     const WitnessQuery& query) {
-    // Only a witness within δ_drain matters, so the search is bounded by it.
-    int witness = witnesses_.nearest_within_update(x, delta_drain_, query.witness, query.distance,
-                                                   query.witness_count);
-    int peer = -1;
-    if (witness < 0) {
-      witness = static_cast<int>(representative_.size());
-      witnesses_.insert(witness, x);
-      representative_.push_back(-1);
-    } else {
-      peer = representative_[witness];
-      if (peer >= 0 && !(cost < nodes_[peer].cost)) return -1;
-    }
-    const int id = static_cast<int>(nodes_.size());
-    Node n;
-    n.x = x;
-    n.parent = parent;
-    n.cost = cost;
-    n.edge_begin = static_cast<int>(segments_.size());
-    n.edge_count = static_cast<int>(edge.size());
-    segments_.insert(segments_.end(), edge.begin(), edge.end());
-    nodes_.push_back(n);
-    ++nodes_[parent].children;
-    ++alive_count_;
-    active_.insert(id, x);
-    representative_[witness] = id;
-    if (peer >= 0 && prune_displaced_) {
-      nodes_[peer].active = false;
-      active_.remove(peer);
-      prune_from(peer);
-    }
-    return id;
+    return compete(witnesses_.nearest_within_update(x, delta_drain_, query.witness, query.distance,
+                                                    query.witness_count),
+                   parent, x, cost, edge);
   }
 
   void pin(int id) { ++nodes_[id].pins; }
@@ -164,6 +137,38 @@ class SstTree {
   double dt() const { return dt_; }
 
  private:
+  // add_if_better once the nearest witness within δ_drain is known (−1: none).
+  int compete(int witness, int parent, const State& x, double cost, std::span<const Segment> edge) {
+    int peer = -1;
+    if (witness < 0) {
+      witness = static_cast<int>(representative_.size());
+      witnesses_.insert(witness, x);
+      representative_.push_back(-1);
+    } else {
+      peer = representative_[witness];
+      if (peer >= 0 && !(cost < nodes_[peer].cost)) return -1;
+    }
+    const int id = static_cast<int>(nodes_.size());
+    Node n;
+    n.x = x;
+    n.parent = parent;
+    n.cost = cost;
+    n.edge_begin = static_cast<int>(segments_.size());
+    n.edge_count = static_cast<int>(edge.size());
+    segments_.insert(segments_.end(), edge.begin(), edge.end());
+    nodes_.push_back(n);
+    ++nodes_[parent].children;
+    ++alive_count_;
+    active_.insert(id, x);
+    representative_[witness] = id;
+    if (peer >= 0 && prune_displaced_) {
+      nodes_[peer].active = false;
+      active_.remove(peer);
+      prune_from(peer);
+    }
+    return id;
+  }
+
   // Removes inactive, unpinned leaves from `id` towards the root.
   void prune_from(int id) {
     while (id > 0) {
