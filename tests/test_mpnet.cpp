@@ -101,6 +101,46 @@ TYPED_TEST(MpnetTest, StagewiseExplorationSolvesWhenTheGeneratorIsUseless) {
                           "mpnet-tree, shrinking radii");
 }
 
+// A stage 3 whose radii cover the whole state space never grows: every new state falls in the
+// root's witness cell, and the root (cost 0) is cheaper. Shrinking the radii after a stretch of
+// batches that added nothing (explore_shrink_stalled) lets the tree out, and it solves.
+TYPED_TEST(MpnetTest, StalledExplorationShrinksItsRadiiAndSolves) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  const auto [a, b] = reachable_problem<S>(w, 5);
+  UselessSampler<S> g;
+  Termination t;
+  t.time_limit_s = 120;
+  t.max_iterations = 3000;
+  auto ts = mpnet_defaults<S>(SteerMode::Tree);
+  ts.batch = 8;
+  ts.threads = 1;
+  ts.stage1_iterations = 5;
+  ts.stage2_iterations = 10;
+  ts.delta_near = 1000;
+  ts.delta_drain = 1000;
+  ts.explore_shrink_every = 0;
+  ts.explore_shrink_stalled = 0;
+  const PlanResult stuck = solve_mpnet_tree<S>(w, a, b, g, t, 1, ts);
+  EXPECT_FALSE(stuck.solved);
+  EXPECT_EQ(stuck.tree_size, 1);
+  EXPECT_EQ(stuck.iterations, t.max_iterations);
+  ts.explore_shrink_stalled = 20;
+  t.max_iterations = 50000;
+  expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts),
+                          "mpnet-tree, radii shrunk when stalled");
+  auto ps = mpnet_defaults<S>(SteerMode::Path);
+  ps.stage1_iterations = 20;
+  ps.stage2_iterations = 40;
+  ps.delta_near = 1000;
+  ps.delta_drain = 1000;
+  ps.explore_shrink_every = 0;
+  ps.explore_shrink_stalled = 20;
+  ps.threads = 1;
+  expect_verified_plan<S>(w, a, b, solve_mpnet_path<S>(w, a, b, g, t, 1, ps),
+                          "mpnet-path, radii shrunk when stalled");
+}
+
 // Greedy parents: the first greedy_parents pairs of every learned batch start from the active
 // node nearest the goal, so no other parent of the batch is nearer; the plan still verifies.
 TYPED_TEST(MpnetTest, TreeGreedyParentsAreTheNodeNearestTheGoal) {

@@ -60,6 +60,11 @@ struct MpnetSettings {
   // explore_shrink, so a tree that SST's pruning keeps too sparse for a narrow passage becomes
   // RRT-like over time (0 = fixed radii).
   std::int64_t explore_shrink_every = 0;
+  // Stage 3: when this many iterations in a row (batches, as above) add no node to the tree,
+  // both radii shrink by explore_shrink too (0 = never). With fixed radii a tree boxed in next
+  // to an obstacle, whose every new state falls in a witness cell held by a cheaper node, never
+  // grows again; shrinking its cells lets it out (docs/PLANNERS.md, session 13).
+  std::int64_t explore_shrink_stalled = 0;
   double explore_shrink = 0.5;
   // Steering threads (0 = all cores): Tree, the pairs of a batch; Path, the rollouts of its one
   // steer. Results do not depend on it.
@@ -144,6 +149,10 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
   // SST itself keeps the paper's end-state test). Session 11, acrobot Tree on 50 seen test
   // problems: 0.166 → 0.139 s, cost 2.04 → 1.93 × the expert's (docs/PLANNERS.md).
   m.exploration.goal_check_steps = true;
+  // A tree that stage 3 cannot grow shrinks its cells (session 13: with one CEM segment the
+  // car's MP-Path left world 8 problem 1 with 8 nodes for 8.2 million stage-3 iterations; after
+  // 1 000 batches without a new node it solves it in 1.1 s; docs/PLANNERS.md).
+  m.explore_shrink_stalled = 1000;
   m.stage1_iterations = path ? 3000 : 300;
   m.stage2_iterations = path ? 6000 : 600;
   if constexpr (std::is_same_v<S, Acrobot>) {
@@ -212,6 +221,7 @@ struct Search {
     typename SstTree<S>::WitnessQuery witness;  // of seg.end, when valid
   };
   std::vector<Explored> batch_;  // explore_batch's
+  std::int64_t grew_at_ = -1;    // stage 3: the last iteration that added a node
 
   Search(const World& w, const State& start, const State& g, const Termination& t,
          const MpnetSettings& s, std::uint64_t seed)
@@ -254,11 +264,19 @@ struct Search {
     return id;
   }
 
-  // Called once per stage-3 iteration: the SST*-style radius schedule.
+  // Called once per stage-3 iteration: the SST*-style radius schedule, and the shrink of a
+  // stalled tree (no node added in explore_shrink_stalled iterations).
   void explore_schedule(std::int64_t it) {
     const std::int64_t every = settings.explore_shrink_every;
     const std::int64_t k = it - settings.stage2_iterations;
-    if (every > 0 && k > 0 && k % every == 0)
+    bool shrink = every > 0 && k > 0 && k % every == 0;
+    if (grew_at_ < 0) grew_at_ = it;
+    const std::int64_t stalled = settings.explore_shrink_stalled;
+    if (stalled > 0 && it - grew_at_ >= stalled) {
+      shrink = true;
+      grew_at_ = it;  // the next shrink after another stalled stretch
+    }
+    if (shrink)
       tree.set_radii(tree.delta_near() * settings.explore_shrink,
                      tree.delta_drain() * settings.explore_shrink);
   }
@@ -292,7 +310,7 @@ struct Search {
       const double cost = tree.node(b.parent).cost + b.seg.steps * S::kDt;
       if (!(cost < best_cost)) continue;
       edge.assign(1, b.seg);
-      accept(b.parent, b.seg.end, cost, it, stop, &b.witness);
+      if (accept(b.parent, b.seg.end, cost, it, stop, &b.witness) >= 0) grew_at_ = it;
     }
     for (const auto& b : batch_) tree.unpin(b.parent);
   }
