@@ -95,6 +95,44 @@ TEST(Pairs, GeneratorIntervalAndRawNodes) {
   EXPECT_EQ(r.g_target[3], p.states[6]);
 }
 
+// G's goal augmentation: each state's pair again with later waypoints (not the path's end) as
+// goals, the target unchanged; the D pairs do not move.
+TEST(Pairs, GeneratorGoalAugmentation) {
+  const World w = car_world();
+  const ExpertPath p = straight_car_path(w);
+  PairOptions o = exact_options();
+  o.generator_interval = 0.4;  // waypoints 0, 0.4, 0.8, 1.2, 1.5: 4 pairs
+  PairSet plain;
+  append_path_pairs("car", p, w, o, 1, plain);
+  ASSERT_EQ(plain.generator_size(), 4u);
+  o.generator_goals_per_state = 2;
+  PairSet aug;
+  append_path_pairs("car", p, w, o, 1, aug);
+  // Later waypoints other than the end: 3, 2, 1 and 0 for the four states, at most 2 each.
+  ASSERT_EQ(aug.generator_size(), 4u + 2 + 2 + 1);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(aug.g_state[i * 3], plain.g_state[i * 3]);
+    EXPECT_EQ(aug.g_goal[i * 3], plain.g_goal[i * 3]);
+  }
+  const double xs[5] = {0, 0.4, 0.8, 1.2, 1.5};
+  for (std::size_t i = 4; i < aug.generator_size(); ++i) {
+    const double x = aug.g_state[i * 3], g = aug.g_goal[i * 3], t = aug.g_target[i * 3];
+    int k = -1;
+    for (int j = 0; j < 4; ++j)
+      if (std::abs(x - xs[j]) < 1e-9) k = j;
+    ASSERT_GE(k, 0) << "state " << x;
+    EXPECT_NEAR(t, xs[k + 1], 1e-9);  // the expert's next state
+    EXPECT_GE(g, t - 1e-9);           // a waypoint after the state, up to the target itself
+    EXPECT_LT(g, 1.5 - 1e-9);         // not the end: the plain pair has it
+  }
+  EXPECT_EQ(aug.d_state, plain.d_state);  // D pairs unchanged
+  EXPECT_EQ(aug.d_goal, plain.d_goal);
+  EXPECT_EQ(aug.d_label, plain.d_label);
+  o.generator_goals_per_state = -1;
+  EXPECT_THROW(resolve_pair_options("car", o), Error);
+  EXPECT_EQ(PairOptions::from_json(Json{{"generator_goals_per_state", 3}}, "t").generator_goals_per_state, 3);
+}
+
 TEST(Pairs, DiscriminatorLabelsWithGoalAugmentation) {
   const World w = car_world();
   const ExpertPath p = straight_car_path(w);

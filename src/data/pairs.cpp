@@ -136,6 +136,7 @@ Json PairOptions::to_json() const {
   return Json{{"generator_interval", generator_interval},
               {"discriminator_interval", discriminator_interval},
               {"goals_per_state", goals_per_state},
+              {"generator_goals_per_state", generator_goals_per_state},
               {"collision_samples_per_path", collision_samples_per_path},
               {"unreachable_samples_per_path", unreachable_samples_per_path},
               {"penalty_time", penalty_time},
@@ -156,6 +157,8 @@ PairOptions PairOptions::from_json(const Json& j, const std::string& where) {
         o.discriminator_interval = it->get<double>();
       else if (k == "goals_per_state")
         o.goals_per_state = it->get<int>();
+      else if (k == "generator_goals_per_state")
+        o.generator_goals_per_state = it->get<int>();
       else if (k == "collision_samples_per_path")
         o.collision_samples_per_path = it->get<int>();
       else if (k == "unreachable_samples_per_path")
@@ -190,6 +193,7 @@ PairOptions resolve_pair_options(const std::string& system, PairOptions o) {
                                             : 3.0;
   if (o.val_fraction < 0 || o.val_fraction >= 1) fail("val_fraction", "must be in [0, 1)");
   if (o.goals_per_state < 0) fail("goals_per_state", "must be >= 0");
+  if (o.generator_goals_per_state < 0) fail("generator_goals_per_state", "must be >= 0");
   return o;
 }
 
@@ -220,6 +224,25 @@ template <System S>
 void push(std::vector<double>& v, typename S::State x) {
   canonicalize<S>(x);
   v.insert(v.end(), x.begin(), x.end());
+}
+
+// Calls use(j) for `n` distinct indices j drawn from [first, end) (all of them, in order, when
+// n is 0 or the range has at most n): partial Fisher–Yates, so each draw is one uniform_int.
+template <class Use>
+void pick_later(Rng& rng, std::size_t first, std::size_t end, int n, Use&& use) {
+  if (first >= end) return;
+  if (n == 0 || end - first <= static_cast<std::size_t>(n)) {
+    for (std::size_t j = first; j < end; ++j) use(j);
+    return;
+  }
+  std::vector<std::size_t> js;
+  for (std::size_t j = first; j < end; ++j) js.push_back(j);
+  for (int c = 0; c < n; ++c) {
+    const auto r =
+        static_cast<std::size_t>(rng.uniform_int(c, static_cast<std::int64_t>(js.size()) - 1));
+    std::swap(js[static_cast<std::size_t>(c)], js[r]);
+    use(js[static_cast<std::size_t>(c)]);
+  }
 }
 
 struct Waypoint {
@@ -287,6 +310,19 @@ void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::
     push<S>(out.g_target, dense[gi[k + 1]]);
     out.g_world.push_back(p.world);
   }
+  // Goal augmentation: a sub-path of a near-optimal path is near-optimal, so the expert's next
+  // state is also its next state towards any later waypoint (its own stream of draws, so the D
+  // pairs below do not depend on it).
+  if (o.generator_goals_per_state > 0) {
+    Rng grng(derive_seed(rng_seed, {0x47}));
+    for (std::size_t k = 0; k + 2 < gi.size(); ++k)
+      pick_later(grng, k + 1, gi.size() - 1, o.generator_goals_per_state, [&](std::size_t j) {
+        push<S>(out.g_state, dense[gi[k]]);
+        push<S>(out.g_goal, dense[gi[j]]);
+        push<S>(out.g_target, dense[gi[k + 1]]);
+        out.g_world.push_back(p.world);
+      });
+  }
 
   // Discriminator pairs with goal augmentation.
   Rng rng(rng_seed);
@@ -303,25 +339,10 @@ void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::
     const double ti = static_cast<double>(di[i]) * S::kDt;
     add_d(dense[di[i]], goal, total - ti, PairKind::kPath);
     // Later waypoints j in (i, m-1) as goals.
-    const std::size_t nlater = m - 2 - i;
-    if (nlater == 0) continue;
-    if (o.goals_per_state == 0 || nlater <= static_cast<std::size_t>(o.goals_per_state)) {
-      for (std::size_t j = i + 1; j + 1 < m; ++j)
-        add_d(dense[di[i]], dense[di[j]], static_cast<double>(di[j] - di[i]) * S::kDt,
-              PairKind::kAugmented);
-    } else {
-      // Partial Fisher–Yates: goals_per_state distinct later waypoints.
-      std::vector<std::size_t> js;
-      for (std::size_t j = i + 1; j + 1 < m; ++j) js.push_back(j);
-      for (int c = 0; c < o.goals_per_state; ++c) {
-        const auto r =
-            static_cast<std::size_t>(rng.uniform_int(c, static_cast<std::int64_t>(js.size()) - 1));
-        std::swap(js[static_cast<std::size_t>(c)], js[r]);
-        const std::size_t j = js[static_cast<std::size_t>(c)];
-        add_d(dense[di[i]], dense[di[j]], static_cast<double>(di[j] - di[i]) * S::kDt,
-              PairKind::kAugmented);
-      }
-    }
+    pick_later(rng, i + 1, m - 1, o.goals_per_state, [&](std::size_t j) {
+      add_d(dense[di[i]], dense[di[j]], static_cast<double>(di[j] - di[i]) * S::kDt,
+            PairKind::kAugmented);
+    });
   }
   add_d(goal, goal, 0.0, PairKind::kPath);  // at the goal: time-to-go 0
 
@@ -389,9 +410,11 @@ TrainingPairs make_training_pairs(const ExpertDataset& d, const PairOptions& opt
     const bool val = is_validation_path(p.world, p.problem, o);
     const std::uint64_t seed = derive_seed(
         o.seed, {static_cast<std::uint64_t>(p.world), static_cast<std::uint64_t>(p.problem), 77});
+    PairOptions po = o;
+    if (val) po.generator_goals_per_state = 0;  // G's validation loss stays comparable
     PairSet tmp;
     try {
-      append_path_pairs(d.system, p, d.worlds.at(p.world), o, seed, tmp);
+      append_path_pairs(d.system, p, d.worlds.at(p.world), po, seed, tmp);
     } catch (const Error& e) {
       std::fprintf(stderr, "mpcmpnet: warning: skipping a path: %s\n", e.what());
       ++t.skipped_paths;

@@ -52,6 +52,10 @@ struct PairOptions {
   double generator_interval = -1;      // s; < 0: system default (cartpole 0.4, car 1.0, else 0 = raw)
   double discriminator_interval = -1;  // s; < 0: system default (0.2; quadrotor 0.1)
   int goals_per_state = 8;             // augmented goals per D state (0 = all later waypoints)
+  // Augmented goals per G state (0 = none): the same pair (state → next state) with a later
+  // waypoint of the path as the goal. Training paths only: validation pairs stay unaugmented,
+  // so G's validation loss is comparable across settings.
+  int generator_goals_per_state = 0;
   int collision_samples_per_path = 2;
   int unreachable_samples_per_path = 1;
   double penalty_time = -1;            // s; < 0: 2 × the largest training path cost

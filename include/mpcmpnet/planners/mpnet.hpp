@@ -137,12 +137,18 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
       m.cem.max_it = 3;
     } else {
       m.batch = 16;
-      m.cem.n_sample = 16;
       // greedy_parents 2: 0.54 s → 0.42 s on 40 runs, but 1.08 → 1.19 × the expert cost; kept 0.
+      // Session 13, the 252 validation problems (`bench --role train --split validation`;
+      // docs/PLANNERS.md): one segment of 8 samples and two CEM iterations, and the goal as
+      // one target in five (SPEC table: 2 segments, 32 samples, 3 iterations; goal bias 0.02),
+      // 0.102 → 0.053 s to the first solution at 0.95 → 1.03 × the expert's cost.
+      m.cem.n_sample = 8;
+      m.cem.n_t = 1;
+      m.cem.max_it = 2;
     }
     m.delta_near = 0.1;
     m.delta_drain = path ? 0.0 : 0.01;
-    m.goal_bias = path ? 0.0 : 0.02;
+    m.goal_bias = path ? 0.0 : 0.2;
     m.restart_after = 100;
   }
   // Stage 3 tests the goal after every step of its propagations (SstSettings::goal_check_steps;
