@@ -70,6 +70,8 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const EvaluateOption
   // Only the generator pairs are used: no penalty samples (they do not change the G pairs).
   pair_options.collision_samples_per_path = 0;
   pair_options.unreachable_samples_per_path = 0;
+  // The expert's next state towards the path's own goal only, as the planners ask it.
+  pair_options.generator_goals_per_state = 0;
   if (pair_options.penalty_time < 0) pair_options.penalty_time = 1;  // resolve needs a value
   // G's sample for (x, goal), projected into the state bounds as the planners do.
   auto propose = [&](const State& x, const State& goal) {
