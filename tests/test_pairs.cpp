@@ -130,7 +130,9 @@ TEST(Pairs, GeneratorGoalAugmentation) {
   EXPECT_EQ(aug.d_label, plain.d_label);
   o.generator_goals_per_state = -1;
   EXPECT_THROW(resolve_pair_options("car", o), Error);
-  EXPECT_EQ(PairOptions::from_json(Json{{"generator_goals_per_state", 3}}, "t").generator_goals_per_state, 3);
+  EXPECT_EQ(
+      PairOptions::from_json(Json{{"generator_goals_per_state", 3}}, "t").generator_goals_per_state,
+      3);
 }
 
 TEST(Pairs, DiscriminatorLabelsWithGoalAugmentation) {

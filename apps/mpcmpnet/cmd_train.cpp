@@ -57,6 +57,7 @@ void register_train(CLI::App& app) {
       const std::uint64_t seed = o.pairs.seed;
       o.pairs = PairOptions::from_json(pj, "--pairs");
       if (!pj.contains("seed")) o.pairs.seed = seed;
+      resolve_pair_options(o.system, o.pairs);  // bad options fail before the data loads
     }
     o.progress = !quiet;
     o.command_line = joined_args;

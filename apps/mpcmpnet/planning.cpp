@@ -141,8 +141,7 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
     fail("--params",
          "explore_shrink must be in (0, 1] (got " + std::to_string(m.explore_shrink) + ")");
   if (m.explore_shrink_every < 0) fail("--params", "explore_shrink_every must be at least 0");
-  if (m.explore_shrink_stalled < 0)
-    fail("--params", "explore_shrink_stalled must be at least 0");
+  if (m.explore_shrink_stalled < 0) fail("--params", "explore_shrink_stalled must be at least 0");
   if (m.explore_batch < 1) fail("--params", "explore_batch must be at least 1");
   return m;
 }
