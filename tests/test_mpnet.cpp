@@ -50,6 +50,23 @@ class UselessSampler : public LearnedSampler<S> {
   bool has_discriminator() const override { return false; }
 };
 
+// Defaults with learned stages so short that stage 3 does the work (a useless generator); the
+// Tree one query at a time in batches of 8.
+template <class S>
+MpnetSettings short_learned_stages(SteerMode mode) {
+  auto m = mpnet_defaults<S>(mode);
+  if (mode == SteerMode::Path) {
+    m.stage1_iterations = 20;
+    m.stage2_iterations = 40;
+  } else {
+    m.batch = 8;
+    m.threads = 1;
+    m.stage1_iterations = 5;
+    m.stage2_iterations = 10;
+  }
+  return m;
+}
+
 }  // namespace
 
 template <class S>
@@ -84,15 +101,9 @@ TYPED_TEST(MpnetTest, StagewiseExplorationSolvesWhenTheGeneratorIsUseless) {
   Termination t;
   t.time_limit_s = 120;
   t.max_iterations = 400000;
-  auto ps = mpnet_defaults<S>(SteerMode::Path);
-  ps.stage1_iterations = 20;
-  ps.stage2_iterations = 40;
+  const auto ps = short_learned_stages<S>(SteerMode::Path);
   expect_verified_plan<S>(w, a, b, solve_mpnet_path<S>(w, a, b, g, t, 1, ps), "mpnet-path");
-  auto ts = mpnet_defaults<S>(SteerMode::Tree);
-  ts.batch = 8;
-  ts.threads = 1;
-  ts.stage1_iterations = 5;
-  ts.stage2_iterations = 10;
+  auto ts = short_learned_stages<S>(SteerMode::Tree);
   t.max_iterations = 50000;
   expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts), "mpnet-tree");
   // With the SST*-style radius schedule in stage 3 (the cart-pole Tree's default).
@@ -112,11 +123,7 @@ TYPED_TEST(MpnetTest, StalledExplorationShrinksItsRadiiAndSolves) {
   Termination t;
   t.time_limit_s = 120;
   t.max_iterations = 3000;
-  auto ts = mpnet_defaults<S>(SteerMode::Tree);
-  ts.batch = 8;
-  ts.threads = 1;
-  ts.stage1_iterations = 5;
-  ts.stage2_iterations = 10;
+  auto ts = short_learned_stages<S>(SteerMode::Tree);
   ts.delta_near = 1000;
   ts.delta_drain = 1000;
   ts.explore_shrink_every = 0;
@@ -129,9 +136,7 @@ TYPED_TEST(MpnetTest, StalledExplorationShrinksItsRadiiAndSolves) {
   t.max_iterations = 50000;
   expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts),
                           "mpnet-tree, radii shrunk when stalled");
-  auto ps = mpnet_defaults<S>(SteerMode::Path);
-  ps.stage1_iterations = 20;
-  ps.stage2_iterations = 40;
+  auto ps = short_learned_stages<S>(SteerMode::Path);
   ps.delta_near = 1000;
   ps.delta_drain = 1000;
   ps.explore_shrink_every = 0;

@@ -224,6 +224,7 @@ struct Search {
     EdgeSegment<S> seg;  // seg.end: the propagated state
     int parent = -1;
     bool valid = false;
+    double cost = 0;  // the parent's cost plus the edge's duration, when valid
     typename SstTree<S>::WitnessQuery witness;  // of seg.end, when valid
   };
   std::vector<Explored> batch_;  // explore_batch's
@@ -305,18 +306,17 @@ struct Search {
       b.seg.end = tree.node(b.parent).x;
       b.valid = propagate_sst_edge<S>(b.seg.end, b.seg.control, b.seg.steps, world, goal,
                                       explore.goal_check_steps);
+      if (!b.valid) return;
+      b.cost = tree.node(b.parent).cost + b.seg.steps * S::kDt;
       // The witness search too, unless branch and bound will drop the edge anyway.
-      if (b.valid && tree.node(b.parent).cost + b.seg.steps * S::kDt < best_cost)
-        b.witness = tree.find_witness(b.seg.end);
+      if (b.cost < best_cost) b.witness = tree.find_witness(b.seg.end);
     });
     for (const auto& b : batch_) tree.pin(b.parent);
     for (const auto& b : batch_) {
       if (stop) break;
-      if (!b.valid) continue;
-      const double cost = tree.node(b.parent).cost + b.seg.steps * S::kDt;
-      if (!(cost < best_cost)) continue;
+      if (!b.valid || !(b.cost < best_cost)) continue;
       edge.assign(1, b.seg);
-      if (accept(b.parent, b.seg.end, cost, it, stop, &b.witness) >= 0) grew_at_ = it;
+      if (accept(b.parent, b.seg.end, b.cost, it, stop, &b.witness) >= 0) grew_at_ = it;
     }
     for (const auto& b : batch_) tree.unpin(b.parent);
   }
