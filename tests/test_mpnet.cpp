@@ -91,6 +91,14 @@ TYPED_TEST(MpnetTest, BothPlannersSolveWithAGoalDirectedSampler) {
   ts.threads = 2;
   t.max_iterations = 2000;
   expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts), "mpnet-tree");
+  // Learned edges ended where they enter the goal region.
+  ps.steer_goal_check_steps = ts.steer_goal_check_steps = true;
+  t.max_iterations = 20000;
+  expect_verified_plan<S>(w, a, b, solve_mpnet_path<S>(w, a, b, g, t, 1, ps),
+                          "mpnet-path, steer_goal_check_steps");
+  t.max_iterations = 2000;
+  expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts),
+                          "mpnet-tree, steer_goal_check_steps");
 }
 
 TYPED_TEST(MpnetTest, StagewiseExplorationSolvesWhenTheGeneratorIsUseless) {
@@ -144,6 +152,75 @@ TYPED_TEST(MpnetTest, StalledExplorationShrinksItsRadiiAndSolves) {
   ps.threads = 1;
   expect_verified_plan<S>(w, a, b, solve_mpnet_path<S>(w, a, b, g, t, 1, ps),
                           "mpnet-path, radii shrunk when stalled");
+}
+
+// A steered edge that passes through the goal region is cut at its first state there
+// (steer_goal_check_steps); an edge that does not pass through it gives no cut.
+TYPED_TEST(MpnetTest, EdgesThroughTheGoalRegionEndThere) {
+  using S = TypeParam;
+  using State = typename S::State;
+  const World w = generate_world(S::kName, 0);
+  const auto [a, b] = reachable_problem<S>(w, 3);
+  (void)b;
+  // A valid edge from a of segments of SST's longest duration, ending outside a's goal region
+  // (the car needs several), and every state along it.
+  Rng r(7);
+  SteerEdge<S> e;
+  std::vector<State> along;
+  for (int tries = 0;; ++tries) {
+    ASSERT_LT(tries, 10000) << "no valid edge found";
+    e.segments.clear();
+    along.clear();
+    State x = a;
+    bool ok = true;
+    while (ok && e.segments.size() < 20 &&
+           (along.empty() || S::distance(a, along.back()) <= S::kGoalRadius)) {
+      SteerSegment<S> seg;
+      seg.control = sample_control<S>(r);
+      seg.steps = S::kSstMaxSteps;
+      seg.duration = seg.steps * S::kDt;
+      ok = propagate_visit<S>(x, seg.control, seg.steps, w,
+                              [&](const State& y) { along.push_back(y); }) == seg.steps;
+      seg.state = x;
+      e.segments.push_back(seg);
+    }
+    if (ok && S::distance(a, along.back()) > S::kGoalRadius) break;
+  }
+  e.start = a;
+  e.end_state = e.segments.back().state;
+  e.valid = true;
+
+  // The goal: the last state, so the first state within its region is the edge's new end.
+  const State goal = along.back();
+  std::size_t first = 0;
+  while (S::distance(along[first], goal) > S::kGoalRadius) ++first;
+  SteerEdge<S> cut;
+  ASSERT_TRUE(mpnet_detail::end_edge_at_goal<S>(e, goal, cut));
+  int steps = 0;
+  State x = a;
+  for (const auto& seg : cut.segments) {
+    EXPECT_EQ(propagate<S>(x, seg.control, seg.steps, w), seg.steps);
+    EXPECT_EQ(x, seg.state);
+    EXPECT_DOUBLE_EQ(seg.duration, seg.steps * S::kDt);
+    steps += seg.steps;
+  }
+  EXPECT_EQ(x, cut.end_state);
+  EXPECT_EQ(static_cast<std::size_t>(steps), first + 1);
+  EXPECT_EQ(cut.end_state, along[first]);
+  EXPECT_LE(S::distance(cut.end_state, goal), S::kGoalRadius);
+
+  // A goal no state of the edge comes near: no cut.
+  int tries = 0;
+  State far{};
+  for (bool near = true; near;) {
+    ASSERT_LT(++tries, 10000) << "no far goal found";
+    far = S::sample_state(r);
+    near = false;
+    for (const State& y : along) near = near || S::distance(y, far) <= S::kGoalRadius;
+  }
+  SteerEdge<S> untouched;
+  EXPECT_FALSE(mpnet_detail::end_edge_at_goal<S>(e, far, untouched));
+  EXPECT_TRUE(untouched.segments.empty());
 }
 
 // Greedy parents: the first greedy_parents pairs of every learned batch start from the active

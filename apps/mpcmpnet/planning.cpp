@@ -127,6 +127,7 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
   r.read("explore_shrink_stalled", m.explore_shrink_stalled);
   r.read("explore_batch", m.explore_batch);
   r.read("goal_check_steps", m.exploration.goal_check_steps);
+  r.read("steer_goal_check_steps", m.steer_goal_check_steps);
   r.read("threads", m.threads);
   r.read("n_sample", m.cem.n_sample);
   r.read("n_elite", m.cem.n_elite);

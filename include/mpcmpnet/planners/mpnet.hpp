@@ -53,6 +53,12 @@ struct MpnetSettings {
   std::int64_t stage2_iterations = 0;  // random shooting towards G targets while it ≤ N2
   int shooting_rollouts = 32;          // rollouts per random-shooting steer
   SstSettings exploration;             // stage 3: SST-like random controls
+  // Stages 1 and 2: an edge that passes through the goal region is first offered ended at its
+  // first state there (as stage 3's goal_check_steps). CEM minimises the distance to its target
+  // at the edge's end only, and a target near the goal can lie beyond the goal region. Off by
+  // default: on the validation split, paths 0.4–3 % cheaper, iterations 6–8 % dearer
+  // (docs/PLANNERS.md, session 14).
+  bool steer_goal_check_steps = false;
   // Path: stage-3 SST iterations per batch, run on the pool (one iteration count each batch, as
   // the Tree's NP). The Tree explores `batch` per batch.
   int explore_batch = 8;
@@ -196,6 +202,40 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
 
 namespace mpnet_detail {
 
+// If the valid edge e passes through the goal region, `cut` becomes e ended at its first state
+// there and the result is true; otherwise cut is left alone. The edge is valid, so its
+// segments are stepped again without the validity checks (euler_step gives the same states as
+// the steering's propagation).
+template <System S>
+bool end_edge_at_goal(const SteerEdge<S>& e, const typename S::State& goal, SteerEdge<S>& cut) {
+  if (!e.valid) return false;
+  auto in_goal = [&](const typename S::State& y) {
+    if constexpr (requires { S::distance_within(y, goal, S::kGoalRadius); })
+      return S::distance_within(y, goal, S::kGoalRadius) <= S::kGoalRadius;
+    else
+      return S::distance(y, goal) <= S::kGoalRadius;
+  };
+  typename S::State x = e.start;
+  for (std::size_t k = 0; k < e.segments.size(); ++k) {
+    typename S::Control u = e.segments[k].control;
+    clip_control<S>(u);  // as propagate<S> does
+    for (int n = 1; n <= e.segments[k].steps; ++n) {
+      euler_step<S>(x, u, S::kDt);
+      if (!in_goal(x)) continue;
+      cut = e;  // reuses cut's storage
+      cut.segments.resize(k + 1);
+      SteerSegment<S>& seg = cut.segments[k];
+      seg.steps = n;
+      seg.duration = n * S::kDt;
+      seg.state = x;
+      cut.end_state = x;
+      return true;
+    }
+    x = e.segments[k].state;
+  }
+  return false;
+}
+
 enum class Stage { Cem, Shooting, Explore };
 
 inline Stage stage_of(std::int64_t it, const MpnetSettings& s) {
@@ -218,6 +258,7 @@ struct Search {
   Stopwatch clock;
   double best_cost = std::numeric_limits<double>::infinity();
   std::vector<EdgeSegment<S>> edge;
+  SteerEdge<S> cut_;  // offer_through_goal's
   SstSettings explore;
   struct Explored {
     State sample;
@@ -256,6 +297,17 @@ struct Search {
     edge.clear();
     for (const auto& s : e.segments) edge.push_back({s.control, s.steps, s.state});
     return accept(parent, e.end_state, cost, it, stop);
+  }
+
+  // offer(), but an edge that passes through the goal region is first offered ended at its
+  // first state there (steer_goal_check_steps). If SST's witness rule rejects that state (a
+  // cheaper node just outside the region holds its cell), the whole edge is offered.
+  int offer_through_goal(int parent, const SteerEdge<S>& e, std::int64_t it, bool& stop) {
+    if (settings.steer_goal_check_steps && end_edge_at_goal<S>(e, goal, cut_)) {
+      const int id = offer(parent, cut_, it, stop);
+      if (id >= 0) return id;
+    }
+    return offer(parent, e, it, stop);
   }
 
   // `witness`: the witness search already run for x (stage 3's batches), else null.
@@ -394,7 +446,7 @@ PlanResult solve_mpnet_path(const World& world, const typename S::State& start,
     else
       random_shooting<S>(world, search.tree.node(parent).x, target, s.cem, s.shooting_rollouts,
                          search.rng, scratch, e, pool);
-    const int id = search.offer(parent, e, it, stop);
+    const int id = search.offer_through_goal(parent, e, it, stop);
     if (id < 0) {
       jump();
       continue;
@@ -455,7 +507,7 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
     else
       steer.shoot(world, from, targets, s.cem, s.shooting_rollouts, steer_seed, edges);
     for (int p : parents) search.tree.pin(p);
-    for (int i = 0; i < np && !stop; ++i) search.offer(parents[i], edges[i], it, stop);
+    for (int i = 0; i < np && !stop; ++i) search.offer_through_goal(parents[i], edges[i], it, stop);
     for (int p : parents) search.tree.unpin(p);
   }
   return search.finish(it);
