@@ -255,6 +255,37 @@ TYPED_TEST(MpnetTest, TreeGreedyParentsAreTheNodeNearestTheGoal) {
   EXPECT_EQ(g.violations, 0);
 }
 
+// goal_bias_nearest: goal-biased Tree pairs start from the node nearest the goal. With every
+// pair goal-biased and a useless generator, the learned stage alone (no stage 3) descends from
+// the tree's front towards a goal 1.5 goal radii away and solves, except on the acrobot, whose
+// swing-up needs motions away from the goal first; with stage 3 after it, every system solves.
+// The plans verify.
+TYPED_TEST(MpnetTest, TreeGoalBiasedPairsFromTheNodeNearestTheGoalSolve) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  const auto [a, b] = reachable_problem<S>(w, 5, 1.5);
+  UselessSampler<S> g;
+  Termination t;
+  t.time_limit_s = 60;
+  t.max_iterations = 3000;
+  auto ts = mpnet_defaults<S>(SteerMode::Tree);
+  ts.batch = 4;
+  ts.threads = 1;
+  ts.goal_bias = 1.0;
+  ts.goal_bias_nearest = true;
+  if constexpr (!std::is_same_v<S, Acrobot>) {
+    auto cem_only = ts;
+    cem_only.stage1_iterations = cem_only.stage2_iterations = t.max_iterations;
+    expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, cem_only),
+                            "mpnet-tree, goal_bias_nearest, CEM only");
+  }
+  ts.stage1_iterations = 50;
+  ts.stage2_iterations = 100;
+  t.max_iterations = 0;
+  expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts),
+                          "mpnet-tree, goal_bias_nearest");
+}
+
 // Both planners steer on their threads (Tree: the pairs of a batch; Path: the rollouts of its
 // steer): the same run with 1 and 2 threads gives the same tree and plan.
 TYPED_TEST(MpnetTest, ResultsDoNotDependOnThreadCount) {

@@ -119,6 +119,7 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
   r.read("restart_after", m.restart_after);
   r.read("batch", m.batch);
   r.read("greedy_parents", m.greedy_parents);
+  r.read("goal_bias_nearest", m.goal_bias_nearest);
   r.read("stage1_iterations", m.stage1_iterations);
   r.read("stage2_iterations", m.stage2_iterations);
   r.read("shooting_rollouts", m.shooting_rollouts);

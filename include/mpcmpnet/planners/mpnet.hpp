@@ -48,6 +48,10 @@ struct MpnetSettings {
   // Tree: how many of the NP parents per batch are the active node nearest the goal (greedy,
   // like MPNetPath's chain) instead of BestNear of a random state (paper Alg. 3: none).
   int greedy_parents = 0;
+  // Tree: a pair whose target is the goal (goal_bias) starts from the active node nearest the
+  // goal instead of BestNear of a random state. Steering at a goal across the world seldom gets
+  // there; from the tree's front it can (docs/PLANNERS.md, session 14).
+  bool goal_bias_nearest = false;
   // Stage-wise exploration (iteration counts; Tree iterations are batches).
   std::int64_t stage1_iterations = 0;  // CEM towards G targets while it ≤ N1
   std::int64_t stage2_iterations = 0;  // random shooting towards G targets while it ≤ N2
@@ -151,6 +155,10 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
       m.cem.n_sample = 8;
       m.cem.n_t = 1;
       m.cem.max_it = 2;
+      // Session 14, the same 252 problems, seeds 1 and 2: goal-biased pairs from the node
+      // nearest the goal, 0.049 → 0.039 s and 0.058 → 0.045 s, 32.6 → 26.6 and 32.7 → 27.2
+      // batches, cost 1.03 → 0.97 and 1.02 → 0.99 × the expert's.
+      m.goal_bias_nearest = true;
     }
     m.delta_near = 0.1;
     m.delta_drain = path ? 0.0 : 0.01;
@@ -493,14 +501,21 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
       continue;
     }
     const int greedy = std::min(np, s.greedy_parents);
-    const int nearest_goal = greedy > 0 ? search.tree.nearest_active(goal) : -1;
+    const int nearest_goal =
+        greedy > 0 || s.goal_bias_nearest ? search.tree.nearest_active(goal) : -1;
     for (int i = 0; i < np; ++i) {
       parents[i] = i < greedy ? nearest_goal : search.tree.best_near(S::sample_state(search.rng));
       from[i] = search.tree.node(parents[i]).x;
     }
     sampler.sample(from, goal, targets, search.rng.next());
     for (int i = 0; i < np; ++i)
-      if (search.rng.uniform01() < s.goal_bias) targets[i] = goal;
+      if (search.rng.uniform01() < s.goal_bias) {
+        targets[i] = goal;
+        if (s.goal_bias_nearest) {
+          parents[i] = nearest_goal;
+          from[i] = search.tree.node(nearest_goal).x;
+        }
+      }
     const std::uint64_t steer_seed = search.rng.next();
     if (stage == Stage::Cem)
       steer.cem(world, from, targets, s.cem, steer_seed, edges);
