@@ -60,7 +60,7 @@ struct MpnetSettings {
   // Stages 1 and 2: an edge that passes through the goal region is first offered ended at its
   // first state there (as stage 3's goal_check_steps). CEM minimises the distance to its target
   // at the edge's end only, and a target near the goal can lie beyond the goal region. Off by
-  // default: on the validation split, paths 0.4–3 % cheaper, iterations 6–8 % dearer
+  // default: on the validation split, paths 0.3–3 % cheaper, each batch 6–8 % slower
   // (docs/PLANNERS.md, session 14).
   bool steer_goal_check_steps = false;
   // Path: stage-3 SST iterations per batch, run on the pool (one iteration count each batch, as
