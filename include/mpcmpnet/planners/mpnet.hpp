@@ -217,19 +217,13 @@ namespace mpnet_detail {
 template <System S>
 bool end_edge_at_goal(const SteerEdge<S>& e, const typename S::State& goal, SteerEdge<S>& cut) {
   if (!e.valid) return false;
-  auto in_goal = [&](const typename S::State& y) {
-    if constexpr (requires { S::distance_within(y, goal, S::kGoalRadius); })
-      return S::distance_within(y, goal, S::kGoalRadius) <= S::kGoalRadius;
-    else
-      return S::distance(y, goal) <= S::kGoalRadius;
-  };
   typename S::State x = e.start;
   for (std::size_t k = 0; k < e.segments.size(); ++k) {
     typename S::Control u = e.segments[k].control;
     clip_control<S>(u);  // as propagate<S> does
     for (int n = 1; n <= e.segments[k].steps; ++n) {
       euler_step<S>(x, u, S::kDt);
-      if (!in_goal(x)) continue;
+      if (!in_goal_region<S>(x, goal)) continue;
       cut = e;  // reuses cut's storage
       cut.segments.resize(k + 1);
       SteerSegment<S>& seg = cut.segments[k];
@@ -323,7 +317,7 @@ struct Search {
              const typename SstTree<S>::WitnessQuery* witness = nullptr) {
     const int id = witness ? tree.add_if_better(parent, x, cost, edge, *witness)
                            : tree.add_if_better(parent, x, cost, edge);
-    if (id >= 0 && S::distance(x, goal) <= S::kGoalRadius) {
+    if (id >= 0 && in_goal_region<S>(x, goal)) {
       best_cost = cost;
       result.segments = to_plan_segments<S>(tree.path_to(id), S::kDt);
       if (record_solution(result, term, cost, clock.seconds(), it)) stop = true;
@@ -409,7 +403,7 @@ PlanResult solve_mpnet_path(const World& world, const typename S::State& start,
   if (!s.use_discriminator || !sampler.has_discriminator()) s.generator_samples = 1;
   s.generator_samples = std::max(1, s.generator_samples);
   Search<S> search(world, start, goal, term, s, seed);
-  if (S::distance(start, goal) <= S::kGoalRadius) {
+  if (in_goal_region<S>(start, goal)) {
     record_solution(search.result, term, 0.0, search.clock.seconds(), 0);
     return search.finish(0);
   }
@@ -484,7 +478,7 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
   }
   BatchSteer<S> steer(*pool);
   Search<S> search(world, start, goal, term, s, seed);
-  if (S::distance(start, goal) <= S::kGoalRadius) {
+  if (in_goal_region<S>(start, goal)) {
     record_solution(search.result, term, 0.0, search.clock.seconds(), 0);
     return search.finish(0);
   }

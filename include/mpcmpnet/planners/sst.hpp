@@ -52,8 +52,8 @@ inline bool propagate_sst_edge(typename S::State& x, const typename S::Control& 
   if (!goal_check_steps) return propagate<S>(x, u, steps, world) == steps;
   bool reached = false;
   const int n = propagate_until<S>(
-      x, u, steps, world,
-      [&](const typename S::State& s) { return S::distance(s, goal) <= S::kGoalRadius; }, reached);
+      x, u, steps, world, [&](const typename S::State& s) { return in_goal_region<S>(s, goal); },
+      reached);
   const bool valid = n == steps || reached;
   steps = n;
   return valid;
@@ -85,7 +85,7 @@ PlanResult solve_sst(const World& world, const typename S::State& start,
   SstTree<S> tree(settings.delta_near, settings.delta_drain, S::kDt);
   tree.set_prune_displaced(settings.prune_displaced);
   tree.reset(start);
-  if (S::distance(start, goal) <= S::kGoalRadius) {  // already there: the empty plan
+  if (in_goal_region<S>(start, goal)) {  // already there: the empty plan
     record_solution(result, term, 0.0, clock.seconds(), 0);
     result.time_s = clock.seconds();
     result.tree_size = 1;
@@ -111,7 +111,7 @@ PlanResult solve_sst(const World& world, const typename S::State& start,
     edge.end = x;
     const int id = tree.add_if_better(parent, x, cost, std::span<const EdgeSegment<S>>(&edge, 1));
     if (id < 0) continue;
-    if (S::distance(x, goal) <= S::kGoalRadius) {
+    if (in_goal_region<S>(x, goal)) {
       best_cost = cost;
       const auto path = tree.path_to(id);
       result.segments = to_plan_segments<S>(path, S::kDt);

@@ -38,6 +38,17 @@ inline bool is_valid(const typename S::State& x, const World& w) {
   return S::in_bounds(x) && !S::collides(x, w);
 }
 
+// Whether x is in the goal region: S::distance(x, goal) ≤ S::kGoalRadius. A system with
+// distance_within(a, b, bound) (the same value when ≤ bound) answers it without the terms it
+// need not compute.
+template <System S>
+inline bool in_goal_region(const typename S::State& x, const typename S::State& goal) {
+  if constexpr (requires { S::distance_within(x, goal, S::kGoalRadius); })
+    return S::distance_within(x, goal, S::kGoalRadius) <= S::kGoalRadius;
+  else
+    return S::distance(x, goal) <= S::kGoalRadius;
+}
+
 // Optional: the per-state values that a system's dynamics and its collision check share (the
 // sines and cosines of its angles), as `StepCache step_cache(x)` with
 // `derivative(x, cache, u, dx)` and `collides(x, cache, w)`. Propagation then computes them once
