@@ -131,6 +131,14 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
       // there, but 2 of 273 paper-suite problems then never left a dead end; kept at 2 / 3.)
       m.cem.n_t = 1;
       m.cem.max_it = 2;
+    } else {
+      // Path: one segment, two iterations, 8 samples (SPEC table: 2 segments, 3 iterations,
+      // 32 samples). Session 15, the 301 validation problems (docs/PLANNERS.md): 0.511 s →
+      // 0.237 s to the first solution, cost 1.09 → 0.87 × the expert's. Session 13's
+      // explore_shrink_stalled gets it out of the dead ends that kept session 12 at 2 / 3.
+      m.cem.n_sample = 8;
+      m.cem.n_t = 1;
+      m.cem.max_it = 2;
     }
     m.delta_near = path ? 0.5 : 0.1;
     m.delta_drain = path ? 0.3 : 0.05;
