@@ -96,6 +96,11 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
       m.batch = 4;
       m.cem.n_sample = 8;
       m.cem.n_t = 2;
+    } else {
+      // Path: 32 samples (SPEC table: 64). Session 15, the 325 validation problems, seeds 1 / 2
+      // (docs/PLANNERS.md): 0.307 → 0.244 s and 0.279 → 0.252 s, cost 1.74 → 1.74 and
+      // 1.71 → 1.71 × the expert's; 16 samples were as fast but 3 % dearer.
+      m.cem.n_sample = 32;
     }
     // Path: SST's radii (SPEC §4; the table's 0.4 / 0.2) with 1000 / 2000 learned iterations
     // (now 500 / 1000, below): 3.07 s → 1.54 s on 20 test problems at the same cost
