@@ -156,10 +156,7 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     // Quadrotor, tuned on a CPU on 20 test problems (docs/PLANNERS.md): Tree NP 16 + 16 samples
     // was 3.5x faster than the SPEC's NP 128 + 32; Path 16 samples, 3 iterations, 1.4x.
     if (path) {
-      // 12 samples: session 15, the 252 validation problems, seeds 1 / 2, against 16: 0.056 →
-      // 0.039 s and 0.062 → 0.044 s, cost 0.80 → 0.84 and 0.82 → 0.84 × the expert's (8
-      // samples: 0.041 / 0.034 s at 0.96 / 1.02 ×; docs/PLANNERS.md).
-      m.cem.n_sample = 12;
+      m.cem.n_sample = 16;
       m.cem.max_it = 3;
     } else {
       m.batch = 16;
