@@ -132,15 +132,15 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
       // One segment and two CEM iterations per edge (SPEC table: 4 segments, 3 iterations).
       // Session 12, 602 runs on the validation split of the training problems (`bench --role
       // train --split validation`, problems no model learned from; docs/PLANNERS.md): 0.235 s →
-      // 0.152 s to the first solution, cost 1.08 → 0.72 × the expert's. (Path: 0.630 → 0.528 s
-      // there, but 2 of 273 paper-suite problems then never left a dead end; kept at 2 / 3.)
+      // 0.152 s to the first solution, cost 1.08 → 0.72 × the expert's.
       m.cem.n_t = 1;
       m.cem.max_it = 2;
     } else {
       // Path: one segment, two iterations, 8 samples (SPEC table: 2 segments, 3 iterations,
       // 32 samples). Session 15, the 301 validation problems (docs/PLANNERS.md): 0.511 s →
-      // 0.237 s to the first solution, cost 1.09 → 0.87 × the expert's. Session 13's
-      // explore_shrink_stalled gets it out of the dead ends that kept session 12 at 2 / 3.
+      // 0.237 s to the first solution, cost 1.09 → 0.87 × the expert's. Session 12 kept 2 / 3
+      // because with one segment 2 of 273 paper-suite problems never left a dead end; session
+      // 13's explore_shrink_stalled gets it out of them.
       m.cem.n_sample = 8;
       m.cem.n_t = 1;
       m.cem.max_it = 2;
