@@ -195,7 +195,7 @@ TYPED_TEST(MpnetTest, EdgesThroughTheGoalRegionEndThere) {
   std::size_t first = 0;
   while (S::distance(along[first], goal) > S::kGoalRadius) ++first;
   SteerEdge<S> cut;
-  ASSERT_TRUE(mpnet_detail::end_edge_at_goal<S>(e, goal, cut));
+  ASSERT_TRUE(mpnet_detail::end_edge_at_goal<S>(e, goal, w, cut));
   int steps = 0;
   State x = a;
   for (const auto& seg : cut.segments) {
@@ -219,7 +219,7 @@ TYPED_TEST(MpnetTest, EdgesThroughTheGoalRegionEndThere) {
     for (const State& y : along) near = near || S::distance(y, far) <= S::kGoalRadius;
   }
   SteerEdge<S> untouched;
-  EXPECT_FALSE(mpnet_detail::end_edge_at_goal<S>(e, far, untouched));
+  EXPECT_FALSE(mpnet_detail::end_edge_at_goal<S>(e, far, w, untouched));
   EXPECT_TRUE(untouched.segments.empty());
 }
 

@@ -224,29 +224,30 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
 namespace mpnet_detail {
 
 // If the valid edge e passes through the goal region, `cut` becomes e ended at its first state
-// there and the result is true; otherwise cut is left alone. The edge is valid, so its
-// segments are stepped again without the validity checks (euler_step gives the same states as
-// the steering's propagation).
+// there and the result is true; otherwise cut is left alone. The segments are replayed with the
+// one propagation loop (propagate_until), so the states are those the steering produced.
 template <System S>
-bool end_edge_at_goal(const SteerEdge<S>& e, const typename S::State& goal, SteerEdge<S>& cut) {
+bool end_edge_at_goal(const SteerEdge<S>& e, const typename S::State& goal, const World& world,
+                      SteerEdge<S>& cut) {
   if (!e.valid) return false;
   typename S::State x = e.start;
   for (std::size_t k = 0; k < e.segments.size(); ++k) {
-    typename S::Control u = e.segments[k].control;
-    clip_control<S>(u);  // as propagate<S> does
-    for (int n = 1; n <= e.segments[k].steps; ++n) {
-      euler_step<S>(x, u, S::kDt);
-      if (!in_goal_region<S>(x, goal)) continue;
-      cut = e;  // reuses cut's storage
-      cut.segments.resize(k + 1);
-      SteerSegment<S>& seg = cut.segments[k];
-      seg.steps = n;
-      seg.duration = n * S::kDt;
-      seg.state = x;
-      cut.end_state = x;
-      return true;
+    bool reached = false;
+    const int n = propagate_until<S>(
+        x, e.segments[k].control, e.segments[k].steps, world,
+        [&](const typename S::State& y) { return in_goal_region<S>(y, goal); }, reached);
+    if (!reached) {
+      x = e.segments[k].state;
+      continue;
     }
-    x = e.segments[k].state;
+    cut = e;  // reuses cut's storage
+    cut.segments.resize(k + 1);
+    SteerSegment<S>& seg = cut.segments[k];
+    seg.steps = n;
+    seg.duration = n * S::kDt;
+    seg.state = x;
+    cut.end_state = x;
+    return true;
   }
   return false;
 }
@@ -318,7 +319,7 @@ struct Search {
   // first state there (steer_goal_check_steps). If SST's witness rule rejects that state (a
   // cheaper node just outside the region holds its cell), the whole edge is offered.
   int offer_through_goal(int parent, const SteerEdge<S>& e, std::int64_t it, bool& stop) {
-    if (settings.steer_goal_check_steps && end_edge_at_goal<S>(e, goal, cut_)) {
+    if (settings.steer_goal_check_steps && end_edge_at_goal<S>(e, goal, world, cut_)) {
       const int id = offer(parent, cut_, it, stop);
       if (id >= 0) return id;
     }
