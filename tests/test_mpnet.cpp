@@ -118,6 +118,63 @@ TYPED_TEST(MpnetTest, StagewiseExplorationSolvesWhenTheGeneratorIsUseless) {
   ts.explore_shrink_every = 500;
   expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts),
                           "mpnet-tree, shrinking radii");
+  // Learned iterations interleaved with stage 3 leave it complete.
+  ts.explore_learned_every = 4;
+  expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts),
+                          "mpnet-tree, learned batches in stage 3");
+}
+
+// With explore_learned_every, stage 3 is the only stage left and the learned sampler still
+// leads: a goal-directed generator solves from interleaved learned iterations alone.
+TYPED_TEST(MpnetTest, LearnedIterationsInterleavedWithExplorationSolve) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  const auto [a, b] = reachable_problem<S>(w, 5);
+  TowardsGoalSampler<S> g;
+  Termination t;
+  t.time_limit_s = 60;
+  t.max_iterations = 40000;
+  auto ps = mpnet_defaults<S>(SteerMode::Path);
+  ps.stage1_iterations = ps.stage2_iterations = 0;
+  ps.explore_learned_every = 2;
+  expect_verified_plan<S>(w, a, b, solve_mpnet_path<S>(w, a, b, g, t, 1, ps), "mpnet-path");
+  auto ts = mpnet_defaults<S>(SteerMode::Tree);
+  ts.stage1_iterations = ts.stage2_iterations = 0;
+  ts.explore_learned_every = 2;
+  ts.batch = 16;
+  ts.threads = 2;
+  t.max_iterations = 4000;
+  const PlanResult r1 = solve_mpnet_tree<S>(w, a, b, g, t, 1, ts);
+  expect_verified_plan<S>(w, a, b, r1, "mpnet-tree");
+  // Deterministic in the seed, whatever the threads.
+  ts.threads = 1;
+  const PlanResult r2 = solve_mpnet_tree<S>(w, a, b, g, t, 1, ts);
+  EXPECT_EQ(r1.iterations, r2.iterations);
+  EXPECT_EQ(r1.tree_size, r2.tree_size);
+  EXPECT_EQ(r1.segments.size(), r2.segments.size());
+}
+
+TEST(MpnetStages, LearnedIterationsInterleaveWithExploration) {
+  using mpnet_detail::Stage;
+  using mpnet_detail::stage_of;
+  MpnetSettings s;
+  s.stage1_iterations = 10;
+  s.stage2_iterations = 20;
+  EXPECT_EQ(stage_of(9, s), Stage::Cem);
+  EXPECT_EQ(stage_of(10, s), Stage::Shooting);
+  for (int it = 20; it < 200; ++it) EXPECT_EQ(stage_of(it, s), Stage::Explore) << it;
+  s.explore_learned_every = 5;
+  EXPECT_EQ(stage_of(10, s), Stage::Shooting);
+  int learned = 0;
+  for (int it = 20; it < 70; ++it) learned += stage_of(it, s) == Stage::Cem;
+  EXPECT_EQ(learned, 10);
+  EXPECT_EQ(stage_of(24, s), Stage::Cem);
+  EXPECT_EQ(stage_of(25, s), Stage::Explore);
+  EXPECT_EQ(stage_of(29, s), Stage::Cem);
+  // Stage 2 shorter than stage 1 (no shooting): stage 3 starts after stage 1.
+  s.stage2_iterations = 0;
+  EXPECT_EQ(stage_of(10, s), Stage::Explore);
+  EXPECT_EQ(stage_of(14, s), Stage::Cem);
 }
 
 // A stage 3 whose radii cover the whole state space never grows: every new state falls in the

@@ -59,7 +59,8 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const EvaluateOption
   std::vector<double> g_err, stay_err, g_step, g_hit, next_hit;
   int g_collide = 0, g_total = 0;
   int chain_g_ok = 0, chain_cem_ok = 0, chain_cem_stuck = 0, evaluated = 0;
-  std::vector<double> chain_cem_closest, chain_cem_cost_ratio;
+  std::vector<double> chain_cem_closest, chain_cem_cost_ratio, chain_stuck_link;
+  int stuck_no_motion = 0, stuck_no_progress = 0;
   int last_world = -1;
   const Stopwatch clock;
   // The pair options the model was trained with (model.json), else the system's defaults.
@@ -131,6 +132,9 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const EvaluateOption
       const SteerEdge<S> e = cem_steer<S>(w, x, g, cem, rng);
       if (!e.valid) {
         stuck = true;
+        chain_stuck_link.push_back(i);
+        stuck_no_motion += e.status == SteerStatus::NoValidMotion;
+        stuck_no_progress += e.status == SteerStatus::NoProgress;
         break;
       }
       x = e.end_state;
@@ -171,6 +175,11 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const EvaluateOption
       "distance %.3f, goal radius %.2f, cost / expert's %.2f)\n",
       o.chain_factor, chain_g_ok, evaluated, chain_cem_ok, evaluated, chain_cem_stuck,
       mean(chain_cem_closest), S::kGoalRadius, mean(chain_cem_cost_ratio));
+  if (chain_cem_stuck > 0)
+    std::printf(
+        "stuck chains: after %.1f links (median); %d with no valid motion, %d where staying put "
+        "was CEM's best\n",
+        median(chain_stuck_link), stuck_no_motion, stuck_no_progress);
 }
 
 void register_evaluate(CLI::App& app) {

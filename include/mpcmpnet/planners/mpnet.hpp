@@ -76,6 +76,10 @@ struct MpnetSettings {
   // grows again; shrinking its cells lets it out (docs/PLANNERS.md, session 13).
   std::int64_t explore_shrink_stalled = 0;
   double explore_shrink = 0.5;
+  // Stage 3: every this many iterations (batches for the Tree), one is a stage-1 iteration
+  // instead (CEM towards G's targets), so the learned sampler keeps working from the nodes that
+  // exploration adds (0 = never: the stages run strictly in turn, SPEC §7).
+  std::int64_t explore_learned_every = 0;
   // Steering threads (0 = all cores): Tree, the pairs of a batch; Path, the rollouts of its one
   // steer. Results do not depend on it.
   int threads = 0;
@@ -257,6 +261,9 @@ enum class Stage { Cem, Shooting, Explore };
 inline Stage stage_of(std::int64_t it, const MpnetSettings& s) {
   if (it < s.stage1_iterations) return Stage::Cem;
   if (it < s.stage2_iterations) return Stage::Shooting;
+  const std::int64_t every = s.explore_learned_every;
+  const std::int64_t k = it - std::max(s.stage1_iterations, s.stage2_iterations);
+  if (every > 0 && k % every == every - 1) return Stage::Cem;
   return Stage::Explore;
 }
 
@@ -286,6 +293,7 @@ struct Search {
   };
   std::vector<Explored> batch_;  // explore_batch's
   std::int64_t grew_at_ = -1;    // stage 3: the last iteration that added a node
+  std::int64_t next_shrink_ = -1;  // stage 3: the iteration of explore_shrink_every's next shrink
 
   Search(const World& w, const State& start, const State& g, const Termination& t,
          const MpnetSettings& s, std::uint64_t seed)
@@ -342,9 +350,18 @@ struct Search {
   // Called once per stage-3 iteration: the SST*-style radius schedule, and the shrink of a
   // stalled tree (no node added in explore_shrink_stalled iterations).
   void explore_schedule(std::int64_t it) {
+    // At stage-3 start + every, + 2 every, …; `>=` since explore_learned_every's iterations
+    // do not call this.
     const std::int64_t every = settings.explore_shrink_every;
-    const std::int64_t k = it - settings.stage2_iterations;
-    bool shrink = every > 0 && k > 0 && k % every == 0;
+    bool shrink = false;
+    if (every > 0) {
+      if (next_shrink_ < 0)
+        next_shrink_ = std::max(settings.stage1_iterations, settings.stage2_iterations) + every;
+      if (it >= next_shrink_) {
+        shrink = true;
+        next_shrink_ += every;
+      }
+    }
     if (grew_at_ < 0) grew_at_ = it;
     const std::int64_t stalled = settings.explore_shrink_stalled;
     if (stalled > 0 && it - grew_at_ >= stalled) {
