@@ -13,6 +13,10 @@ cd "$(dirname "$0")/.."
     echo
     made="scripts/generate_data.sh $s 300"
     state="resumable; see docs/DATA.md"
+    if [ "$s" = cartpole ]; then
+      made="scripts/generate_data.sh cartpole 450 1"
+      state="grown in session 16 to 418-419 of 450 training problems per world, stopped early; resumable; see docs/DATA.md"
+    fi
     if [ "$s" = quadrotor ]; then
       made="scripts/generate_data.sh quadrotor 300"
       state="complete: test sets 20 per seen world and 50 per unseen world, 300 training problems per world (session 8)"
