@@ -122,6 +122,11 @@ TYPED_TEST(MpnetTest, StagewiseExplorationSolvesWhenTheGeneratorIsUseless) {
   ts.explore_learned_every = 4;
   expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts),
                           "mpnet-tree, learned batches in stage 3");
+  // So does a goal bias in stage 3's samples.
+  ts.explore_learned_every = 0;
+  ts.exploration.goal_bias = 0.1;
+  expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts),
+                          "mpnet-tree, goal-biased stage 3");
 }
 
 // With explore_learned_every, stage 3 is the only stage left and the learned sampler still

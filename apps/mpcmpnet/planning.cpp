@@ -129,6 +129,7 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
   r.read("explore_batch", m.explore_batch);
   r.read("explore_learned_every", m.explore_learned_every);
   r.read("goal_check_steps", m.exploration.goal_check_steps);
+  r.read("explore_goal_bias", m.exploration.goal_bias);
   r.read("steer_goal_check_steps", m.steer_goal_check_steps);
   r.read("threads", m.threads);
   r.read("n_sample", m.cem.n_sample);
@@ -145,6 +146,8 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
          "explore_shrink must be in (0, 1] (got " + std::to_string(m.explore_shrink) + ")");
   if (m.explore_shrink_every < 0) fail("--params", "explore_shrink_every must be at least 0");
   if (m.explore_shrink_stalled < 0) fail("--params", "explore_shrink_stalled must be at least 0");
+  if (!(m.exploration.goal_bias >= 0 && m.exploration.goal_bias <= 1))
+    fail("--params", "explore_goal_bias must be in [0, 1]");
   if (m.explore_learned_every < 0) fail("--params", "explore_learned_every must be at least 0");
   if (m.explore_batch < 1) fail("--params", "explore_batch must be at least 1");
   return m;

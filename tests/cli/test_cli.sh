@@ -71,6 +71,8 @@ expect 0 "valid: ok" -- "$bin" verify --plan "$tmp/plan_keep.json"
 expect 2 "does not exist" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --model "$tmp/no_model"
 expect 2 "explore_shrink must be in (0, 1]" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"explore_shrink":1.5}'
 expect 2 "explore_shrink_stalled must be at least 0" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"explore_shrink_stalled":-1}'
+expect 2 "explore_learned_every must be at least 0" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"explore_learned_every":-1}'
+expect 2 "explore_goal_bias must be in" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --params '{"explore_goal_bias":1.5}'
 expect 2 "generator_goals_per_state" -- "$bin" train --system car --data "$tmp/no_data" --out "$tmp/no_model_out" --pairs '{"generator_goals_per_state":-2}'
 mkdir -p "$tmp/fake_model"; echo '{"format":"mpcmpnet-model-v1","system":"car"}' >"$tmp/fake_model/model.json"
 expect 2 "model" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --model "$tmp/fake_model"
