@@ -380,10 +380,8 @@ struct Search {
   // stages' pairs do. Results do not depend on the number of threads.
   void explore_batch(int n, std::int64_t it, bool& stop, ThreadPool& pool) {
     batch_.resize(static_cast<std::size_t>(n));
-    const double goal_bias = explore.goal_bias;
     for (auto& b : batch_) {
-      // No extra draw without goal bias, so the default's plans stay the same.
-      b.sample = goal_bias > 0 && rng.uniform01() < goal_bias ? goal : S::sample_state(rng);
+      b.sample = sample_sst_target<S>(rng, goal, explore.goal_bias);
       b.seg.control = sample_control<S>(rng);
       b.seg.steps = static_cast<int>(rng.uniform_int(explore.min_steps, explore.max_steps));
     }

@@ -42,6 +42,14 @@ SstSettings resolve_sst_settings(SstSettings s) {
   return s;
 }
 
+// SST's sample: the goal with probability goal_bias, else a uniform state. Without goal bias
+// no extra number is drawn, so a run's random sequence does not depend on the bias being there.
+template <System S>
+inline typename S::State sample_sst_target(Rng& rng, const typename S::State& goal,
+                                           double goal_bias) {
+  return goal_bias > 0 && rng.uniform01() < goal_bias ? goal : S::sample_state(rng);
+}
+
 // One SST edge from x: `steps` steps of control u. Returns whether it is valid: every step, or,
 // with goal_check_steps, every step up to the first state in the goal region, where the edge
 // then ends (`steps` shortened). x is the edge's end state.
@@ -97,9 +105,7 @@ PlanResult solve_sst(const World& world, const typename S::State& start,
   for (;; ++it) {
     if (term.max_iterations > 0 && it >= term.max_iterations) break;
     if ((it & 15) == 0 && clock.seconds() >= term.time_limit_s) break;
-    const State target = (settings.goal_bias > 0 && rng.uniform01() < settings.goal_bias)
-                             ? goal
-                             : S::sample_state(rng);
+    const State target = sample_sst_target<S>(rng, goal, settings.goal_bias);
     const int parent = tree.best_near(target);
     edge.control = sample_control<S>(rng);
     edge.steps = static_cast<int>(rng.uniform_int(settings.min_steps, settings.max_steps));
