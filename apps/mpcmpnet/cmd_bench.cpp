@@ -354,13 +354,7 @@ void register_bench(CLI::App& app) {
       const auto eq = p.find('=');
       if (eq == std::string::npos || eq == 0)
         fail("--params", "expected PLANNER=JSON (got '" + p + "')");
-      Json j;
-      try {
-        j = Json::parse(p.substr(eq + 1));
-      } catch (const std::exception& e) {
-        fail("--params", std::string("malformed JSON for ") + p.substr(0, eq) + ": " + e.what());
-      }
-      if (!j.is_object()) fail("--params", p.substr(0, eq) + ": must be a JSON object");
+      const Json j = parse_planner_params(p.substr(eq + 1), p.substr(0, eq));
       check_planner_params(p.substr(0, eq), j);
       spec.params[p.substr(0, eq)] = j;
     }

@@ -31,6 +31,7 @@ struct EvaluateOptions {
   int paths = 50;
   int chain_factor = 3;  // a chain may take chain_factor × the expert's segment count
   std::uint64_t seed = 1;
+  std::string params;  // the planner's --params (JSON): its CEM settings and goal bias
 };
 
 // bench::describe's statistics, with 0 for an empty set (printed as 0, not nan).
@@ -52,8 +53,9 @@ typename S::State state_at(const ExpertPath& p, int k) {
 template <System S>
 void evaluate(const ExpertDataset& d, NeuralModels& models, const EvaluateOptions& o) {
   using State = typename S::State;
-  const SteerMode mode = parse_steer_mode(o.mode, "--mode");
-  const MpnetSettings planner = mpnet_defaults<S>(mode);
+  parse_steer_mode(o.mode, "--mode");
+  const MpnetSettings planner = learned_planner_settings(
+      S::kName, o.mode == "path" ? "mpnet-path" : "mpnet-tree", parse_planner_params(o.params));
   const CemSettings& cem = planner.cem;
   Rng rng(o.seed);
   std::vector<double> g_err, stay_err, g_step, g_hit, next_hit;
@@ -150,10 +152,10 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const EvaluateOption
   if (evaluated == 0) fail("--data", d.dir + " has no solved " + o.role + " paths");
   std::printf(
       "%s, model %s, %d %s paths (%d generator pairs, interval %g s), CEM settings of "
-      "mpnet-%s, seed %llu, %.1f s\n",
+      "mpnet-%s%s%s, seed %llu, %.1f s\n",
       S::kName, o.model_dir.c_str(), evaluated, o.role.c_str(), g_total,
-      pair_options.generator_interval, o.mode.c_str(), static_cast<unsigned long long>(o.seed),
-      clock.seconds());
+      pair_options.generator_interval, o.mode.c_str(), o.params.empty() ? "" : " with ",
+      o.params.c_str(), static_cast<unsigned long long>(o.seed), clock.seconds());
   std::printf(
       "generator: distance to the expert's next state, median %.3f (next = current %.3f); "
       "step length median %.3f (expert %.3f); targets in collision or out of bounds %.1f %%\n",
@@ -195,6 +197,8 @@ void register_evaluate(CLI::App& app) {
   c->add_option("--chain-factor", o.chain_factor, "chain length limit per expert segment")
       ->capture_default_str();
   c->add_option("--seed", o.seed, "random seed")->capture_default_str();
+  c->add_option("--params", o.params,
+                "the planner's parameters as JSON (as plan --params), e.g. '{\"n_t\":2}'");
   c->callback([] {
     if (o.role != "test" && o.role != "train") fail("--role", "must be test or train");
     if (o.paths < 1) fail("--paths", "must be at least 1");

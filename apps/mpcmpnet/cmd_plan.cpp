@@ -67,14 +67,7 @@ void register_plan(CLI::App& app) {
     q.termination.cost_bound = cost_bound;
     q.seed = seed;
     q.model = model;
-    if (!params_text.empty()) {
-      try {
-        q.params = Json::parse(params_text);
-      } catch (const std::exception& e) {
-        fail("--params", std::string("malformed JSON: ") + e.what());
-      }
-      if (!q.params.is_object()) fail("--params", "must be a JSON object");
-    }
+    q.params = parse_planner_params(params_text);
     const PlanResult r = run_planner(planner, q);
     const Plan plan = make_plan(w.system, w, world_path, q.start, q.goal, r, planner, seed);
     if (!out.empty()) save_plan(out, plan, inline_world);

@@ -227,6 +227,19 @@ void check_query_state(const World& w, const std::vector<double>& x, const std::
   });
 }
 
+Json parse_planner_params(const std::string& text, const std::string& what) {
+  if (text.empty()) return Json::object();
+  const std::string prefix = what.empty() ? "" : what + ": ";
+  Json j;
+  try {
+    j = Json::parse(text);
+  } catch (const std::exception& e) {
+    fail("--params", prefix + "malformed JSON: " + e.what());
+  }
+  if (!j.is_object()) fail("--params", prefix + "must be a JSON object");
+  return j;
+}
+
 void check_planner_params(const std::string& planner, const Json& params) {
   if (params.is_null()) return;
   if (!params.is_object()) fail("--params", "must be a JSON object, e.g. '{\"goal_bias\":0.05}'");
@@ -249,6 +262,18 @@ void check_planner_params(const std::string& planner, const Json& params) {
   r.require_all_read(planner);
 }
 
+#ifdef MPCMPNET_HAVE_NN
+MpnetSettings learned_planner_settings(const std::string& system, const std::string& planner,
+                                       const Json& params) {
+  if (planner != "mpnet-path" && planner != "mpnet-path-nod" && planner != "mpnet-tree")
+    fail("planner", "'" + planner + "' is not a learned planner");
+  check_planner_params(planner, params);
+  ParamReader r(params);
+  return visit_system(system,
+                      [&](auto sys) { return mpnet_settings_from<decltype(sys)>(planner, r); });
+}
+#endif
+
 PlanResult run_planner(const std::string& name, const PlanQuery& q) {
   if (!q.world) fail("planner", "no world");
   if (!is_known_planner(name)) {
@@ -257,7 +282,8 @@ PlanResult run_planner(const std::string& name, const PlanQuery& q) {
     fail("--planner", "unknown planner '" + name + "' (known: " + known + ")");
   }
   if (!(q.termination.time_limit_s > 0))
-    fail("--time-limit", "must be positive (got " + std::to_string(q.termination.time_limit_s) + ")");
+    fail("--time-limit",
+         "must be positive (got " + std::to_string(q.termination.time_limit_s) + ")");
   check_planner_params(name, q.params);
   check_query_state(*q.world, q.start, "start");
   check_query_state(*q.world, q.goal, "goal");
@@ -278,7 +304,8 @@ PlanResult run_planner(const std::string& name, const PlanQuery& q) {
     std::string model;
     r.read("model", model);
     if (!q.model.empty()) model = q.model;
-    NeuralModels& models = cached_models(resolve_model_path(q.world->system, model), q.world->system);
+    NeuralModels& models =
+        cached_models(resolve_model_path(q.world->system, model), q.world->system);
     models.set_world(*q.world);
     return visit_system(q.world->system, [&](auto sys) {
       using S = decltype(sys);

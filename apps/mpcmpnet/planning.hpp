@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "mpcmpnet/core/io.hpp"
+#include "mpcmpnet/planners/mpnet.hpp"
 #include "mpcmpnet/planners/planner.hpp"
 #include "mpcmpnet/world/world.hpp"
 
@@ -33,9 +34,20 @@ std::vector<std::string> planner_names();
 bool is_known_planner(const std::string& name);
 PlanResult run_planner(const std::string& name, const PlanQuery& q);
 
+// Planner parameters from their --params text: a JSON object, else fails with one line naming
+// `what` (e.g. the planner, for bench's PLANNER=JSON) and what is wrong. "" gives {}.
+Json parse_planner_params(const std::string& text, const std::string& what = "");
+
 // Every key of `params` must be a parameter `planner` reads: a misspelt one would otherwise be
 // ignored silently. Fails naming the key and listing the known ones.
 void check_planner_params(const std::string& planner, const Json& params);
+
+#ifdef MPCMPNET_HAVE_NN
+// The settings `planner` (mpnet-path, mpnet-path-nod or mpnet-tree) plans with on `system`:
+// the system's defaults with `params` (the keys of --params) on top; bad keys fail as in plan.
+MpnetSettings learned_planner_settings(const std::string& system, const std::string& planner,
+                                       const Json& params);
+#endif
 
 // Checks a start or goal for the world's system: dimension, finite, in bounds, collision-free.
 // `what` is "start" or "goal"; errors name it and say what is wrong.

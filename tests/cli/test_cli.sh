@@ -73,12 +73,23 @@ expect 2 "explore_shrink must be in (0, 1]" -- "$bin" plan --world "$W/acrobot/w
 expect 2 "explore_shrink_stalled must be at least 0" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"explore_shrink_stalled":-1}'
 expect 2 "explore_learned_every must be at least 0" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"explore_learned_every":-1}'
 expect 2 "explore_goal_bias must be in" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --params '{"explore_goal_bias":1.5}'
+# One parser for --params (plan, bench's PLANNER=JSON, evaluate): malformed JSON or a non-object
+# is one line, naming bench's planner.
+expect 2 "malformed JSON" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner sst --params '{"goal_bias":'
+expect 2 "must be a JSON object" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner sst --params '[1]'
+expect 2 "sst: malformed JSON" -- "$bin" bench --worlds "$W/acrobot" --world-ids 0 --problems-per-world 1 --planners sst --params 'sst={' --out "$tmp/bench_badparams"
+expect 2 "sst: must be a JSON object" -- "$bin" bench --worlds "$W/acrobot" --world-ids 0 --problems-per-world 1 --planners sst --params 'sst=3' --out "$tmp/bench_badparams"
 expect 2 "generator_goals_per_state" -- "$bin" train --system car --data "$tmp/no_data" --out "$tmp/no_model_out" --pairs '{"generator_goals_per_state":-2}'
 mkdir -p "$tmp/fake_model"; echo '{"format":"mpcmpnet-model-v1","system":"car"}' >"$tmp/fake_model/model.json"
 expect 2 "model" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --model "$tmp/fake_model"
 # Model diagnosis on shipped test paths with the shipped model.
 expect 0 "G alone reaches the goal region in" -- "$bin" evaluate --data "$root/data/car" --paths 2
 expect 2 "must be test or train" -- "$bin" evaluate --data "$root/data/car" --role valid
+# evaluate --params: the planner's keys (here its CEM samples) are used and named in the header;
+# a key the planner does not have, or malformed JSON, is one error line.
+expect 0 'CEM settings of mpnet-path with {"n_sample":8}' -- "$bin" evaluate --data "$root/data/car" --paths 1 --mode path --params '{"n_sample":8}'
+expect 2 '"samples" is not a parameter of mpnet-tree' -- "$bin" evaluate --data "$root/data/car" --paths 1 --params '{"samples":8}'
+expect 2 "malformed JSON" -- "$bin" evaluate --data "$root/data/car" --paths 1 --params '{"n_sample":'
 expect 2 "model" -- "$bin" evaluate --data "$root/data/acrobot" --paths 1 --model "$tmp/fake_model"
 
 # Render: SVG and PNG.
