@@ -256,6 +256,13 @@ bool end_edge_at_goal(const SteerEdge<S>& e, const typename S::State& goal, cons
   return false;
 }
 
+// The caller's pool, else a new one of `threads` threads (0 = all cores) owned by `own`.
+inline ThreadPool& pool_or_new(ThreadPool* pool, int threads, std::unique_ptr<ThreadPool>& own) {
+  if (pool) return *pool;
+  own = std::make_unique<ThreadPool>(threads);
+  return *own;
+}
+
 enum class Stage { Cem, Shooting, Explore };
 
 inline Stage stage_of(std::int64_t it, const MpnetSettings& s) {
@@ -305,6 +312,13 @@ struct Search {
         tree(s.delta_near, s.delta_drain, S::kDt),
         explore(resolve_sst_settings<S>(s.exploration)) {
     tree.reset(start);
+  }
+
+  // A start already in the goal region: the empty plan, recorded as the solution.
+  bool start_in_goal(const State& start) {
+    if (!in_goal_region<S>(start, goal)) return false;
+    record_solution(result, term, 0.0, clock.seconds(), 0);
+    return true;
   }
 
   bool out_of_budget(std::int64_t it) const {
@@ -427,17 +441,11 @@ PlanResult solve_mpnet_path(const World& world, const typename S::State& start,
   using State = typename S::State;
   validate_cem_settings(s.cem, S::kStateDim, S::kControlDim, "mpnet-path");
   std::unique_ptr<ThreadPool> own_pool;
-  if (!pool) {
-    own_pool = std::make_unique<ThreadPool>(s.threads);
-    pool = own_pool.get();
-  }
+  pool = &pool_or_new(pool, s.threads, own_pool);
   if (!s.use_discriminator || !sampler.has_discriminator()) s.generator_samples = 1;
   s.generator_samples = std::max(1, s.generator_samples);
   Search<S> search(world, start, goal, term, s, seed);
-  if (in_goal_region<S>(start, goal)) {
-    record_solution(search.result, term, 0.0, search.clock.seconds(), 0);
-    return search.finish(0);
-  }
+  if (search.start_in_goal(start)) return search.finish(0);
   SteerScratch<S> scratch;
   SteerEdge<S> e;
   std::vector<State> batch_x(s.generator_samples), batch_out(s.generator_samples);
@@ -503,16 +511,10 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
   validate_cem_settings(s.cem, S::kStateDim, S::kControlDim, "mpnet-tree");
   const int np = std::max(1, s.batch);
   std::unique_ptr<ThreadPool> own_pool;
-  if (!pool) {
-    own_pool = std::make_unique<ThreadPool>(s.threads);
-    pool = own_pool.get();
-  }
+  pool = &pool_or_new(pool, s.threads, own_pool);
   BatchSteer<S> steer(*pool);
   Search<S> search(world, start, goal, term, s, seed);
-  if (in_goal_region<S>(start, goal)) {
-    record_solution(search.result, term, 0.0, search.clock.seconds(), 0);
-    return search.finish(0);
-  }
+  if (search.start_in_goal(start)) return search.finish(0);
   std::vector<int> parents(np);
   std::vector<State> from(np), targets(np);
   std::vector<SteerEdge<S>> edges;
