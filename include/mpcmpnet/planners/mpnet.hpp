@@ -298,8 +298,8 @@ struct Search {
     double cost = 0;  // the parent's cost plus the edge's duration, when valid
     typename SstTree<S>::WitnessQuery witness;  // of seg.end, when valid
   };
-  std::vector<Explored> batch_;  // explore_batch's
-  std::int64_t grew_at_ = -1;    // stage 3: the last iteration that added a node
+  std::vector<Explored> batch_;    // explore_batch's
+  std::int64_t grew_at_ = -1;      // stage 3: the last iteration that added a node
   std::int64_t next_shrink_ = -1;  // stage 3: the iteration of explore_shrink_every's next shrink
 
   Search(const World& w, const State& start, const State& g, const Termination& t,
