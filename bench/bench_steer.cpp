@@ -51,7 +51,8 @@ void BM_PropagateScalar(benchmark::State& state) {
     if (done < 50 || (k & 7) == 7) x = p.starts[k % p.starts.size()];
     ++k;
   }
-  state.counters["steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  state.counters["steps/s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
 
 // The rollout kernels of CEM alone: 32 samples, Tree parameters' segment count, random
@@ -90,7 +91,8 @@ void BM_Rollout(benchmark::State& state) {
                                                      any_valid);
     }
   }
-  state.counters["steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  state.counters["steps/s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
 
 // One CEM solve with Path parameters, its rollouts over a pool of state.range(0) threads (1:
@@ -116,7 +118,8 @@ void BM_SteerPath(benchmark::State& state) {
     ++solves;
     benchmark::DoNotOptimize(e.loss);
   }
-  state.counters["steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  state.counters["steps/s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
   state.counters["it/solve"] = static_cast<double>(its) / static_cast<double>(solves);
 }
 
@@ -136,8 +139,10 @@ void BM_BatchTree(benchmark::State& state) {
     for (const auto& e : out) steps += e.steps_simulated;
     pairs += static_cast<std::int64_t>(out.size());
   }
-  state.counters["pairs/s"] = benchmark::Counter(static_cast<double>(pairs), benchmark::Counter::kIsRate);
-  state.counters["steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  state.counters["pairs/s"] =
+      benchmark::Counter(static_cast<double>(pairs), benchmark::Counter::kIsRate);
+  state.counters["steps/s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
 
 #define STEER_BENCH(S)                                                                           \

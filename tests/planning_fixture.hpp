@@ -39,9 +39,9 @@ void expect_verified_plan(const mpcmpnet::World& w, const typename S::State& a,
                           const char* planner) {
   using namespace mpcmpnet;
   ASSERT_TRUE(r.solved) << S::kName << " " << planner << " iterations " << r.iterations;
-  const Plan p = make_plan(S::kName, w, "", std::vector<double>(a.begin(), a.end()),
-                           std::vector<double>(b.begin(), b.end()), S::kGoalRadius, S::kDt, r,
-                           planner, 1);
+  const Plan p =
+      make_plan(S::kName, w, "", std::vector<double>(a.begin(), a.end()),
+                std::vector<double>(b.begin(), b.end()), S::kGoalRadius, S::kDt, r, planner, 1);
   const VerifyResult v = verify_plan(p);
   EXPECT_TRUE(v.valid) << S::kName << " " << planner << ": " << v.message;
   EXPECT_NEAR(v.replay_cost, r.cost, 1e-9);

@@ -4,8 +4,8 @@
 
 #include "mpcmpnet/systems/registry.hpp"
 
-using AllSystems = ::testing::Types<mpcmpnet::Acrobot, mpcmpnet::CartPole, mpcmpnet::Car,
-                                    mpcmpnet::Quadrotor>;
+using AllSystems =
+    ::testing::Types<mpcmpnet::Acrobot, mpcmpnet::CartPole, mpcmpnet::Car, mpcmpnet::Quadrotor>;
 
 struct SystemNames {
   template <class S>

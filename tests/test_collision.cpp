@@ -13,13 +13,13 @@ World world_with(const char* system, double width, std::vector<std::array<double
 
 TEST(Collision, SegmentRect) {
   Box b{{0, 0, 0}, {1, 1, 0}};
-  EXPECT_TRUE(segment_hits_rect(-1, 0.5, 2, 0.5, b));   // crosses
-  EXPECT_TRUE(segment_hits_rect(0.2, 0.2, 0.8, 0.8, b));  // inside
-  EXPECT_TRUE(segment_hits_rect(1, -1, 1, 2, b));         // along an edge
-  EXPECT_FALSE(segment_hits_rect(-1, 1.5, 2, 1.5, b));    // above
-  EXPECT_FALSE(segment_hits_rect(1.5, -0.1, 3, 0.9, b));  // right, diagonal
-  EXPECT_FALSE(segment_hits_rect(-0.6, 0.5, 0.5, 1.6, b)); // passes the corner outside
-  EXPECT_TRUE(segment_hits_rect(-0.4, 0.5, 0.5, 1.4, b));  // clips the corner
+  EXPECT_TRUE(segment_hits_rect(-1, 0.5, 2, 0.5, b));       // crosses
+  EXPECT_TRUE(segment_hits_rect(0.2, 0.2, 0.8, 0.8, b));    // inside
+  EXPECT_TRUE(segment_hits_rect(1, -1, 1, 2, b));           // along an edge
+  EXPECT_FALSE(segment_hits_rect(-1, 1.5, 2, 1.5, b));      // above
+  EXPECT_FALSE(segment_hits_rect(1.5, -0.1, 3, 0.9, b));    // right, diagonal
+  EXPECT_FALSE(segment_hits_rect(-0.6, 0.5, 0.5, 1.6, b));  // passes the corner outside
+  EXPECT_TRUE(segment_hits_rect(-0.4, 0.5, 0.5, 1.4, b));   // clips the corner
 }
 
 TEST(Collision, Acrobot) {

@@ -35,7 +35,9 @@ ExpertPath straight_car_path(const World& w) {
   return p;
 }
 
-World car_world() { return make_world("car", 8.0, {{20.0, 30.0, 0.0}}); }
+World car_world() {
+  return make_world("car", 8.0, {{20.0, 30.0, 0.0}});
+}
 
 PairOptions exact_options() {
   PairOptions o;
@@ -257,8 +259,10 @@ TEST(Pairs, LoadPackedDatasetAndSplit) {
     r["role"] = k < 38 ? "train" : "test";
     r["solved"] = true;
     Json states = Json::array(), controls = Json::array();
-    for (int i = 0; i < 3; ++i) states.push_back({base.states[i * 3], base.states[i * 3 + 1], base.states[i * 3 + 2]});
-    for (int i = 0; i < 2; ++i) controls.push_back({base.controls[i * 2], base.controls[i * 2 + 1]});
+    for (int i = 0; i < 3; ++i)
+      states.push_back({base.states[i * 3], base.states[i * 3 + 1], base.states[i * 3 + 2]});
+    for (int i = 0; i < 2; ++i)
+      controls.push_back({base.controls[i * 2], base.controls[i * 2 + 1]});
     r["states"] = states;
     r["controls"] = controls;
     r["durations"] = base.durations;
@@ -266,7 +270,8 @@ TEST(Pairs, LoadPackedDatasetAndSplit) {
     r["start"] = states[0];
     r["goal"] = states[2];
     char name[64];
-    std::snprintf(name, sizeof name, "records/%s/w00/p%05d.json", k < 38 ? "train" : "test", 1000 + k);
+    std::snprintf(name, sizeof name, "records/%s/w00/p%05d.json", k < 38 ? "train" : "test",
+                  1000 + k);
     fs::create_directories((dir / name).parent_path());
     write_file_atomic((dir / name).string(), r.dump());
   }

@@ -41,7 +41,8 @@ Plan random_plan(const World& w, std::uint64_t seed, int segments) {
   p.start.assign(x.begin(), x.end());
   p.dt = S::kDt;
   p.goal_radius = S::kGoalRadius;
-  for (int attempt = 0; attempt < 500 && static_cast<int>(p.segments.size()) < segments; ++attempt) {
+  for (int attempt = 0; attempt < 500 && static_cast<int>(p.segments.size()) < segments;
+       ++attempt) {
     const auto u = sample_control<S>(r);
     const int steps = static_cast<int>(r.uniform_int(1, 30));
     auto y = x;
@@ -147,7 +148,7 @@ TYPED_TEST(ProblemTest, VerifyRejectsTamperedPlans) {
     Plan p = good;  // a different control
     p.segments[0].control[0] =
         p.segments[0].control[0] > 0.5 * (S::kControlLo[0] + S::kControlHi[0]) ? S::kControlLo[0]
-                                                                                 : S::kControlHi[0];
+                                                                               : S::kControlHi[0];
     EXPECT_FALSE(verify_plan(p).valid);
   }
   {

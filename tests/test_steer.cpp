@@ -525,7 +525,8 @@ TEST(ThreadPool, PropagatesExceptionsAndStaysUsable) {
   std::atomic<int> sum{0};
   pool.parallel_for(10, [&](std::size_t i, int) { sum += static_cast<int>(i); });
   EXPECT_EQ(sum.load(), 45);
-  EXPECT_THROW(pool.parallel_for(4, [&](std::size_t, int) { pool.parallel_for(2, [](std::size_t, int) {}); }),
+  EXPECT_THROW(pool.parallel_for(
+                   4, [&](std::size_t, int) { pool.parallel_for(2, [](std::size_t, int) {}); }),
                std::logic_error);
 }
 

@@ -156,11 +156,14 @@ TEST(Wrap, AngleDistanceAgreesWithTheFullWrap) {
 double acrobot_energy(const Acrobot::State& x) {
   using A = Acrobot;
   const double q1 = x[0] - kPi / 2, q2 = x[1], w1 = x[2], w2 = x[3];
-  const double d11 = A::m * A::lc * A::lc + A::m * (A::l * A::l + A::lc * A::lc + 2 * A::l * A::lc * std::cos(q2)) + A::I1 + A::I2;
+  const double d11 = A::m * A::lc * A::lc +
+                     A::m * (A::l * A::l + A::lc * A::lc + 2 * A::l * A::lc * std::cos(q2)) +
+                     A::I1 + A::I2;
   const double d22 = A::m * A::lc * A::lc + A::I2;
   const double d12 = A::m * (A::lc * A::lc + A::l * A::lc * std::cos(q2)) + A::I2;
   const double T = 0.5 * (d11 * w1 * w1 + 2 * d12 * w1 * w2 + d22 * w2 * w2);
-  const double V = (A::m * A::lc + A::m * A::l) * A::g * std::sin(q1) + A::m * A::lc * A::g * std::sin(q1 + q2);
+  const double V =
+      (A::m * A::lc + A::m * A::l) * A::g * std::sin(q1) + A::m * A::lc * A::g * std::sin(q1 + q2);
   return T + V;
 }
 

@@ -107,11 +107,15 @@ TEST(Worlds, BadInputIsAClearError) {
     }
   };
   expect_error(Json::parse(R"({"obstacle_width":1,"obstacles":[]})"), "system");
-  expect_error(Json::parse(R"({"system":"boat","obstacle_width":1,"obstacles":[]})"), "unknown system");
+  expect_error(Json::parse(R"({"system":"boat","obstacle_width":1,"obstacles":[]})"),
+               "unknown system");
   expect_error(Json::parse(R"({"system":"car","obstacle_width":-1,"obstacles":[]})"), "positive");
-  expect_error(Json::parse(R"({"system":"car","obstacle_width":8,"obstacles":[[1,2,3]]})"), "expected 2");
-  expect_error(Json::parse(R"({"system":"quadrotor","obstacle_width":1,"obstacles":[[1,2]]})"), "expected 3");
-  expect_error(Json::parse(R"({"system":"car","obstacle_width":8,"obstacles":[[1,null]]})"), "finite");
+  expect_error(Json::parse(R"({"system":"car","obstacle_width":8,"obstacles":[[1,2,3]]})"),
+               "expected 2");
+  expect_error(Json::parse(R"({"system":"quadrotor","obstacle_width":1,"obstacles":[[1,2]]})"),
+               "expected 3");
+  expect_error(Json::parse(R"({"system":"car","obstacle_width":8,"obstacles":[[1,null]]})"),
+               "finite");
   expect_error(Json::parse(R"({"system":"car","obstacle_width":8,"obstacles":{}})"), "list");
   expect_error(Json::parse(R"([1,2])"), "object");
   try {

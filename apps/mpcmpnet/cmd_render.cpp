@@ -24,7 +24,8 @@ void register_render(CLI::App& app) {
     if (!plan_path.empty()) plan = load_plan(plan_path);
     const World world = world_path.empty() ? *plan->world : load_world(world_path);
     if (plan && plan->system != world.system)
-      fail(world_path, "world is for '" + world.system + "' but the plan is for '" + plan->system + "'");
+      fail(world_path,
+           "world is for '" + world.system + "' but the plan is for '" + plan->system + "'");
     RenderOptions o;
     o.title = title;
     o.state_panel = !no_state_panel;

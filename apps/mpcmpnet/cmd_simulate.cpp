@@ -46,10 +46,13 @@ void simulate_cases(const World& w, const std::vector<Json>& cases, const std::s
 namespace {
 
 void register_simulate(CLI::App& app) {
-  auto* sim = app.add_subcommand("simulate", "Replay constant controls from start states (JSON lines in, JSON lines out)");
+  auto* sim = app.add_subcommand(
+      "simulate", "Replay constant controls from start states (JSON lines in, JSON lines out)");
   static std::string world_path, cases_path;
   sim->add_option("--world", world_path, "world JSON")->required();
-  sim->add_option("--cases", cases_path, "cases .jsonl: {\"start\":[..],\"control\":[..],\"steps\":N[,\"dt\":h]}")->required();
+  sim->add_option("--cases", cases_path,
+                  "cases .jsonl: {\"start\":[..],\"control\":[..],\"steps\":N[,\"dt\":h]}")
+      ->required();
   sim->callback([] {
     const World w = load_world(world_path);
     const auto cases = read_jsonl_file(cases_path);

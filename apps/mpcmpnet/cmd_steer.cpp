@@ -27,14 +27,14 @@ void steer_one(const World& w, const std::string& start_text, const std::string&
   const auto start = parse_state<S>(start_text, "--start");
   const auto target = parse_state<S>(target_text, "--target");
   if (!S::in_bounds(start))
-    fail("--start", "state " + format_vector(start.data(), S::kStateDim) +
-                        " is outside the state bounds");
+    fail("--start",
+         "state " + format_vector(start.data(), S::kStateDim) + " is outside the state bounds");
   if (S::collides(start, w))
-    fail("--start", "state " + format_vector(start.data(), S::kStateDim) +
-                        " is in collision with the world");
+    fail("--start",
+         "state " + format_vector(start.data(), S::kStateDim) + " is in collision with the world");
   if (!S::in_bounds(target))
-    fail("--target", "state " + format_vector(target.data(), S::kStateDim) +
-                         " is outside the state bounds");
+    fail("--target",
+         "state " + format_vector(target.data(), S::kStateDim) + " is outside the state bounds");
   const CemSettings c = cem_defaults<S>(mode);
   validate_cem_settings(c, S::kStateDim, S::kControlDim, "steer");
   Rng rng(seed);
@@ -48,13 +48,15 @@ void steer_one(const World& w, const std::string& start_text, const std::string&
 }
 
 void register_steer(CLI::App& app) {
-  auto* cmd = app.add_subcommand("steer", "CEM-MPC steering from a start toward a target state; prints the edge as JSON");
+  auto* cmd = app.add_subcommand(
+      "steer", "CEM-MPC steering from a start toward a target state; prints the edge as JSON");
   static std::string world_path, start_text, target_text, mode_text = "path", out_path;
   static std::uint64_t seed = 0;
   cmd->add_option("--world", world_path, "world JSON (names the system)")->required();
   cmd->add_option("--start", start_text, "start state, \"a,b,c,...\"")->required();
   cmd->add_option("--target", target_text, "target state, \"a,b,c,...\"")->required();
-  cmd->add_option("--mode", mode_text, "parameter set of SPEC §6: path or tree")->capture_default_str();
+  cmd->add_option("--mode", mode_text, "parameter set of SPEC §6: path or tree")
+      ->capture_default_str();
   cmd->add_option("--seed", seed, "random seed")->capture_default_str();
   cmd->add_option("--out", out_path, "also write the edge JSON here");
   cmd->callback([] {

@@ -31,7 +31,8 @@ Json parse_json_arg(const std::string& text, const std::string& what) {
 }
 
 void register_train(CLI::App& app) {
-  auto* c = app.add_subcommand("train", "Train the encoder + generator and the discriminator on an expert dataset");
+  auto* c = app.add_subcommand(
+      "train", "Train the encoder + generator and the discriminator on an expert dataset");
   static TrainOptions o;
   static std::string arch_text, pairs_text;
   static bool quiet = false;
@@ -41,12 +42,16 @@ void register_train(CLI::App& app) {
   c->add_option("--epochs", o.epochs, "epochs")->capture_default_str();
   c->add_option("--batch", o.batch, "batch size")->capture_default_str();
   c->add_option("--lr", o.lr, "Adam learning rate")->capture_default_str();
-  c->add_option("--lr-step", o.lr_step_epochs, "lr ×0.9 every this many epochs")->capture_default_str();
-  c->add_option("--seed", o.seed, "seed (weights, shuffling, dropout, pairs)")->capture_default_str();
+  c->add_option("--lr-step", o.lr_step_epochs, "lr ×0.9 every this many epochs")
+      ->capture_default_str();
+  c->add_option("--seed", o.seed, "seed (weights, shuffling, dropout, pairs)")
+      ->capture_default_str();
   c->add_option("--threads", o.threads, "torch intra-op threads")->capture_default_str();
-  c->add_option("--arch", arch_text, "architecture overrides: JSON text or file (merged on the defaults)");
+  c->add_option("--arch", arch_text,
+                "architecture overrides: JSON text or file (merged on the defaults)");
   c->add_option("--pairs", pairs_text, "pair options: JSON text or file (docs/NETWORKS.md)");
-  c->add_option("--max-d-steps", o.max_d_steps_per_epoch, "cap on discriminator steps per epoch (0 = all)");
+  c->add_option("--max-d-steps", o.max_d_steps_per_epoch,
+                "cap on discriminator steps per epoch (0 = all)");
   c->add_flag("--fresh", o.fresh, "ignore an existing checkpoint in --out and start over");
   c->add_flag("--quiet", quiet, "no progress bar (one line per epoch)");
   c->callback([] {
@@ -65,17 +70,20 @@ void register_train(CLI::App& app) {
     const Json& b = s.metrics["best"];
     const Json& base = s.metrics["baselines"];
     const Json last = s.metrics["epochs"].empty() ? Json::object() : s.metrics["epochs"].back();
-    std::printf("trained %s: %d epochs (%d this run%s) in %.1f s\n", o.system.c_str(), s.epochs_done, s.epochs_run,
-                s.resumed ? ", resumed" : "", s.seconds);
-    std::printf("  G val %.6f (epoch %d)  baselines: next=current %.6f  next=goal %.6f\n", b["g_val"].get<double>(),
-                b["g_epoch"].get<int>(), base["g_val_next_equals_current"].get<double>(),
+    std::printf("trained %s: %d epochs (%d this run%s) in %.1f s\n", o.system.c_str(),
+                s.epochs_done, s.epochs_run, s.resumed ? ", resumed" : "", s.seconds);
+    std::printf("  G val %.6f (epoch %d)  baselines: next=current %.6f  next=goal %.6f\n",
+                b["g_val"].get<double>(), b["g_epoch"].get<int>(),
+                base["g_val_next_equals_current"].get<double>(),
                 base["g_val_next_equals_goal"].get<double>());
-    std::printf("  D val %.5f (epoch %d)  Spearman %.3f\n", b["d_val"].get<double>(), b["d_epoch"].get<int>(),
-                b["d_val_spearman"].get<double>());
+    std::printf("  D val %.5f (epoch %d)  Spearman %.3f\n", b["d_val"].get<double>(),
+                b["d_epoch"].get<int>(), b["d_val_spearman"].get<double>());
     if (last.contains("g_steps_per_s"))
-      std::printf("  speed: G %.1f steps/s, D %.1f steps/s (batch %d, %d threads)\n", last["g_steps_per_s"].get<double>(),
-                  last["d_steps_per_s"].get<double>(), o.batch, o.threads);
-    std::printf("wrote %s/{model.json,weights.pt,metrics.json,loss.svg,checkpoint.pt}\n", o.out_dir.c_str());
+      std::printf("  speed: G %.1f steps/s, D %.1f steps/s (batch %d, %d threads)\n",
+                  last["g_steps_per_s"].get<double>(), last["d_steps_per_s"].get<double>(), o.batch,
+                  o.threads);
+    std::printf("wrote %s/{model.json,weights.pt,metrics.json,loss.svg,checkpoint.pt}\n",
+                o.out_dir.c_str());
   });
 }
 
@@ -86,12 +94,14 @@ void register_nn_bench(CLI::App& app) {
   static std::string system, model;
   static int threads = 1, reps = 200;
   c->add_option("--system", system, "system")->required();
-  c->add_option("--model", model, "model folder or TorchScript file (default: untrained default architecture)");
+  c->add_option("--model", model,
+                "model folder or TorchScript file (default: untrained default architecture)");
   c->add_option("--threads", threads, "torch threads")->capture_default_str();
   c->add_option("--reps", reps, "repetitions per batch size")->capture_default_str();
   c->callback([] {
     set_torch_threads(threads);
-    NeuralModels m = model.empty() ? NeuralModels::create_untrained(system) : NeuralModels::load(model, system);
+    NeuralModels m =
+        model.empty() ? NeuralModels::create_untrained(system) : NeuralModels::load(model, system);
     const int nx = m.state_dim();
     m.set_world(std::vector<float>(m.voxel_cells(), 0.0f));
     std::vector<double> goal(static_cast<std::size_t>(nx), 0.1);
@@ -102,9 +112,11 @@ void register_nn_bench(CLI::App& app) {
     std::printf("%-6s %-7s %14s %14s %14s %14s\n", "batch", "path", "sample_next", "predict_next",
                 "score", "set_world");
     for (int n : {1, 5, 8, 16, 64, 128}) {
-      std::vector<double> x(static_cast<std::size_t>(n * nx)), out(x.size()), s(static_cast<std::size_t>(n));
+      std::vector<double> x(static_cast<std::size_t>(n * nx)), out(x.size()),
+          s(static_cast<std::size_t>(n));
       for (int i = 0; i < n; ++i)
-        for (int k = 0; k < nx; ++k) x[static_cast<std::size_t>(i * nx + k)] = goal[static_cast<std::size_t>(k)];
+        for (int k = 0; k < nx; ++k)
+          x[static_cast<std::size_t>(i * nx + k)] = goal[static_cast<std::size_t>(k)];
       auto time = [&](auto&& f) {
         std::vector<double> t;
         for (int r = 0; r < 10; ++r) f(r);

@@ -9,7 +9,8 @@ namespace mpcmpnet::cli {
 namespace {
 
 void register_verify(CLI::App& app) {
-  auto* v = app.add_subcommand("verify", "Replay a plan's controls and check validity, recorded states and the goal");
+  auto* v = app.add_subcommand(
+      "verify", "Replay a plan's controls and check validity, recorded states and the goal");
   static std::string plan_path;
   v->add_option("--plan", plan_path, "plan JSON")->required();
   v->callback([] {

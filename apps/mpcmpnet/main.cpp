@@ -19,7 +19,9 @@ std::vector<std::pair<int, RegisterFn>>& registry() {
 }
 }  // namespace
 
-Registrar::Registrar(int order, RegisterFn fn) { registry().emplace_back(order, fn); }
+Registrar::Registrar(int order, RegisterFn fn) {
+  registry().emplace_back(order, fn);
+}
 
 void register_all(CLI::App& app) {
   auto r = registry();

@@ -32,7 +32,9 @@ Stat describe(std::vector<double> v) {
 }
 
 namespace {
-double mean_of(const std::vector<double>& v) { return describe(v).mean; }
+double mean_of(const std::vector<double>& v) {
+  return describe(v).mean;
+}
 
 // The time by which a fraction q of `runs` runs were solved, from the successes' sorted times.
 double solved_by(const std::vector<double>& sorted_times, int runs, double q) {
@@ -211,7 +213,8 @@ std::string ompl_log(const std::vector<BenchRow>& rows, const OmplLogInfo& info)
   o << "systems VARCHAR(128) = " << (sys_list.empty() ? "none" : sys_list) << "\n";
   o << "Running on " << (info.host.empty() ? host_name() : info.host) << "\n";
   o << "Starting at " << (info.date.empty() ? now_string() : info.date) << "\n";
-  o << "<<<|\n" << info.setup << (info.setup.empty() || info.setup.back() == '\n' ? "" : "\n") << "|>>>\n";
+  o << "<<<|\n"
+    << info.setup << (info.setup.empty() || info.setup.back() == '\n' ? "" : "\n") << "|>>>\n";
   o << "<<<|\n" << cpu_info() << "\n|>>>\n";
   o << info.seed << " is the random seed\n";
   o << ompl_num(info.time_limit_s) << " seconds per run\n";
@@ -221,12 +224,20 @@ std::string ompl_log(const std::vector<BenchRow>& rows, const OmplLogInfo& info)
   o << "1 enum type\n" << kStatusEnum << "\n";
   o << order.size() << " planners\n";
   // Sorted, as OMPL's Benchmark prints them.
-  static const std::vector<std::string> props = {
-      "approximate solution BOOLEAN", "best cost REAL",     "graph states INTEGER",
-      "iterations INTEGER",           "memory REAL",        "problem INTEGER",
-      "reference cost REAL",          "seed INTEGER",       "solved BOOLEAN",
-      "status ENUM",                  "time REAL",          "time to first solution REAL",
-      "time to reference REAL",       "world INTEGER"};
+  static const std::vector<std::string> props = {"approximate solution BOOLEAN",
+                                                 "best cost REAL",
+                                                 "graph states INTEGER",
+                                                 "iterations INTEGER",
+                                                 "memory REAL",
+                                                 "problem INTEGER",
+                                                 "reference cost REAL",
+                                                 "seed INTEGER",
+                                                 "solved BOOLEAN",
+                                                 "status ENUM",
+                                                 "time REAL",
+                                                 "time to first solution REAL",
+                                                 "time to reference REAL",
+                                                 "world INTEGER"};
   for (const auto& name : order) {
     o << name << "\n";
     o << "0 common properties\n";
@@ -235,13 +246,13 @@ std::string ompl_log(const std::vector<BenchRow>& rows, const OmplLogInfo& info)
     const auto& v = planners[name];
     o << v.size() << " runs\n";
     for (const BenchRow* r : v) {
-      o << 0 << "; "                                          // approximate solution
+      o << 0 << "; "                                            // approximate solution
         << (r->success ? ompl_num(r->final_cost) : "") << "; "  // best cost
         << r->tree_nodes << "; " << r->iterations << "; " << ompl_num(r->peak_memory_mb) << "; "
         << r->problem << "; " << ompl_num(r->reference_cost) << "; " << r->seed << "; "
-        << (r->success ? 1 : 0) << "; " << ompl_status(*r) << "; " << ompl_num(r->wall_time)
-        << "; " << ompl_num(r->time_to_first_solution) << "; " << ompl_num(r->time_to_reference)
-        << "; " << r->world << "; \n";
+        << (r->success ? 1 : 0) << "; " << ompl_status(*r) << "; " << ompl_num(r->wall_time) << "; "
+        << ompl_num(r->time_to_first_solution) << "; " << ompl_num(r->time_to_reference) << "; "
+        << r->world << "; \n";
     }
     o << ".\n";
   }

@@ -108,8 +108,7 @@ std::vector<double> require_number_array(const Json& j, const std::string& what,
   v.reserve(j.size());
   for (std::size_t i = 0; i < j.size(); ++i) {
     // nlohmann parses NaN/Infinity literals as errors; null appears when NaN was dumped.
-    if (!j[i].is_number())
-      fail(where, what + "[" + std::to_string(i) + "] is not a finite number");
+    if (!j[i].is_number()) fail(where, what + "[" + std::to_string(i) + "] is not a finite number");
     const double x = j[i].get<double>();
     if (!std::isfinite(x)) fail(where, what + "[" + std::to_string(i) + "] is not finite");
     v.push_back(x);

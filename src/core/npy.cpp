@@ -41,10 +41,18 @@ std::vector<Out> convert_any(const NpyArray& a) {
 
 }  // namespace
 
-std::size_t NpyArray::size() const { return product(shape); }
-std::vector<float> NpyArray::as_float() const { return convert_any<float>(*this); }
-std::vector<double> NpyArray::as_double() const { return convert_any<double>(*this); }
-std::vector<std::int64_t> NpyArray::as_int64() const { return convert_any<std::int64_t>(*this); }
+std::size_t NpyArray::size() const {
+  return product(shape);
+}
+std::vector<float> NpyArray::as_float() const {
+  return convert_any<float>(*this);
+}
+std::vector<double> NpyArray::as_double() const {
+  return convert_any<double>(*this);
+}
+std::vector<std::int64_t> NpyArray::as_int64() const {
+  return convert_any<std::int64_t>(*this);
+}
 
 std::string npy_encode(const std::string& dtype, const std::vector<std::size_t>& shape,
                        const void* data, std::size_t nbytes) {

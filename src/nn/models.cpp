@@ -22,21 +22,35 @@ using namespace nnimpl;
 Json default_architecture(const std::string& system) {
   if (!is_known_system(system)) fail("", "unknown system '" + system + "'");
   Json enc, gen;
-  const Json disc = {{"type", "residual"}, {"hidden", {512, 256, 128, 32}}, {"activation", "leaky_relu"}};
+  const Json disc = {
+      {"type", "residual"}, {"hidden", {512, 256, 128, 32}}, {"activation", "leaky_relu"}};
   if (system == "acrobot") {
-    enc = {{"convs", {{{"out", 128}, {"kernel", 5}, {"stride", 2}}, {{"out", 64}, {"kernel", 3}, {"stride", 1}}}},
+    enc = {{"convs",
+            {{{"out", 128}, {"kernel", 5}, {"stride", 2}},
+             {{"out", 64}, {"kernel", 3}, {"stride", 1}}}},
            {"fc", {256, 32}}};
-    gen = {{"type", "residual"}, {"hidden", {512, 256, 128, 32}}, {"activation", "leaky_relu"},
-           {"dropout", 0.5}, {"dropout_layers", {0, 1, 2, 3}}};
+    gen = {{"type", "residual"},
+           {"hidden", {512, 256, 128, 32}},
+           {"activation", "leaky_relu"},
+           {"dropout", 0.5},
+           {"dropout_layers", {0, 1, 2, 3}}};
   } else if (system == "quadrotor") {
-    enc = {{"convs", {{{"out", 32}, {"kernel", 3}, {"stride", 1}}, {{"out", 128}, {"kernel", 3}, {"stride", 1}}}},
+    enc = {{"convs",
+            {{{"out", 32}, {"kernel", 3}, {"stride", 1}},
+             {{"out", 128}, {"kernel", 3}, {"stride", 1}}}},
            {"fc", {64, 64}}};
-    gen = {{"type", "mlp"}, {"hidden", {1024, 512, 256, 128, 64, 32}}, {"activation", "prelu"},
-           {"dropout", 0.5}, {"dropout_layers", {0, 4}}};
+    gen = {{"type", "mlp"},
+           {"hidden", {1024, 512, 256, 128, 64, 32}},
+           {"activation", "prelu"},
+           {"dropout", 0.5},
+           {"dropout_layers", {0, 4}}};
   } else {  // cartpole, car
     enc = {{"convs", {{{"out", 7}, {"kernel", 6}, {"stride", 2}}}}, {"fc", {64, 32}}};
-    gen = {{"type", "mlp"}, {"hidden", {512, 256, 128, 64}}, {"activation", "prelu"},
-           {"dropout", 0.5}, {"dropout_layers", {0, 1, 2}}};
+    gen = {{"type", "mlp"},
+           {"hidden", {512, 256, 128, 64}},
+           {"activation", "prelu"},
+           {"dropout", 0.5},
+           {"dropout_layers", {0, 1, 2}}};
   }
   gen["predict_delta"] = true;
   return Json{{"encoder", enc}, {"generator", gen}, {"discriminator", disc}};
@@ -49,8 +63,9 @@ Json resolve_architecture(const std::string& system, const Json& overrides) {
     for (auto it = overrides.begin(); it != overrides.end(); ++it)
       if (it.key() != "encoder" && it.key() != "generator" && it.key() != "discriminator" &&
           it.key() != "discriminator_encoder")
-        fail("architecture", "unknown part '" + it.key() +
-                                 "' (expected encoder, generator, discriminator, discriminator_encoder)");
+        fail("architecture",
+             "unknown part '" + it.key() +
+                 "' (expected encoder, generator, discriminator, discriminator_encoder)");
     a.merge_patch(overrides);
   }
   return a;
@@ -95,8 +110,11 @@ SystemInfo system_info(const std::string& system) {
 
 torch::Tensor voxels_to_tensor(const SystemInfo& s, const std::vector<float>& v) {
   if (v.size() != s.cells)
-    fail("voxels", "expected " + std::to_string(s.cells) + " cells for " + s.name + ", got " + std::to_string(v.size()));
-  torch::Tensor t = torch::from_blob(const_cast<float*>(v.data()), {static_cast<long>(v.size())}, torch::kFloat32).clone();
+    fail("voxels", "expected " + std::to_string(s.cells) + " cells for " + s.name + ", got " +
+                       std::to_string(v.size()));
+  torch::Tensor t =
+      torch::from_blob(const_cast<float*>(v.data()), {static_cast<long>(v.size())}, torch::kFloat32)
+          .clone();
   if (s.voxel_shape.size() == 3)
     return t.view({s.height, s.width, s.channels}).permute({2, 0, 1}).contiguous();
   return t.view({1, s.height, s.width});
@@ -130,7 +148,8 @@ void denormalize_rows(const SystemInfo& s, const float* in, int n, double* out) 
   visit_system(s.name, [&](auto sys) {
     using S = decltype(sys);
     for (int r = 0; r < n; ++r) {
-      const typename S::State x = denormalize_state<S>(in + static_cast<std::size_t>(r) * S::kStateDim);
+      const typename S::State x =
+          denormalize_state<S>(in + static_cast<std::size_t>(r) * S::kStateDim);
       std::copy(x.begin(), x.end(), out + static_cast<std::size_t>(r) * S::kStateDim);
     }
   });
@@ -171,11 +190,12 @@ void load_net_checked(Net& net, const std::string& path) {
     const auto got = p.value().sizes().vec();
     if (got != expected[p.key()]) {
       std::ostringstream os;
-      os << "parameter " << p.key() << " has shape " << p.value().sizes() << ", the architecture in model.json needs "
-         << c10::IntArrayRef(expected[p.key()]);
+      os << "parameter " << p.key() << " has shape " << p.value().sizes()
+         << ", the architecture in model.json needs " << c10::IntArrayRef(expected[p.key()]);
       fail(path, os.str());
     }
-    if (!torch::isfinite(p.value()).all().item<bool>()) fail(path, "parameter " + p.key() + " is not finite");
+    if (!torch::isfinite(p.value()).all().item<bool>())
+      fail(path, "parameter " + p.key() + " is not finite");
   }
 }
 
@@ -235,7 +255,9 @@ struct NeuralModels::Impl {
     normalize_rows(sys, states, n, t.data_ptr<float>());
     return t;
   }
-  torch::Tensor goal_rows(const double* goal, int n) const { return rows(goal, 1).expand({n, sys.nx}); }
+  torch::Tensor goal_rows(const double* goal, int n) const {
+    return rows(goal, 1).expand({n, sys.nx});
+  }
 };
 
 NeuralModels::NeuralModels(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -243,11 +265,21 @@ NeuralModels::NeuralModels(NeuralModels&&) noexcept = default;
 NeuralModels& NeuralModels::operator=(NeuralModels&&) noexcept = default;
 NeuralModels::~NeuralModels() = default;
 
-const std::string& NeuralModels::system() const { return impl_->sys.name; }
-int NeuralModels::state_dim() const { return impl_->sys.nx; }
-std::size_t NeuralModels::voxel_cells() const { return impl_->sys.cells; }
-const Json& NeuralModels::metadata() const { return impl_->meta; }
-bool NeuralModels::is_torchscript() const { return impl_->jit; }
+const std::string& NeuralModels::system() const {
+  return impl_->sys.name;
+}
+int NeuralModels::state_dim() const {
+  return impl_->sys.nx;
+}
+std::size_t NeuralModels::voxel_cells() const {
+  return impl_->sys.cells;
+}
+const Json& NeuralModels::metadata() const {
+  return impl_->meta;
+}
+bool NeuralModels::is_torchscript() const {
+  return impl_->jit;
+}
 bool NeuralModels::fast_inference() const {
   return impl_->fast;
 }
@@ -264,11 +296,14 @@ Json nnimpl::model_metadata(const SystemInfo& s, const Json& arch) {
   m["system"] = s.name;
   m["state_dim"] = s.nx;
   m["voxel_shape"] = s.voxel_shape;
-  m["normalization"] = {{"scale", s.scale},
-                        {"rule", "network state = state / scale (angles wrapped; quadrotor qw >= 0); outputs "
-                                 "× scale then projected"}};
-  m["voxel_layout"] = s.voxel_shape.size() == 3 ? "[iz][ix][iy] channels (z slices) from the [ix][iy][iz] grid"
-                                                : "[1][ix][iy] from the [ix][iy] grid";
+  m["normalization"] = {
+      {"scale", s.scale},
+      {"rule",
+       "network state = state / scale (angles wrapped; quadrotor qw >= 0); outputs "
+       "× scale then projected"}};
+  m["voxel_layout"] = s.voxel_shape.size() == 3
+                          ? "[iz][ix][iy] channels (z slices) from the [ix][iy][iz] grid"
+                          : "[1][ix][iy] from the [ix][iy] grid";
   m["architecture"] = arch;
   m["time_scale"] = 1.0;
   return m;
@@ -280,7 +315,8 @@ namespace {
 // TorchScript modules at load time with a clear message.
 void probe(NeuralModels& m, const std::string& where) {
   const int nx = m.state_dim();
-  std::vector<double> x(static_cast<std::size_t>(nx) * 2, 0.0), out(static_cast<std::size_t>(nx) * 2);
+  std::vector<double> x(static_cast<std::size_t>(nx) * 2, 0.0),
+      out(static_cast<std::size_t>(nx) * 2);
   if (m.system() == "quadrotor") x[6] = x[13 + 6] = 1.0;
   std::vector<double> s(2);
   try {
@@ -296,7 +332,8 @@ void probe(NeuralModels& m, const std::string& where) {
 
 }  // namespace
 
-NeuralModels NeuralModels::create_untrained(const std::string& system, const Json& overrides, std::uint64_t seed) {
+NeuralModels NeuralModels::create_untrained(const std::string& system, const Json& overrides,
+                                            std::uint64_t seed) {
   auto impl = std::make_unique<Impl>();
   impl->sys = system_info(system);
   impl->arch = resolve_architecture(system, overrides);
@@ -327,7 +364,8 @@ NeuralModels NeuralModels::load(const std::string& path, const std::string& syst
     if (msys != system) fail(mj, "model is for system '" + msys + "', asked for '" + system + "'");
     const int nx = need("state_dim").get<int>();
     if (nx != impl->sys.nx)
-      fail(mj, "state_dim " + std::to_string(nx) + " does not match " + system + " (" + std::to_string(impl->sys.nx) + ")");
+      fail(mj, "state_dim " + std::to_string(nx) + " does not match " + system + " (" +
+                   std::to_string(impl->sys.nx) + ")");
     const auto vs = need("voxel_shape").get<std::vector<std::size_t>>();
     if (vs != impl->sys.voxel_shape)
       fail(mj, "voxel_shape " + need("voxel_shape").dump() + " does not match " + system + "'s " +
@@ -335,8 +373,8 @@ NeuralModels NeuralModels::load(const std::string& path, const std::string& syst
     if (m.contains("normalization")) {
       const auto sc = m["normalization"].value("scale", std::vector<double>());
       if (sc != impl->sys.scale)
-        fail(mj, "normalisation scale " + m["normalization"]["scale"].dump() + " differs from " + system + "'s " +
-                     Json(impl->sys.scale).dump());
+        fail(mj, "normalisation scale " + m["normalization"]["scale"].dump() + " differs from " +
+                     system + "'s " + Json(impl->sys.scale).dump());
     }
     impl->time_scale = m.value("time_scale", 1.0);
     const std::string backend = m.value("backend", std::string("libtorch"));
@@ -345,7 +383,8 @@ NeuralModels NeuralModels::load(const std::string& path, const std::string& syst
     } else if (backend == "libtorch") {
       impl->arch = need("architecture");
       impl->net = make_net(impl->sys, impl->arch);
-      load_net_checked(impl->net, (fs::path(path) / m.value("weights", std::string("weights.pt"))).string());
+      load_net_checked(impl->net,
+                       (fs::path(path) / m.value("weights", std::string("weights.pt"))).string());
       impl->net->eval();
       impl->build_fast();
     } else {
@@ -380,7 +419,9 @@ NeuralModels NeuralModels::load(const std::string& path, const std::string& syst
   return m;
 }
 
-void NeuralModels::set_world(const World& w) { set_world(voxelize(w, voxel_spec_for(impl_->sys.name))); }
+void NeuralModels::set_world(const World& w) {
+  set_world(voxelize(w, voxel_spec_for(impl_->sys.name)));
+}
 
 void NeuralModels::set_world(const std::vector<float>& voxels) {
   Impl& I = *impl_;
@@ -402,11 +443,13 @@ void NeuralModels::set_world(const std::vector<float>& voxels) {
 }
 
 namespace {
-void write_rows(const NeuralModels::Impl& I, torch::Tensor y, int n, double* out, const std::string& where) {
+void write_rows(const NeuralModels::Impl& I, torch::Tensor y, int n, double* out,
+                const std::string& where) {
   y = y.to(torch::kFloat32).contiguous();
   if (y.dim() != 2 || y.size(0) != n || y.size(1) != I.sys.nx) {
     std::ostringstream os;
-    os << "generator output has shape " << y.sizes() << ", expected [" << n << ", " << I.sys.nx << "]";
+    os << "generator output has shape " << y.sizes() << ", expected [" << n << ", " << I.sys.nx
+       << "]";
     fail(where, os.str());
   }
   denormalize_rows(I.sys, y.data_ptr<float>(), n, out);
@@ -418,7 +461,8 @@ torch::Tensor expand_z(const torch::Tensor& z, int n) {
 }
 }  // namespace
 
-void NeuralModels::sample_next(const double* states, int n, const double* goal, double* out, std::uint64_t seed) {
+void NeuralModels::sample_next(const double* states, int n, const double* goal, double* out,
+                               std::uint64_t seed) {
   Impl& I = *impl_;
   I.require_world();
   if (n <= 0) return;
@@ -486,7 +530,9 @@ void NeuralModels::score(const double* states, int n, const double* goal, double
   else
     y = I.net->score(I.zd.expand({n, I.zd.size(1)}), x, g) * I.time_scale;
   y = y.to(torch::kFloat32).reshape({-1}).contiguous();
-  if (y.size(0) != n) fail(I.source, "discriminator output has " + std::to_string(y.size(0)) + " values, expected " + std::to_string(n));
+  if (y.size(0) != n)
+    fail(I.source, "discriminator output has " + std::to_string(y.size(0)) + " values, expected " +
+                       std::to_string(n));
   const float* d = y.data_ptr<float>();
   for (int i = 0; i < n; ++i) out[i] = d[i];
 }
@@ -542,7 +588,8 @@ void NeuralModels::export_torchscript(const std::string& file, double dropout_p)
     m.save(tmp);
     fs::rename(tmp, file);
   } catch (const c10::Error& e) {
-    fail(file, std::string("TorchScript export failed: ") + e.what_without_backtrace() + "\n" + src);
+    fail(file,
+         std::string("TorchScript export failed: ") + e.what_without_backtrace() + "\n" + src);
   }
 }
 

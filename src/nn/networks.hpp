@@ -38,9 +38,11 @@ class EncoderImpl : public torch::nn::Module {
     int c = in_channels, h = height, w = width;
     int i = 0;
     for (const Json& l : cfg.at("convs")) {
-      const int out = l.at("out").get<int>(), k = l.at("kernel").get<int>(), s = l.value("stride", 1);
-      convs_.push_back(register_module("conv" + std::to_string(i),
-                                       torch::nn::Conv2d(torch::nn::Conv2dOptions(c, out, k).stride(s))));
+      const int out = l.at("out").get<int>(), k = l.at("kernel").get<int>(),
+                s = l.value("stride", 1);
+      convs_.push_back(
+          register_module("conv" + std::to_string(i),
+                          torch::nn::Conv2d(torch::nn::Conv2dOptions(c, out, k).stride(s))));
       cacts_.push_back(register_module("cact" + std::to_string(i), torch::nn::PReLU()));
       strides_.push_back(s);
       h = (h - k) / s + 1;
@@ -57,7 +59,8 @@ class EncoderImpl : public torch::nn::Module {
     for (std::size_t j = 0; j < fc.size(); ++j) {
       const int out = fc[j].get<int>();
       fcs_.push_back(register_module("fc" + std::to_string(j), torch::nn::Linear(in, out)));
-      if (j + 1 < fc.size()) facts_.push_back(register_module("fact" + std::to_string(j), torch::nn::PReLU()));
+      if (j + 1 < fc.size())
+        facts_.push_back(register_module("fact" + std::to_string(j), torch::nn::PReLU()));
       in = out;
     }
     out_dim = in;
@@ -73,20 +76,24 @@ class EncoderImpl : public torch::nn::Module {
     return x;
   }
   // TorchScript lines computing `out` from `in`; parameter names are prefix + dotted → '_'.
-  std::string torchscript(const std::string& p, const std::string& in, const std::string& out) const {
+  std::string torchscript(const std::string& p, const std::string& in,
+                          const std::string& out) const {
     std::string s = "    " + out + " = " + in + "\n";
     for (std::size_t i = 0; i < convs_.size(); ++i) {
-      const std::string c = p + "conv" + std::to_string(i) + "_", a = p + "cact" + std::to_string(i) + "_weight";
-      s += "    " + out + " = torch.max_pool2d(torch.prelu(torch.conv2d(" + out + ", self." + c + "weight, self." + c +
-           "bias, [" + std::to_string(strides_[i]) + ", " + std::to_string(strides_[i]) + "]), self." + a +
-           "), [2, 2])\n";
+      const std::string c = p + "conv" + std::to_string(i) + "_",
+                        a = p + "cact" + std::to_string(i) + "_weight";
+      s += "    " + out + " = torch.max_pool2d(torch.prelu(torch.conv2d(" + out + ", self." + c +
+           "weight, self." + c + "bias, [" + std::to_string(strides_[i]) + ", " +
+           std::to_string(strides_[i]) + "]), self." + a + "), [2, 2])\n";
     }
     s += "    " + out + " = " + out + ".reshape([" + out + ".size(0), -1])\n";
     for (std::size_t j = 0; j < fcs_.size(); ++j) {
       const std::string f = p + "fc" + std::to_string(j) + "_";
-      s += "    " + out + " = torch.linear(" + out + ", self." + f + "weight, self." + f + "bias)\n";
+      s +=
+          "    " + out + " = torch.linear(" + out + ", self." + f + "weight, self." + f + "bias)\n";
       if (j + 1 < fcs_.size())
-        s += "    " + out + " = torch.prelu(" + out + ", self." + p + "fact" + std::to_string(j) + "_weight)\n";
+        s += "    " + out + " = torch.prelu(" + out + ", self." + p + "fact" + std::to_string(j) +
+             "_weight)\n";
     }
     return s;
   }
@@ -109,7 +116,8 @@ class MlpImpl : public torch::nn::Module {
   MlpImpl(const Json& cfg, int in, int out, int quat_offset) : quat_offset_(quat_offset) {
     residual_ = cfg.value("type", std::string("mlp")) == "residual";
     const std::string act = cfg.value("activation", std::string("prelu"));
-    if (act != "prelu" && act != "leaky_relu") throw std::invalid_argument("activation must be prelu or leaky_relu");
+    if (act != "prelu" && act != "leaky_relu")
+      throw std::invalid_argument("activation must be prelu or leaky_relu");
     if (cfg.value("type", std::string("mlp")) != "mlp" && !residual_)
       throw std::invalid_argument("type must be mlp or residual");
     prelu_ = act == "prelu";
@@ -127,8 +135,10 @@ class MlpImpl : public torch::nn::Module {
       if (residual_) {
         l2_.push_back(register_module("m" + n, torch::nn::Linear(h, h)));
         if (prelu_) a2_.push_back(register_module("b" + n, torch::nn::PReLU()));
-        proj_.push_back(d != h ? register_module("s" + n, torch::nn::Linear(torch::nn::LinearOptions(d, h).bias(false)))
-                               : torch::nn::Linear(nullptr));
+        proj_.push_back(
+            d != h ? register_module("s" + n,
+                                     torch::nn::Linear(torch::nn::LinearOptions(d, h).bias(false)))
+                   : torch::nn::Linear(nullptr));
       }
       drop_.push_back(p_ > 0 && std::find(dl.begin(), dl.end(), static_cast<int>(i)) != dl.end());
       d = h;
@@ -160,13 +170,16 @@ class MlpImpl : public torch::nn::Module {
     return x;
   }
 
-  std::string torchscript(const std::string& p, const std::string& in, const std::string& out, double dropout_p) const {
+  std::string torchscript(const std::string& p, const std::string& in, const std::string& out,
+                          double dropout_p) const {
     std::string s = "    " + out + " = " + in + "\n";
     auto lin = [&](const std::string& name, const std::string& v, bool bias) {
-      return "torch.linear(" + v + ", self." + p + name + "_weight, " + (bias ? "self." + p + name + "_bias" : "None") + ")";
+      return "torch.linear(" + v + ", self." + p + name + "_weight, " +
+             (bias ? "self." + p + name + "_bias" : "None") + ")";
     };
     auto actf = [&](const std::string& v, const std::string& name) {
-      return prelu_ ? "torch.prelu(" + v + ", self." + p + name + "_weight)" : "torch.leaky_relu(" + v + ", 0.01)";
+      return prelu_ ? "torch.prelu(" + v + ", self." + p + name + "_weight)"
+                    : "torch.leaky_relu(" + v + ", 0.01)";
     };
     for (std::size_t i = 0; i < l1_.size(); ++i) {
       const std::string n = std::to_string(i);
@@ -175,7 +188,8 @@ class MlpImpl : public torch::nn::Module {
         const std::string skip = proj_[i] ? lin("s" + n, out, false) : out;
         s += "    h = " + actf(lin("m" + n, "h", true) + " + " + skip, "b" + n) + "\n";
       }
-      if (drop_[i] && dropout_p > 0) s += "    h = torch.dropout(h, " + std::to_string(dropout_p) + ", True)\n";
+      if (drop_[i] && dropout_p > 0)
+        s += "    h = torch.dropout(h, " + std::to_string(dropout_p) + ", True)\n";
       s += "    " + out + " = h\n";
     }
     s += "    " + out + " = " + lin("out", out, true) + "\n";
@@ -183,7 +197,8 @@ class MlpImpl : public torch::nn::Module {
       const std::string a = std::to_string(quat_offset_), b = std::to_string(quat_offset_ + 4);
       s += "    q = " + out + "[:, " + a + ":" + b + "]\n";
       s += "    q = q / torch.clamp_min(torch.norm(q, 2, 1, True), 1e-6)\n";
-      s += "    " + out + " = torch.cat([" + out + "[:, 0:" + a + "], q, " + out + "[:, " + b + ":]], 1)\n";
+      s += "    " + out + " = torch.cat([" + out + "[:, 0:" + a + "], q, " + out + "[:, " + b +
+           ":]], 1)\n";
     }
     return s;
   }
@@ -266,7 +281,8 @@ class NetImpl : public torch::nn::Module {
  public:
   NetImpl(const Json& arch, int nx, int channels, int height, int width, int quat_offset) {
     enc_g = register_module("enc_g", Encoder(arch.at("encoder"), channels, height, width));
-    const Json& de = arch.contains("discriminator_encoder") ? arch.at("discriminator_encoder") : arch.at("encoder");
+    const Json& de = arch.contains("discriminator_encoder") ? arch.at("discriminator_encoder")
+                                                            : arch.at("encoder");
     enc_d = register_module("enc_d", Encoder(de, channels, height, width));
     // predict_delta: G outputs the step x_next − x (normalised) and the network adds x; the
     // quaternion is renormalised after the addition. Next waypoints lie close to the current

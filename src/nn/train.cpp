@@ -48,7 +48,8 @@ torch::Tensor world_tensor(const std::vector<int>& ids, const std::map<int, std:
 torch::Tensor encode_batch(Encoder& enc, const torch::Tensor& worlds, const torch::Tensor& wb) {
   const auto* w = wb.data_ptr<std::int64_t>();
   const std::int64_t B = wb.size(0);
-  std::vector<std::int64_t> map(static_cast<std::size_t>(worlds.size(0)), -1), uniq, local(static_cast<std::size_t>(B));
+  std::vector<std::int64_t> map(static_cast<std::size_t>(worlds.size(0)), -1), uniq,
+      local(static_cast<std::size_t>(B));
   for (std::int64_t b = 0; b < B; ++b) {
     auto& m = map[static_cast<std::size_t>(w[b])];
     if (m < 0) {
@@ -61,7 +62,8 @@ torch::Tensor encode_batch(Encoder& enc, const torch::Tensor& worlds, const torc
   return z.index_select(0, torch::tensor(local, torch::kInt64));
 }
 
-torch::Tensor g_loss(const torch::Tensor& pred, const torch::Tensor& y, const torch::Tensor& angle_mask) {
+torch::Tensor g_loss(const torch::Tensor& pred, const torch::Tensor& y,
+                     const torch::Tensor& angle_mask) {
   torch::Tensor d = pred - y;
   d = d - 2.0 * torch::round(d * 0.5) * angle_mask;  // normalised angles have period 2
   return d.pow(2).mean();
@@ -71,7 +73,8 @@ torch::Tensor permutation(std::int64_t n, std::uint64_t seed) {
   std::vector<std::int64_t> p(static_cast<std::size_t>(n));
   for (std::int64_t i = 0; i < n; ++i) p[static_cast<std::size_t>(i)] = i;
   Rng r(seed);
-  for (std::int64_t i = n - 1; i > 0; --i) std::swap(p[static_cast<std::size_t>(i)], p[static_cast<std::size_t>(r.uniform_int(0, i))]);
+  for (std::int64_t i = n - 1; i > 0; --i)
+    std::swap(p[static_cast<std::size_t>(i)], p[static_cast<std::size_t>(r.uniform_int(0, i))]);
   return torch::tensor(p, torch::kInt64);
 }
 
@@ -97,7 +100,8 @@ double eval_d(Net& net, const torch::Tensor& worlds, const DData& d, std::vector
     const std::int64_t b = std::min(n, a + 4096);
     torch::Tensor z = encode_batch(net->enc_d, worlds, d.w.slice(0, a, b));
     torch::Tensor p = net->score(z, d.x.slice(0, a, b), d.g.slice(0, a, b));
-    sum += torch::smooth_l1_loss(p, d.label.slice(0, a, b)).item<double>() * static_cast<double>(b - a);
+    sum += torch::smooth_l1_loss(p, d.label.slice(0, a, b)).item<double>() *
+           static_cast<double>(b - a);
     if (pred) {
       p = p.contiguous();
       pred->insert(pred->end(), p.data_ptr<float>(), p.data_ptr<float>() + (b - a));
@@ -130,7 +134,8 @@ TrainSummary train_models(const TrainOptions& o) {
   if (!(o.lr > 0)) fail("--lr", "must be positive");
   set_torch_threads(o.threads);
   const ExpertDataset ds = load_expert_dataset(o.data_dir);
-  if (ds.system != o.system) fail(o.data_dir, "dataset is for '" + ds.system + "', --system is '" + o.system + "'");
+  if (ds.system != o.system)
+    fail(o.data_dir, "dataset is for '" + ds.system + "', --system is '" + o.system + "'");
   const SystemInfo si = system_info(o.system);
   const Json arch = resolve_architecture(o.system, o.architecture);
   const TrainingPairs pairs = make_training_pairs(ds, o.pairs);
@@ -157,7 +162,12 @@ TrainSummary train_models(const TrainOptions& o) {
                  world_tensor(s.g_world, windex)};
   };
   auto ddata = [&](const PairSet& s) {
-    DData d{rows_tensor(si, s.d_state), rows_tensor(si, s.d_goal), torch::empty({0}), world_tensor(s.d_world, windex), s.d_kind, s.d_label};
+    DData d{rows_tensor(si, s.d_state),
+            rows_tensor(si, s.d_goal),
+            torch::empty({0}),
+            world_tensor(s.d_world, windex),
+            s.d_kind,
+            s.d_label};
     std::vector<float> l(s.d_label.size());
     for (std::size_t i = 0; i < l.size(); ++i) l[i] = static_cast<float>(s.d_label[i] / time_scale);
     d.label = torch::tensor(l, torch::kFloat32);
@@ -166,7 +176,8 @@ TrainSummary train_models(const TrainOptions& o) {
   const GData gtr = gdata(pairs.train), gva = gdata(pairs.val);
   const DData dtr = ddata(pairs.train), dva = ddata(pairs.val);
   std::vector<float> am(static_cast<std::size_t>(si.nx));
-  for (int i = 0; i < si.nx; ++i) am[static_cast<std::size_t>(i)] = si.angle[static_cast<std::size_t>(i)] ? 1.0f : 0.0f;
+  for (int i = 0; i < si.nx; ++i)
+    am[static_cast<std::size_t>(i)] = si.angle[static_cast<std::size_t>(i)] ? 1.0f : 0.0f;
   const torch::Tensor angle_mask = torch::tensor(am, torch::kFloat32);
 
   // Naive baselines on the same validation pairs.
@@ -181,9 +192,14 @@ TrainSummary train_models(const TrainOptions& o) {
   torch::optim::Adam opt_g(params_with_prefix(net, gparts), torch::optim::AdamOptions(o.lr));
   torch::optim::Adam opt_d(params_with_prefix(net, dparts), torch::optim::AdamOptions(o.lr));
 
-  const Json fingerprint = {{"system", o.system}, {"dataset_hash", ds.hash_hex()}, {"architecture", arch},
-                            {"pairs", pairs.options.to_json()}, {"batch", o.batch}, {"lr", o.lr},
-                            {"lr_step_epochs", o.lr_step_epochs}, {"seed", o.seed},
+  const Json fingerprint = {{"system", o.system},
+                            {"dataset_hash", ds.hash_hex()},
+                            {"architecture", arch},
+                            {"pairs", pairs.options.to_json()},
+                            {"batch", o.batch},
+                            {"lr", o.lr},
+                            {"lr_step_epochs", o.lr_step_epochs},
+                            {"seed", o.seed},
                             {"max_d_steps_per_epoch", o.max_d_steps_per_epoch}};
   fs::create_directories(o.out_dir);
   const std::string ckpt = (fs::path(o.out_dir) / "checkpoint.pt").string();
@@ -203,8 +219,8 @@ TrainSummary train_models(const TrainOptions& o) {
       a.read("state", v);
       st = Json::parse(v.toStringRef());
       if (st.at("fingerprint") != fingerprint)
-        fail(ckpt, "checkpoint was made with different settings or data (" + st.at("fingerprint").dump() +
-                       "); use --fresh to start over");
+        fail(ckpt, "checkpoint was made with different settings or data (" +
+                       st.at("fingerprint").dump() + "); use --fresh to start over");
       torch::serialize::InputArchive an, ag, ad;
       a.read("net", an);
       net->load(an);
@@ -213,7 +229,8 @@ TrainSummary train_models(const TrainOptions& o) {
       a.read("opt_d", ad);
       opt_d.load(ad);
     } catch (const c10::Error& e) {
-      fail(ckpt, std::string("unreadable checkpoint (") + e.what_without_backtrace() + "); use --fresh to start over");
+      fail(ckpt, std::string("unreadable checkpoint (") + e.what_without_backtrace() +
+                     "); use --fresh to start over");
     }
     history = st.at("history");
     initial = st.value("initial", Json());
@@ -241,16 +258,19 @@ TrainSummary train_models(const TrainOptions& o) {
   };
   if (initial.is_null()) {
     net->eval();
-    initial = {{"g_val", eval_g(net, worlds, gva, angle_mask)}, {"d_val", eval_d(net, worlds, dva, nullptr)},
+    initial = {{"g_val", eval_g(net, worlds, gva, angle_mask)},
+               {"d_val", eval_d(net, worlds, dva, nullptr)},
                {"d_val_spearman", spearman_val(net)}};
   }
 
   const std::int64_t B = o.batch;
   const std::int64_t g_steps = (gtr.size() + B - 1) / B;
   std::int64_t d_steps = (dtr.size() + B - 1) / B;
-  if (o.max_d_steps_per_epoch > 0) d_steps = std::min<std::int64_t>(d_steps, o.max_d_steps_per_epoch);
+  if (o.max_d_steps_per_epoch > 0)
+    d_steps = std::min<std::int64_t>(d_steps, o.max_d_steps_per_epoch);
   const int todo = std::max(0, o.epochs - start_epoch);
-  Progress progress("train " + o.system, static_cast<std::size_t>(todo * (g_steps + d_steps)), o.progress);
+  Progress progress("train " + o.system, static_cast<std::size_t>(todo * (g_steps + d_steps)),
+                    o.progress);
   double g_time = 0, d_time = 0;
   std::int64_t g_done = 0, d_done = 0;
 
@@ -259,29 +279,43 @@ TrainSummary train_models(const TrainOptions& o) {
     write_file_atomic((fs::path(o.out_dir) / "loss.svg").string(), loss_curve_svg(metrics));
     Json meta = model_metadata(si, arch);
     meta["time_scale"] = time_scale;
-    meta["dataset"] = {{"dir", o.data_dir}, {"hash", ds.hash_hex()}, {"hash_kind", "fnv1a64 of arrays/*.npy sorted by name"},
+    meta["dataset"] = {{"dir", o.data_dir},
+                       {"hash", ds.hash_hex()},
+                       {"hash_kind", "fnv1a64 of arrays/*.npy sorted by name"},
                        {"paths", ds.paths.size()}};
     meta["pairs"] = pairs.summary();
-    meta["metrics"] = {{"best_g_epoch", best_g_epoch}, {"best_g_val", best_g},
-                       {"best_d_epoch", best_d_epoch}, {"best_d_val", best_d}, {"d_val_spearman", best_d_spearman},
-                       {"g_val_next_equals_current", base_current}, {"g_val_next_equals_goal", base_goal}};
-    meta["training"] = {{"command", o.command_line}, {"epochs", static_cast<int>(history.size())}, {"batch", o.batch},
-                        {"lr", o.lr}, {"seed", o.seed}, {"threads", o.threads}};
+    meta["metrics"] = {
+        {"best_g_epoch", best_g_epoch},       {"best_g_val", best_g},
+        {"best_d_epoch", best_d_epoch},       {"best_d_val", best_d},
+        {"d_val_spearman", best_d_spearman},  {"g_val_next_equals_current", base_current},
+        {"g_val_next_equals_goal", base_goal}};
+    meta["training"] = {{"command", o.command_line},
+                        {"epochs", static_cast<int>(history.size())},
+                        {"batch", o.batch},
+                        {"lr", o.lr},
+                        {"seed", o.seed},
+                        {"threads", o.threads}};
     write_file_atomic((fs::path(o.out_dir) / "model.json").string(), meta.dump(1) + "\n");
   };
   auto metrics_json = [&]() {
-    return Json{{"system", o.system},
-                {"epochs", history},
-                {"initial", initial},
-                {"baselines", {{"g_val_next_equals_current", base_current}, {"g_val_next_equals_goal", base_goal}}},
-                {"best", {{"g_epoch", best_g_epoch}, {"g_val", best_g}, {"d_epoch", best_d_epoch}, {"d_val", best_d},
-                          {"d_val_spearman", best_d_spearman}}},
-                {"pairs", pairs.summary()},
-                {"time_scale_s", time_scale},
-                {"dataset_hash", ds.hash_hex()},
-                {"command", o.command_line},
-                {"loss_g", "MSE on normalised states, angle differences wrapped"},
-                {"loss_d", "smooth-L1 (beta 1) on time-to-go / time_scale_s"}};
+    return Json{
+        {"system", o.system},
+        {"epochs", history},
+        {"initial", initial},
+        {"baselines",
+         {{"g_val_next_equals_current", base_current}, {"g_val_next_equals_goal", base_goal}}},
+        {"best",
+         {{"g_epoch", best_g_epoch},
+          {"g_val", best_g},
+          {"d_epoch", best_d_epoch},
+          {"d_val", best_d},
+          {"d_val_spearman", best_d_spearman}}},
+        {"pairs", pairs.summary()},
+        {"time_scale_s", time_scale},
+        {"dataset_hash", ds.hash_hex()},
+        {"command", o.command_line},
+        {"loss_g", "MSE on normalised states, angle differences wrapped"},
+        {"loss_d", "smooth-L1 (beta 1) on time-to-go / time_scale_s"}};
   };
 
   for (int epoch = start_epoch; epoch < o.epochs; ++epoch) {
@@ -289,25 +323,29 @@ TrainSummary train_models(const TrainOptions& o) {
     torch::manual_seed(derive_seed(o.seed, {static_cast<std::uint64_t>(epoch), 11}));
     const double lr = o.lr * std::pow(0.9, o.lr_step_epochs > 0 ? epoch / o.lr_step_epochs : 0);
     for (auto* opt : {&opt_g, &opt_d})
-      for (auto& group : opt->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+      for (auto& group : opt->param_groups())
+        static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     net->train();
     double g_sum = 0, d_sum = 0;
     std::int64_t g_n = 0, d_n = 0;
     char note[160];
     {
       Stopwatch t;
-      const torch::Tensor perm = permutation(gtr.size(), derive_seed(o.seed, {static_cast<std::uint64_t>(epoch), 1}));
+      const torch::Tensor perm =
+          permutation(gtr.size(), derive_seed(o.seed, {static_cast<std::uint64_t>(epoch), 1}));
       for (std::int64_t s = 0; s < g_steps; ++s) {
         const torch::Tensor idx = perm.slice(0, s * B, std::min(gtr.size(), (s + 1) * B));
         torch::Tensor z = encode_batch(net->enc_g, worlds, gtr.w.index_select(0, idx));
-        torch::Tensor pred = net->generate(z, gtr.x.index_select(0, idx), gtr.g.index_select(0, idx), DropMode::kTorch);
+        torch::Tensor pred = net->generate(z, gtr.x.index_select(0, idx),
+                                           gtr.g.index_select(0, idx), DropMode::kTorch);
         torch::Tensor loss = g_loss(pred, gtr.y.index_select(0, idx), angle_mask);
         opt_g.zero_grad();
         loss.backward();
         opt_g.step();
         g_sum += loss.item<double>() * static_cast<double>(idx.size(0));
         g_n += idx.size(0);
-        std::snprintf(note, sizeof note, "epoch %d/%d  G %.5f", epoch + 1, o.epochs, g_sum / static_cast<double>(g_n));
+        std::snprintf(note, sizeof note, "epoch %d/%d  G %.5f", epoch + 1, o.epochs,
+                      g_sum / static_cast<double>(g_n));
         progress.advance(1, note);
       }
       g_time += t.seconds();
@@ -315,7 +353,8 @@ TrainSummary train_models(const TrainOptions& o) {
     }
     {
       Stopwatch t;
-      const torch::Tensor perm = permutation(dtr.size(), derive_seed(o.seed, {static_cast<std::uint64_t>(epoch), 2}));
+      const torch::Tensor perm =
+          permutation(dtr.size(), derive_seed(o.seed, {static_cast<std::uint64_t>(epoch), 2}));
       for (std::int64_t s = 0; s < d_steps; ++s) {
         const torch::Tensor idx = perm.slice(0, s * B, std::min(dtr.size(), (s + 1) * B));
         torch::Tensor z = encode_batch(net->enc_d, worlds, dtr.w.index_select(0, idx));
@@ -327,7 +366,8 @@ TrainSummary train_models(const TrainOptions& o) {
         d_sum += loss.item<double>() * static_cast<double>(idx.size(0));
         d_n += idx.size(0);
         std::snprintf(note, sizeof note, "epoch %d/%d  G %.5f  D %.4f", epoch + 1, o.epochs,
-                      g_sum / static_cast<double>(std::max<std::int64_t>(g_n, 1)), d_sum / static_cast<double>(d_n));
+                      g_sum / static_cast<double>(std::max<std::int64_t>(g_n, 1)),
+                      d_sum / static_cast<double>(d_n));
         progress.advance(1, note);
       }
       d_time += t.seconds();
@@ -348,17 +388,28 @@ TrainSummary train_models(const TrainOptions& o) {
       copy_parameters(best, net, dparts);
       improved = true;
     }
-    history.push_back({{"epoch", epoch + 1}, {"g_train", g_n ? g_sum / static_cast<double>(g_n) : 0.0}, {"g_val", gv},
-                       {"d_train", d_n ? d_sum / static_cast<double>(d_n) : 0.0}, {"d_val", dv}, {"d_val_spearman", sp},
-                       {"lr", lr}, {"seconds", ep_clock.seconds()},
+    history.push_back({{"epoch", epoch + 1},
+                       {"g_train", g_n ? g_sum / static_cast<double>(g_n) : 0.0},
+                       {"g_val", gv},
+                       {"d_train", d_n ? d_sum / static_cast<double>(d_n) : 0.0},
+                       {"d_val", dv},
+                       {"d_val_spearman", sp},
+                       {"lr", lr},
+                       {"seconds", ep_clock.seconds()},
                        {"g_steps_per_s", g_time > 0 ? static_cast<double>(g_done) / g_time : 0.0},
                        {"d_steps_per_s", d_time > 0 ? static_cast<double>(d_done) / d_time : 0.0}});
     if (improved || !fs::exists(weights)) save_net_atomic(best, weights);
     // Checkpoint (atomic): current networks, optimisers and the whole training state.
     {
-      const Json st = {{"fingerprint", fingerprint}, {"epoch", epoch + 1}, {"history", history}, {"initial", initial},
-                       {"best_g", best_g}, {"best_d", best_d}, {"best_g_epoch", best_g_epoch},
-                       {"best_d_epoch", best_d_epoch}, {"best_d_spearman", best_d_spearman}};
+      const Json st = {{"fingerprint", fingerprint},
+                       {"epoch", epoch + 1},
+                       {"history", history},
+                       {"initial", initial},
+                       {"best_g", best_g},
+                       {"best_d", best_d},
+                       {"best_g_epoch", best_g_epoch},
+                       {"best_d_epoch", best_d_epoch},
+                       {"best_d_spearman", best_d_spearman}};
       torch::serialize::OutputArchive a, an, ag, ad;
       net->save(an);
       opt_g.save(ag);
@@ -374,8 +425,10 @@ TrainSummary train_models(const TrainOptions& o) {
     write_outputs(metrics_json());
     if (!o.progress) {
       std::fprintf(stderr, "%s\n",
-                   (fmt("epoch %.0f: G train %.5f val %.5f", epoch + 1, history.back()["g_train"].get<double>(), gv) +
-                    fmt("  D train %.4f val %.4f  spearman %.3f", history.back()["d_train"].get<double>(), dv, sp))
+                   (fmt("epoch %.0f: G train %.5f val %.5f", epoch + 1,
+                        history.back()["g_train"].get<double>(), gv) +
+                    fmt("  D train %.4f val %.4f  spearman %.3f",
+                        history.back()["d_train"].get<double>(), dv, sp))
                        .c_str());
     }
     ++summary.epochs_run;

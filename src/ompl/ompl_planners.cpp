@@ -46,10 +46,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <mutex>
-#include <functional>
 
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/rng.hpp"
@@ -311,13 +311,17 @@ typename S::State state_from_vector(const std::vector<double>& v, const char* wh
   return x;
 }
 
-int pick(int v, int dflt) { return v >= 0 ? v : dflt; }
-double pick(double v, double dflt) { return v >= 0 ? v : dflt; }
+int pick(int v, int dflt) {
+  return v >= 0 ? v : dflt;
+}
+double pick(double v, double dflt) {
+  return v >= 0 ? v : dflt;
+}
 
 template <System S>
 PlanResult solve_for(bool use_sst, const World& world, const std::vector<double>& start_v,
-                     const std::vector<double>& goal_v, const Termination& term,
-                     std::uint64_t seed, const OmplSettings& settings, Clock::time_point t0) {
+                     const std::vector<double>& goal_v, const Termination& term, std::uint64_t seed,
+                     const OmplSettings& settings, Clock::time_point t0) {
   using State = typename S::State;
   const State start = state_from_vector<S>(start_v, "start");
   const State goal = state_from_vector<S>(goal_v, "goal");
@@ -448,7 +452,8 @@ PlanResult solve_for(bool use_sst, const World& world, const std::vector<double>
   }
   // The history's last entry is the returned solution (SST and RRT return their best).
   if (result.solved) result.cost_history = std::move(ctx.history);
-  if (!result.cost_history.empty()) result.first_solution_time_s = result.cost_history.front().time_s;
+  if (!result.cost_history.empty())
+    result.first_solution_time_s = result.cost_history.front().time_s;
   if (term.record_cost_threshold > 0)
     for (const CostSample& c : result.cost_history)
       if (c.cost <= term.record_cost_threshold + 1e-9) {

@@ -36,7 +36,8 @@ Json plan_to_json(const Plan& p, bool inline_world) {
   st["planner"] = p.stats.planner;
   st["seed"] = p.stats.seed;
   st["time_s"] = p.stats.time_s;
-  if (p.stats.first_solution_time_s >= 0) st["first_solution_time_s"] = p.stats.first_solution_time_s;
+  if (p.stats.first_solution_time_s >= 0)
+    st["first_solution_time_s"] = p.stats.first_solution_time_s;
   st["iterations"] = p.stats.iterations;
   st["tree_size"] = p.stats.tree_size;
   j["stats"] = st;
@@ -45,14 +46,16 @@ Json plan_to_json(const Plan& p, bool inline_world) {
 
 Plan plan_from_json(const Json& j, const std::string& where) {
   if (!j.is_object()) fail(where, "plan must be a JSON object");
-  if (auto it = j.find("format"); it != j.end() && (!it->is_string() || it->get<std::string>() != kPlanFormat))
+  if (auto it = j.find("format");
+      it != j.end() && (!it->is_string() || it->get<std::string>() != kPlanFormat))
     fail(where, std::string("unsupported plan format (expected \"") + kPlanFormat + "\")");
   Plan p;
   const Json& sys = require_key(j, "system", where);
   if (!sys.is_string()) fail(where, "\"system\" must be a string");
   p.system = sys.get<std::string>();
   if (!is_known_system(p.system))
-    fail(where, "unknown system '" + p.system + "' (expected one of: acrobot, cartpole, car, quadrotor)");
+    fail(where,
+         "unknown system '" + p.system + "' (expected one of: acrobot, cartpole, car, quadrotor)");
   const auto [nx, nu, dt_default, radius_default] = visit_system(p.system, [](auto s) {
     using S = decltype(s);
     return std::tuple<std::size_t, std::size_t, double, double>(S::kStateDim, S::kControlDim,
@@ -75,7 +78,8 @@ Plan plan_from_json(const Json& j, const std::string& where) {
     fail(where, "\"world\" must be a path or an inline world object");
   }
   if (p.world->system != p.system)
-    fail(where, "plan is for system '" + p.system + "' but its world is for '" + p.world->system + "'");
+    fail(where,
+         "plan is for system '" + p.system + "' but its world is for '" + p.world->system + "'");
 
   p.start = require_number_array(require_key(j, "start", where), "start", where, nx);
   p.goal = require_number_array(require_key(j, "goal", where), "goal", where, nx);
@@ -112,7 +116,9 @@ Plan plan_from_json(const Json& j, const std::string& where) {
   return p;
 }
 
-Plan load_plan(const std::string& path) { return plan_from_json(read_json_file(path), path); }
+Plan load_plan(const std::string& path) {
+  return plan_from_json(read_json_file(path), path);
+}
 
 void save_plan(const std::string& path, const Plan& p, bool inline_world) {
   write_file_atomic(path, plan_to_json(p, inline_world).dump(1) + "\n");

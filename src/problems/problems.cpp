@@ -99,8 +99,10 @@ std::vector<Problem> load_problems(const std::string& path, const std::string& s
     const Json& id = require_key(j, "id", where);
     if (!id.is_number_integer()) fail(where, "\"id\" must be an integer");
     p.id = id.get<int>();
-    if (auto it = j.find("system"); it != j.end() && it->is_string() && it->get<std::string>() != system)
-      fail(where, "problem is for system '" + it->get<std::string>() + "', world is '" + system + "'");
+    if (auto it = j.find("system");
+        it != j.end() && it->is_string() && it->get<std::string>() != system)
+      fail(where,
+           "problem is for system '" + it->get<std::string>() + "', world is '" + system + "'");
     p.start = require_number_array(require_key(j, "start", where), "start", where, n);
     p.goal = require_number_array(require_key(j, "goal", where), "goal", where, n);
     out.push_back(std::move(p));
@@ -108,8 +110,7 @@ std::vector<Problem> load_problems(const std::string& path, const std::string& s
   return out;
 }
 
-void save_problems(const std::string& path, const std::vector<Problem>& problems,
-                   const World& w) {
+void save_problems(const std::string& path, const std::vector<Problem>& problems, const World& w) {
   std::vector<Json> lines;
   for (const Problem& p : problems) lines.push_back(problem_to_json(p, w));
   write_file_atomic(path, dump_jsonl(lines));

@@ -10,13 +10,18 @@ SteerMode parse_steer_mode(const std::string& text, const std::string& where) {
   fail(where, "unknown steering mode '" + text + "' (expected path or tree)");
 }
 
-const char* steer_mode_name(SteerMode m) { return m == SteerMode::Path ? "path" : "tree"; }
+const char* steer_mode_name(SteerMode m) {
+  return m == SteerMode::Path ? "path" : "tree";
+}
 
 const char* loss_kind_name(LossKind k) {
   switch (k) {
-    case LossKind::Metric: return "metric";
-    case LossKind::WeightedL1: return "weighted_l1";
-    case LossKind::WeightedL2: return "weighted_l2";
+    case LossKind::Metric:
+      return "metric";
+    case LossKind::WeightedL1:
+      return "weighted_l1";
+    case LossKind::WeightedL2:
+      return "weighted_l2";
   }
   return "?";
 }
@@ -31,7 +36,8 @@ void validate_cem_settings(const CemSettings& s, int state_dim, int control_dim,
   if (s.max_total_it < 1) bad("max_total_it must be at least 1");
   if (!std::isfinite(s.converge_r) || s.converge_r < 0) bad("converge_r must be finite and >= 0");
   if (static_cast<int>(s.mu_u.size()) != control_dim)
-    bad("mu_u has " + std::to_string(s.mu_u.size()) + " values, expected " + std::to_string(control_dim));
+    bad("mu_u has " + std::to_string(s.mu_u.size()) + " values, expected " +
+        std::to_string(control_dim));
   if (static_cast<int>(s.sigma_u.size()) != control_dim)
     bad("sigma_u has " + std::to_string(s.sigma_u.size()) + " values, expected " +
         std::to_string(control_dim));

@@ -70,8 +70,7 @@ double union_measure(const std::vector<Box>& parts, int dim) {
 std::vector<float> voxelize(const World& w, const VoxelSpec& spec) {
   const int nx = spec.cells[0], ny = spec.cells[1], nz = spec.dim == 3 ? spec.cells[2] : 1;
   double h[3];
-  for (int i = 0; i < 3; ++i)
-    h[i] = i < spec.dim ? (spec.hi[i] - spec.lo[i]) / spec.cells[i] : 1.0;
+  for (int i = 0; i < 3; ++i) h[i] = i < spec.dim ? (spec.hi[i] - spec.lo[i]) / spec.cells[i] : 1.0;
   const double cell_measure = spec.dim == 3 ? h[0] * h[1] * h[2] : h[0] * h[1];
   std::vector<float> grid(static_cast<std::size_t>(nx) * ny * nz, 0.0f);
   std::vector<Box> parts;

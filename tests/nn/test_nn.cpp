@@ -40,7 +40,9 @@ std::string expect_error(const std::function<void()>& f) {
   return "";
 }
 
-World car_world() { return make_world("car", 8.0, {{15.0, 25.0, 0.0}, {-15.0, -20.0, 0.0}}); }
+World car_world() {
+  return make_world("car", 8.0, {{15.0, 25.0, 0.0}, {-15.0, -20.0, 0.0}});
+}
 
 // A packed car dataset of random valid paths (2 worlds, `n` paths each).
 std::string tiny_dataset(int n) {
@@ -78,8 +80,15 @@ std::string tiny_dataset(int n) {
         cost += steps * Car::kDt;
         ++s;
       }
-      Json rec{{"world", wi}, {"problem", 1000 + k}, {"role", "train"}, {"solved", true}, {"states", states},
-               {"controls", controls}, {"durations", durations}, {"cost", cost}, {"start", states.front()},
+      Json rec{{"world", wi},
+               {"problem", 1000 + k},
+               {"role", "train"},
+               {"solved", true},
+               {"states", states},
+               {"controls", controls},
+               {"durations", durations},
+               {"cost", cost},
+               {"start", states.front()},
                {"goal", states.back()}};
       char name[64];
       std::snprintf(name, sizeof name, "records/train/w%02d/p%05d.json", wi, 1000 + k);
@@ -109,7 +118,10 @@ TEST(Networks, DefaultArchitecturesBuildWithSpecShapes) {
     EXPECT_EQ(net->generate(z, x, x).sizes(), (std::vector<std::int64_t>{3, si.nx}));
     EXPECT_EQ(net->score(net->enc_d->forward(v), x, x).sizes(), (std::vector<std::int64_t>{3}));
   }
-  EXPECT_NE(expect_error([] { resolve_architecture("car", Json{{"decoder", 1}}); }).find("decoder"), std::string::npos);
+  EXPECT_NE(expect_error([] {
+              resolve_architecture("car", Json{{"decoder", 1}});
+            }).find("decoder"),
+            std::string::npos);
 }
 
 TEST(Networks, NormalisationRoundTripAndVoxelLayout) {
@@ -154,8 +166,8 @@ TEST(Models, OutputsAreProjectedAndDropoutVaries) {
               }).find("set_world"),
               std::string::npos);
     m.set_world(std::vector<float>(m.voxel_cells(), 0.0f));
-    std::vector<double> x(static_cast<std::size_t>(nx) * 5, 0.3), goal(static_cast<std::size_t>(nx), -0.2),
-        a(x.size()), b(x.size()), c(x.size());
+    std::vector<double> x(static_cast<std::size_t>(nx) * 5, 0.3),
+        goal(static_cast<std::size_t>(nx), -0.2), a(x.size()), b(x.size()), c(x.size());
     m.sample_next(x.data(), 5, goal.data(), a.data(), 11);
     m.sample_next(x.data(), 5, goal.data(), b.data(), 11);
     m.sample_next(x.data(), 5, goal.data(), c.data(), 12);
@@ -274,7 +286,9 @@ TEST(Models, SaveLoadIdenticalAndBadFilesRefused) {
   EXPECT_EQ(sa[1], sb[1]);
 
   // Wrong system.
-  EXPECT_NE(expect_error([&] { NeuralModels::load(dir.string(), "acrobot"); }).find("model is for system 'car'"),
+  EXPECT_NE(expect_error([&] {
+              NeuralModels::load(dir.string(), "acrobot");
+            }).find("model is for system 'car'"),
             std::string::npos);
   // Architecture in model.json that does not match the weights.
   const std::string mj = (dir / "model.json").string();
@@ -289,15 +303,19 @@ TEST(Models, SaveLoadIdenticalAndBadFilesRefused) {
   j = Json::parse(good);
   j["state_dim"] = 4;
   write_file_atomic(mj, j.dump());
-  EXPECT_NE(expect_error([&] { NeuralModels::load(dir.string(), "car"); }).find("state_dim 4"), std::string::npos);
+  EXPECT_NE(expect_error([&] { NeuralModels::load(dir.string(), "car"); }).find("state_dim 4"),
+            std::string::npos);
   // Corrupt weights and corrupt JSON.
   write_file_atomic(mj, good);
   write_file_atomic((dir / "weights.pt").string(), "not a zip archive");
-  EXPECT_NE(expect_error([&] { NeuralModels::load(dir.string(), "car"); }).find("weights.pt"), std::string::npos);
-  write_file_atomic(mj, "{ truncated");
-  EXPECT_NE(expect_error([&] { NeuralModels::load(dir.string(), "car"); }).find("model.json"), std::string::npos);
-  EXPECT_NE(expect_error([&] { NeuralModels::load((dir / "missing").string(), "car"); }).find("missing"),
+  EXPECT_NE(expect_error([&] { NeuralModels::load(dir.string(), "car"); }).find("weights.pt"),
             std::string::npos);
+  write_file_atomic(mj, "{ truncated");
+  EXPECT_NE(expect_error([&] { NeuralModels::load(dir.string(), "car"); }).find("model.json"),
+            std::string::npos);
+  EXPECT_NE(
+      expect_error([&] { NeuralModels::load((dir / "missing").string(), "car"); }).find("missing"),
+      std::string::npos);
 }
 
 TEST(Models, TorchScriptModuleMadeInCppPlansLikeTheOriginal) {
@@ -328,10 +346,13 @@ TEST(Models, TorchScriptModuleMadeInCppPlansLikeTheOriginal) {
   j.sample_next(x, 2, g, c, 2);
   EXPECT_FALSE(std::equal(b, b + 8, c));
   // A TorchScript module for another system is refused at load time.
-  const std::string e = expect_error([&] { NeuralModels::load((dir / "model.ts").string(), "car"); });
+  const std::string e =
+      expect_error([&] { NeuralModels::load((dir / "model.ts").string(), "car"); });
   EXPECT_NE(e.find("does not fit system car"), std::string::npos) << e;
   write_file_atomic((dir / "bad.ts").string(), "junk");
-  EXPECT_NE(expect_error([&] { NeuralModels::load((dir / "bad.ts").string(), "acrobot"); }).find("bad.ts"),
+  EXPECT_NE(expect_error([&] {
+              NeuralModels::load((dir / "bad.ts").string(), "acrobot");
+            }).find("bad.ts"),
             std::string::npos);
 }
 
@@ -354,7 +375,8 @@ TEST(Training, TinyRunLowersLossAndResumes) {
   const Json& m = s.metrics;
   EXPECT_LT(m["best"]["g_val"].get<double>(), m["initial"]["g_val"].get<double>());
   EXPECT_LT(m["best"]["d_val"].get<double>(), m["initial"]["d_val"].get<double>());
-  EXPECT_LT(m["epochs"].back()["g_train"].get<double>(), m["epochs"].front()["g_train"].get<double>());
+  EXPECT_LT(m["epochs"].back()["g_train"].get<double>(),
+            m["epochs"].front()["g_train"].get<double>());
   EXPECT_GT(m["baselines"]["g_val_next_equals_current"].get<double>(), 0.0);
   for (const char* f : {"model.json", "weights.pt", "metrics.json", "loss.svg", "checkpoint.pt"})
     EXPECT_TRUE(fs::exists(out / f)) << f;

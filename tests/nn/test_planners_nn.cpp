@@ -13,7 +13,6 @@
 
 using namespace mpcmpnet;
 
-
 template <class S>
 class LearnedPlannerTest : public ::testing::Test {};
 TYPED_TEST_SUITE(LearnedPlannerTest, AllSystems, SystemNames);
@@ -60,8 +59,10 @@ TEST(LearnedPlanner, ShippedAcrobotModelSolvesAStandardProblem) {
   t.time_limit_s = 120;
   auto ts = mpnet_defaults<Acrobot>(SteerMode::Tree);
   ts.threads = 2;
-  expect_verified_plan<Acrobot>(w, a, b, solve_mpnet_tree<Acrobot>(w, a, b, sampler, t, 1, ts), "mpnet-tree");
-  expect_verified_plan<Acrobot>(w, a, b,
-                           solve_mpnet_path<Acrobot>(w, a, b, sampler, t, 1, mpnet_defaults<Acrobot>(SteerMode::Path)),
-                           "mpnet-path");
+  expect_verified_plan<Acrobot>(w, a, b, solve_mpnet_tree<Acrobot>(w, a, b, sampler, t, 1, ts),
+                                "mpnet-tree");
+  expect_verified_plan<Acrobot>(
+      w, a, b,
+      solve_mpnet_path<Acrobot>(w, a, b, sampler, t, 1, mpnet_defaults<Acrobot>(SteerMode::Path)),
+      "mpnet-path");
 }

@@ -71,8 +71,8 @@ void expect_solved_and_verified(const std::string& system, const std::string& pl
   for (std::uint64_t seed = 1; seed <= 3 && !any; ++seed) {
     const PlanResult r = solve_ompl(planner, q.world, q.start, q.goal, term, seed);
     std::printf("[ %s %s seed %llu ] solved=%d cost=%.3f s time=%.4f s iterations=%lld tree=%lld\n",
-                planner.c_str(), system.c_str(), static_cast<unsigned long long>(seed),
-                r.solved, r.cost, r.time_s, static_cast<long long>(r.iterations),
+                planner.c_str(), system.c_str(), static_cast<unsigned long long>(seed), r.solved,
+                r.cost, r.time_s, static_cast<long long>(r.iterations),
                 static_cast<long long>(r.tree_size));
     EXPECT_GT(r.iterations, 0);
     EXPECT_GT(r.tree_size, 0);
@@ -97,14 +97,30 @@ void expect_solved_and_verified(const std::string& system, const std::string& pl
   EXPECT_TRUE(any) << planner << " solved no easy " << system << " query";
 }
 
-TEST(Ompl, SstSolvesEasyAcrobot) { expect_solved_and_verified("acrobot", "ompl-sst", 1.0); }
-TEST(Ompl, RrtSolvesEasyAcrobot) { expect_solved_and_verified("acrobot", "ompl-rrt", 1.0); }
-TEST(Ompl, SstSolvesEasyCartPole) { expect_solved_and_verified("cartpole", "ompl-sst", 1.0); }
-TEST(Ompl, RrtSolvesEasyCartPole) { expect_solved_and_verified("cartpole", "ompl-rrt", 1.0); }
-TEST(Ompl, SstSolvesEasyCar) { expect_solved_and_verified("car", "ompl-sst", 1.0); }
-TEST(Ompl, RrtSolvesEasyCar) { expect_solved_and_verified("car", "ompl-rrt", 1.0); }
-TEST(Ompl, SstSolvesEasyQuadrotor) { expect_solved_and_verified("quadrotor", "ompl-sst", 1.0); }
-TEST(Ompl, RrtSolvesEasyQuadrotor) { expect_solved_and_verified("quadrotor", "ompl-rrt", 1.0); }
+TEST(Ompl, SstSolvesEasyAcrobot) {
+  expect_solved_and_verified("acrobot", "ompl-sst", 1.0);
+}
+TEST(Ompl, RrtSolvesEasyAcrobot) {
+  expect_solved_and_verified("acrobot", "ompl-rrt", 1.0);
+}
+TEST(Ompl, SstSolvesEasyCartPole) {
+  expect_solved_and_verified("cartpole", "ompl-sst", 1.0);
+}
+TEST(Ompl, RrtSolvesEasyCartPole) {
+  expect_solved_and_verified("cartpole", "ompl-rrt", 1.0);
+}
+TEST(Ompl, SstSolvesEasyCar) {
+  expect_solved_and_verified("car", "ompl-sst", 1.0);
+}
+TEST(Ompl, RrtSolvesEasyCar) {
+  expect_solved_and_verified("car", "ompl-rrt", 1.0);
+}
+TEST(Ompl, SstSolvesEasyQuadrotor) {
+  expect_solved_and_verified("quadrotor", "ompl-sst", 1.0);
+}
+TEST(Ompl, RrtSolvesEasyQuadrotor) {
+  expect_solved_and_verified("quadrotor", "ompl-rrt", 1.0);
+}
 
 TEST(Ompl, SameSeedSameResult) {
   const Query q = easy_query("acrobot", 1.0, 3);
@@ -188,10 +204,11 @@ TEST(Ompl, SstOnClutteredAcrobot) {
   Termination term;
   term.time_limit_s = 20.0;
   const PlanResult r = solve_ompl("ompl-sst", w, problems[0].start, problems[0].goal, term, 1);
-  std::printf("[ ompl-sst acrobot world 0 problem 0 ] solved=%d cost=%.3f s time=%.3f s "
-              "iterations=%lld tree=%lld\n",
-              r.solved, r.cost, r.time_s, static_cast<long long>(r.iterations),
-              static_cast<long long>(r.tree_size));
+  std::printf(
+      "[ ompl-sst acrobot world 0 problem 0 ] solved=%d cost=%.3f s time=%.3f s "
+      "iterations=%lld tree=%lld\n",
+      r.solved, r.cost, r.time_s, static_cast<long long>(r.iterations),
+      static_cast<long long>(r.tree_size));
   EXPECT_GT(r.iterations, 0);
   EXPECT_GT(r.tree_size, 0);
   if (r.solved) {

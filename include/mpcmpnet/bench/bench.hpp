@@ -171,7 +171,7 @@ struct SummaryLine {
   std::string system, planner;
   int runs = 0, successes = 0;
   double success_pct = 0;
-  Stat first_solution;                      // over successes
+  Stat first_solution;  // over successes
   // Time by which half (nine tenths) of ALL runs had a first solution; missing when fewer
   // solved. Unlike the mean over successes, it compares planners with different success rates
   // fairly: a slower planner's hard runs fail at the limit and drop out of its own mean.

@@ -37,7 +37,9 @@ inline double angle_distance(double a, double b) {
   return d <= kPi ? d : 2 * kPi - d;
 }
 
-inline double clip(double v, double lo, double hi) { return std::min(std::max(v, lo), hi); }
+inline double clip(double v, double lo, double hi) {
+  return std::min(std::max(v, lo), hi);
+}
 // The same per lane, the same comparisons (simd::max and min are std::max and std::min).
 inline simd::f64x4 clip(simd::f64x4 v, double lo, double hi) {
   return simd::min(simd::max(v, simd::broadcast(lo)), simd::broadcast(hi));

@@ -8,9 +8,9 @@
 namespace mpcmpnet {
 
 struct NpyArray {
-  std::string dtype;                // "<f4", "<f8", "<i8"
+  std::string dtype;  // "<f4", "<f8", "<i8"
   std::vector<std::size_t> shape;
-  std::vector<char> bytes;          // raw little-endian data, C order
+  std::vector<char> bytes;  // raw little-endian data, C order
 
   std::size_t size() const;
   std::vector<float> as_float() const;

@@ -64,7 +64,8 @@ class ThreadPool {
   template <class F>
   void parallel_for(std::size_t n, F&& fn) {
     if (n == 0) return;
-    if (in_pool_call()) throw std::logic_error("ThreadPool::parallel_for: nested call on the same pool");
+    if (in_pool_call())
+      throw std::logic_error("ThreadPool::parallel_for: nested call on the same pool");
     std::lock_guard<std::mutex> call_lock(call_m_);
     if (size_ == 1 || n == 1) {
       CallGuard g(this);

@@ -21,10 +21,10 @@ inline constexpr int kFirstTrainingProblemId = 1000;
 
 struct ExpertConfig {
   std::string system;
-  std::int64_t iterations = 0;      // SST budget per problem (0 = the system's default)
-  std::uint64_t seed = 1;           // SST seeds derive from (seed, world, problem)
-  std::uint64_t problem_seed = 1;   // problem generation seed
-  SstSettings sst;                  // defaults per SPEC §4
+  std::int64_t iterations = 0;     // SST budget per problem (0 = the system's default)
+  std::uint64_t seed = 1;          // SST seeds derive from (seed, world, problem)
+  std::uint64_t problem_seed = 1;  // problem generation seed
+  SstSettings sst;                 // defaults per SPEC §4
   Json to_json() const;
   static ExpertConfig from_json(const Json& j, const std::string& where);
 };
@@ -39,14 +39,14 @@ struct ExpertTask {
 };
 
 struct GenerateOptions {
-  std::string worlds_dir;           // world_XX.json (+ .voxels.npy)
-  std::string out_dir;              // data/<system>
-  std::string split = "seen";       // seen: worlds 0–9, unseen: 10–11
-  std::string role;                 // train | test ("" = train for seen, test for unseen)
+  std::string worlds_dir;      // world_XX.json (+ .voxels.npy)
+  std::string out_dir;         // data/<system>
+  std::string split = "seen";  // seen: worlds 0–9, unseen: 10–11
+  std::string role;            // train | test ("" = train for seen, test for unseen)
   int problems_per_world = 0;
-  int first_problem = -1;           // −1: 0 for test, kFirstTrainingProblemId for train
+  int first_problem = -1;  // −1: 0 for test, kFirstTrainingProblemId for train
   int shard_index = 0, shard_count = 1;
-  int threads = 0;                  // 0 = hardware concurrency
+  int threads = 0;  // 0 = hardware concurrency
   bool progress = true;
   ExpertConfig config;
 };

@@ -23,10 +23,10 @@ namespace mpcmpnet {
 
 struct ExpertPath {
   int world = 0, problem = 0;
-  bool test = false;               // role "test" (benchmark problems: never used for training)
-  std::vector<double> states;      // (segments + 1) × state_dim, start first
-  std::vector<double> controls;    // segments × control_dim
-  std::vector<double> durations;   // segments
+  bool test = false;              // role "test" (benchmark problems: never used for training)
+  std::vector<double> states;     // (segments + 1) × state_dim, start first
+  std::vector<double> controls;   // segments × control_dim
+  std::vector<double> durations;  // segments
   double cost = 0;
   int segments() const { return static_cast<int>(durations.size()); }
 };
@@ -35,8 +35,8 @@ struct ExpertDataset {
   std::string system, dir;
   int state_dim = 0, control_dim = 0;
   std::vector<ExpertPath> paths;
-  std::map<int, World> worlds;                  // by world id
-  std::map<int, std::vector<float>> voxels;     // by world id, layout of world/voxel.hpp
+  std::map<int, World> worlds;               // by world id
+  std::map<int, std::vector<float>> voxels;  // by world id, layout of world/voxel.hpp
   std::vector<std::size_t> voxel_shape;
   std::uint64_t hash = 0;  // FNV-1a 64 over arrays/*.npy (sorted by name) — see docs/NETWORKS.md
   std::string hash_hex() const;
@@ -49,7 +49,7 @@ ExpertDataset load_expert_dataset(const std::string& dir);
 std::uint64_t fnv1a64_files(const std::vector<std::string>& files);
 
 struct PairOptions {
-  double generator_interval = -1;      // s; < 0: system default (cartpole 0.4, car 1.0, else 0 = raw)
+  double generator_interval = -1;  // s; < 0: system default (cartpole 0.4, car 1.0, else 0 = raw)
   double discriminator_interval = -1;  // s; < 0: system default (0.2; quadrotor 0.1)
   int goals_per_state = 8;             // augmented goals per D state (0 = all later waypoints)
   // Augmented goals per G state (0 = none): the same pair (state → next state) with a later
@@ -58,8 +58,8 @@ struct PairOptions {
   int generator_goals_per_state = 0;
   int collision_samples_per_path = 2;
   int unreachable_samples_per_path = 1;
-  double penalty_time = -1;            // s; < 0: 2 × the largest training path cost
-  double far_distance = -1;            // S::distance; < 0: system default (problem separation)
+  double penalty_time = -1;  // s; < 0: 2 × the largest training path cost
+  double far_distance = -1;  // S::distance; < 0: system default (problem separation)
   double val_fraction = 0.1;
   std::uint64_t seed = 1;
   Json to_json() const;
@@ -76,7 +76,7 @@ struct PairSet {
   int state_dim = 0;
   std::vector<double> g_state, g_goal, g_target;  // generator
   std::vector<int> g_world;
-  std::vector<double> d_state, d_goal, d_label;   // discriminator
+  std::vector<double> d_state, d_goal, d_label;  // discriminator
   std::vector<int> d_world;
   std::vector<PairKind> d_kind;
   std::size_t generator_size() const { return g_world.size(); }

@@ -345,7 +345,8 @@ class NearestNeighbors {
   // The buffer becomes a tree, merged with every trailing tree up to kMergeRatio times as large.
   void absorb_buffer() {
     std::size_t begin = built_;
-    while (!levels_.empty() && levels_.back()->data.count <= kMergeRatio * (points_.size() - begin)) {
+    while (!levels_.empty() &&
+           levels_.back()->data.count <= kMergeRatio * (points_.size() - begin)) {
       begin = levels_.back()->data.begin;
       levels_.pop_back();
     }
@@ -377,10 +378,10 @@ class NearestNeighbors {
 
   std::vector<std::array<double, kDim>> points_;
   std::vector<State> states_;
-  std::vector<int> ids_;                         // slot → id (−1 = removed)
-  std::vector<int> slot_of_id_;                  // id → slot (−1 = not present)
-  std::size_t live_ = 0, dead_ = 0, built_ = 0;  // built_: slots covered by levels_
-  std::vector<std::unique_ptr<Level>> levels_;   // contiguous ranges, oldest first
+  std::vector<int> ids_;                                  // slot → id (−1 = removed)
+  std::vector<int> slot_of_id_;                           // id → slot (−1 = not present)
+  std::size_t live_ = 0, dead_ = 0, built_ = 0;           // built_: slots covered by levels_
+  std::vector<std::unique_ptr<Level>> levels_;            // contiguous ranges, oldest first
   std::vector<std::array<double, kDim>> scratch_points_;  // to_leaf_order's buffers
   std::vector<State> scratch_states_;
   std::vector<int> scratch_ids_;

@@ -34,7 +34,8 @@ class NeuralModels {
   // and fails with an mpcmpnet::Error naming the file and what does not match.
   static NeuralModels load(const std::string& path, const std::string& system);
   // Randomly initialised networks (tests, benchmarks); the seed fixes the weights.
-  static NeuralModels create_untrained(const std::string& system, const Json& architecture_overrides = {},
+  static NeuralModels create_untrained(const std::string& system,
+                                       const Json& architecture_overrides = {},
                                        std::uint64_t seed = 1);
   NeuralModels(NeuralModels&&) noexcept;
   NeuralModels& operator=(NeuralModels&&) noexcept;
@@ -58,7 +59,8 @@ class NeuralModels {
 
   // G: n states (n × state_dim, row-major), one goal → n next states in `out`, dropout on with
   // a mask drawn from our own RNG: deterministic given `seed`.
-  void sample_next(const double* states, int n, const double* goal, double* out, std::uint64_t seed);
+  void sample_next(const double* states, int n, const double* goal, double* out,
+                   std::uint64_t seed);
   // G with dropout off (its mean prediction).
   void predict_next(const double* states, int n, const double* goal, double* out);
   // D: predicted time-to-go (s) of each state to the goal.

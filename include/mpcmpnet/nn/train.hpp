@@ -15,16 +15,17 @@ struct TrainOptions {
   std::string system, data_dir, out_dir;
   int epochs = 30;
   int batch = 256;
-  double lr = 1e-3;           // Adam; ×0.9 every `lr_step_epochs` epochs
+  double lr = 1e-3;  // Adam; ×0.9 every `lr_step_epochs` epochs
   int lr_step_epochs = 100;
   std::uint64_t seed = 1;
-  int threads = 1;  // 1 measured 7× faster than 2 on our 2-core machines (batch-256 ops are too small to split)
-  Json architecture;          // overrides of default_architecture(system)
+  int threads = 1;    // 1 measured 7× faster than 2 on our 2-core machines (batch-256 ops are too
+                      // small to split)
+  Json architecture;  // overrides of default_architecture(system)
   PairOptions pairs;
   int max_d_steps_per_epoch = 0;  // 0 = one pass over the D pairs
   bool progress = true;
-  bool fresh = false;         // ignore an existing checkpoint
-  std::string command_line;   // recorded in metrics.json / model.json
+  bool fresh = false;        // ignore an existing checkpoint
+  std::string command_line;  // recorded in metrics.json / model.json
 };
 
 struct TrainSummary {

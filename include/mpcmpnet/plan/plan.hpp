@@ -15,7 +15,7 @@ inline constexpr const char* kPlanFormat = "mpcmpnet-plan-v1";
 
 struct PlanSegment {
   std::vector<double> control;
-  double duration = 0;       // seconds; a whole number of integration steps
+  double duration = 0;        // seconds; a whole number of integration steps
   std::vector<double> state;  // state at the end of the segment
 };
 
@@ -30,13 +30,13 @@ struct PlannerStats {
 
 struct Plan {
   std::string system;
-  std::string world_path;          // empty when the world is inline
-  std::optional<World> world;      // resolved world (inline or loaded from world_path)
+  std::string world_path;      // empty when the world is inline
+  std::optional<World> world;  // resolved world (inline or loaded from world_path)
   std::vector<double> start, goal;
   double goal_radius = 0;
   double dt = 0;
   std::vector<PlanSegment> segments;
-  double cost = 0;                 // sum of durations
+  double cost = 0;  // sum of durations
   bool solved = false;
   PlannerStats stats;
 };

@@ -15,11 +15,11 @@
 namespace mpcmpnet {
 
 struct SstSettings {
-  int min_steps = -1;        // −1 = the system's default (SPEC §4)
+  int min_steps = -1;  // −1 = the system's default (SPEC §4)
   int max_steps = -1;
   double delta_near = -1;
   double delta_drain = -1;
-  double goal_bias = 0.0;    // probability of sampling the goal instead of a random state
+  double goal_bias = 0.0;  // probability of sampling the goal instead of a random state
   // true (the paper, SPEC §4): a representative displaced from its witness becomes inactive and
   // is pruned once it is a leaf. false: it stays selectable and in the tree, which is what OMPL
   // 1.5's control::SST does (its pruning loop tests `inactive_` before anything sets it; see
@@ -36,8 +36,7 @@ SstSettings resolve_sst_settings(SstSettings s) {
   if (s.max_steps < 0) s.max_steps = S::kSstMaxSteps;
   if (s.delta_near < 0) s.delta_near = S::kSstDeltaNear;
   if (s.delta_drain < 0) s.delta_drain = S::kSstDeltaDrain;
-  if (s.min_steps < 1 || s.max_steps < s.min_steps)
-    fail("sst", "need 1 <= min_steps <= max_steps");
+  if (s.min_steps < 1 || s.max_steps < s.min_steps) fail("sst", "need 1 <= min_steps <= max_steps");
   if (!(s.goal_bias >= 0 && s.goal_bias <= 1)) fail("sst", "goal_bias must be in [0, 1]");
   return s;
 }

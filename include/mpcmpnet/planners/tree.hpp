@@ -29,13 +29,13 @@ class SstTree {
   struct Node {
     State x;
     int parent = -1;
-    double cost = 0;        // time from the root, seconds
-    int edge_begin = 0;     // segments_[edge_begin, edge_begin + edge_count) lead here
+    double cost = 0;     // time from the root, seconds
+    int edge_begin = 0;  // segments_[edge_begin, edge_begin + edge_count) lead here
     int edge_count = 0;
     int children = 0;
-    int pins = 0;           // > 0: may not be pruned (an edge of the current batch starts here)
-    bool active = true;     // in the nearest-neighbour set (SST: representative of a witness)
-    bool alive = true;      // still in the tree
+    int pins = 0;        // > 0: may not be pruned (an edge of the current batch starts here)
+    bool active = true;  // in the nearest-neighbour set (SST: representative of a witness)
+    bool alive = true;   // still in the tree
   };
 
   SstTree(double delta_near, double delta_drain, double dt)

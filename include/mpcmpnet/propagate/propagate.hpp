@@ -78,7 +78,8 @@ inline int propagate_visit(typename S::State& x, typename S::Control u, int step
 template <System S>
 inline int propagate(typename S::State& x, typename S::Control u, int steps, const World& w,
                      double dt = S::kDt) {
-  return propagate_visit<S>(x, u, steps, w, [](const typename S::State&) {}, dt);
+  return propagate_visit<S>(
+      x, u, steps, w, [](const typename S::State&) {}, dt);
 }
 
 }  // namespace mpcmpnet

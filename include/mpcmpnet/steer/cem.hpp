@@ -38,13 +38,20 @@ enum class SteerStatus {
 };
 inline const char* steer_status_name(SteerStatus s) {
   switch (s) {
-    case SteerStatus::Ok: return "ok";
-    case SteerStatus::NoValidMotion: return "no valid motion found";
-    case SteerStatus::NoProgress: return "no sampled motion ends closer to the target than the start";
-    case SteerStatus::AtTarget: return "start already within converge_r of the target";
-    case SteerStatus::StartInvalid: return "start state is out of bounds or in collision";
-    case SteerStatus::TargetOutOfBounds: return "target state is out of bounds";
-    case SteerStatus::NonFinite: return "start or target is not finite";
+    case SteerStatus::Ok:
+      return "ok";
+    case SteerStatus::NoValidMotion:
+      return "no valid motion found";
+    case SteerStatus::NoProgress:
+      return "no sampled motion ends closer to the target than the start";
+    case SteerStatus::AtTarget:
+      return "start already within converge_r of the target";
+    case SteerStatus::StartInvalid:
+      return "start state is out of bounds or in collision";
+    case SteerStatus::TargetOutOfBounds:
+      return "target state is out of bounds";
+    case SteerStatus::NonFinite:
+      return "start or target is not finite";
   }
   return "?";
 }
@@ -64,7 +71,7 @@ struct SteerEdge {
   typename S::State end_state{};  // == segments.back().state, or start when there are none
   double loss = std::numeric_limits<double>::infinity();      // CEM loss of end_state
   double distance = std::numeric_limits<double>::infinity();  // S::distance(end_state, target)
-  bool valid = false;  // segments non-empty (status Ok)
+  bool valid = false;                                         // segments non-empty (status Ok)
   SteerStatus status = SteerStatus::NoValidMotion;
   // Work done: iterations, sequences rolled out, integration steps simulated.
   int iterations = 0;
@@ -109,7 +116,8 @@ inline double steer_loss(const typename S::State& x, const typename S::State& ta
       return std::sqrt(l);
     }
     case LossKind::Metric:
-    default: return S::distance(x, target);
+    default:
+      return S::distance(x, target);
   }
 }
 
@@ -142,18 +150,18 @@ inline bool steer_loss_below(const typename S::State& x, const typename S::State
 template <System S>
 struct SteerScratch {
   static constexpr int D = S::kStateDim, C = S::kControlDim;
-  int n = 0, nt = 0;            // current sample count and segments (the SoA stride is n)
-  std::vector<double> x;        // [D][n] current state of every sample
-  std::vector<double> u;        // [nt][C][n] control of segment s of sample i
-  std::vector<double> t;        // [nt][n] sampled (clipped) duration
-  std::vector<int> steps;       // [nt][n] floor(t/dt)
-  std::vector<int> seg, left;   // [n] current segment and steps left in it
-  std::vector<int> done;        // [n] valid steps completed
-  std::vector<int> active;      // compact list of running samples
+  int n = 0, nt = 0;               // current sample count and segments (the SoA stride is n)
+  std::vector<double> x;           // [D][n] current state of every sample
+  std::vector<double> u;           // [nt][C][n] control of segment s of sample i
+  std::vector<double> t;           // [nt][n] sampled (clipped) duration
+  std::vector<int> steps;          // [nt][n] floor(t/dt)
+  std::vector<int> seg, left;      // [n] current segment and steps left in it
+  std::vector<int> done;           // [n] valid steps completed
+  std::vector<int> active;         // compact list of running samples
   std::vector<unsigned char> hit;  // [n] rollout ended invalid
-  std::vector<double> loss;     // [n]
-  std::vector<int> order;       // [n]
-  std::vector<double> z;        // standard normals of one iteration
+  std::vector<double> loss;        // [n]
+  std::vector<int> order;          // [n]
+  std::vector<double> z;           // standard normals of one iteration
   // Gaussians and the best sequence.
   std::vector<double> mu_u, sig_u, mu_t, sig_t;  // [nt][C], [nt]
   std::vector<double> best_u;                    // [nt][C]
@@ -457,8 +465,9 @@ std::int64_t rollout(const World& w, const typename S::State& x0, const typename
 // per-step work is scalar anyway (libm sin/cos and the box loop must match propagate<S>
 // bit for bit) and interleaving samples defeats branch prediction in the collision loops.
 template <System S>
-std::int64_t rollout_lockstep(const World& w, const typename S::State& x0, const typename S::State& target,
-                     const CemSettings& c, SteerScratch<S>& sc) {
+std::int64_t rollout_lockstep(const World& w, const typename S::State& x0,
+                              const typename S::State& target, const CemSettings& c,
+                              SteerScratch<S>& sc) {
   constexpr int D = S::kStateDim, C = S::kControlDim;
   const int n = sc.n, nt = sc.nt;
   double* X = sc.x.data();
@@ -683,8 +692,7 @@ void cem_steer(const World& w, const typename S::State& start, const typename S:
       for (int s = 0; s < nt; ++s) {
         for (int q = 0; q < C; ++q) {
           const std::size_t k = static_cast<std::size_t>(s) * C + q;
-          sc.U(s, q, i) = clip(sc.mu_u[k] + sc.sig_u[k] * *z++, S::kControlLo[q],
-                               S::kControlHi[q]);
+          sc.U(s, q, i) = clip(sc.mu_u[k] + sc.sig_u[k] * *z++, S::kControlLo[q], S::kControlHi[q]);
         }
         const double t = clip(sc.mu_t[s] + sc.sig_t[s] * *z++, 0.0, c.t_max);
         sc.T(s, i) = t;
@@ -795,7 +803,8 @@ void random_shooting(const World& w, const typename S::State& start,
 template <System S>
 class BatchSteer {
  public:
-  explicit BatchSteer(ThreadPool& pool) : pool_(pool), scratch_(static_cast<std::size_t>(pool.size())) {}
+  explicit BatchSteer(ThreadPool& pool)
+      : pool_(pool), scratch_(static_cast<std::size_t>(pool.size())) {}
 
   void cem(const World& w, std::span<const typename S::State> starts,
            std::span<const typename S::State> targets, const CemSettings& c, std::uint64_t seed,

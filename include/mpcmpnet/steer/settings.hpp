@@ -24,11 +24,11 @@ enum class LossKind {
 const char* loss_kind_name(LossKind k);
 
 struct CemSettings {
-  int n_sample = 32;  // sequences per iteration
-  int n_elite = 4;    // elites kept per iteration
-  int n_t = 1;        // segments per sequence (constant control + duration each)
-  int max_it = 3;     // stop after this many iterations without improvement of the best loss
-  int max_total_it = 20;  // hard cap on iterations (ours; the SPEC gives none)
+  int n_sample = 32;        // sequences per iteration
+  int n_elite = 4;          // elites kept per iteration
+  int n_t = 1;              // segments per sequence (constant control + duration each)
+  int max_it = 3;           // stop after this many iterations without improvement of the best loss
+  int max_total_it = 20;    // hard cap on iterations (ours; the SPEC gives none)
   double converge_r = 0.1;  // stop / end a rollout when the loss is below this
   std::vector<double> mu_u, sigma_u;  // initial control Gaussian (control dim each)
   double mu_t = 0.2, sigma_t = 0.4;   // initial duration Gaussian (seconds)

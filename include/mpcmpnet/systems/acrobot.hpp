@@ -126,7 +126,8 @@ struct Acrobot {
     const double ex = L * c.c1, ey = L * c.s1;
     const Joints j{0.0, 0.0, ex, ey, ex + L * c.c12, ey + L * c.s12};
     for (const Box& b : w.boxes)
-      if (segment_hits_rect(j.bx, j.by, j.ex, j.ey, b) || segment_hits_rect(j.ex, j.ey, j.tx, j.ty, b))
+      if (segment_hits_rect(j.bx, j.by, j.ex, j.ey, b) ||
+          segment_hits_rect(j.ex, j.ey, j.tx, j.ty, b))
         return true;
     return false;
   }

@@ -76,8 +76,8 @@ struct Car {
   // Corners of the body rectangle, counter-clockwise from front-left.
   static std::array<std::array<double, 2>, 4> corners(const State& x) {
     const StepCache c = step_cache(x);
-    const double ax = c.cos_th, ay = -c.sin_th;              // heading
-    const double px = -ay, py = ax;                          // across
+    const double ax = c.cos_th, ay = -c.sin_th;  // heading
+    const double px = -ay, py = ax;              // across
     const double hl = kLength / 2, hw = kWidth / 2;
     return {{{x[0] + hl * ax + hw * px, x[1] + hl * ay + hw * py},
              {x[0] - hl * ax + hw * px, x[1] - hl * ay + hw * py},

@@ -9,10 +9,10 @@
 namespace mpcmpnet {
 
 struct RenderOptions {
-  std::string title;          // drawn above the picture; empty = none
-  bool state_panel = true;    // add the state-space panel next to the workspace
-  int robot_poses = 12;       // robot drawn at about this many poses along the plan
-  int pixels_per_panel = 480; // nominal panel size
+  std::string title;           // drawn above the picture; empty = none
+  bool state_panel = true;     // add the state-space panel next to the workspace
+  int robot_poses = 12;        // robot drawn at about this many poses along the plan
+  int pixels_per_panel = 480;  // nominal panel size
 };
 
 // `plan` may be null (world only). Replays the plan's controls densely for the drawn path.
