@@ -14,8 +14,8 @@ cd "$(dirname "$0")/.."
     made="scripts/generate_data.sh $s 300"
     state="resumable; see docs/DATA.md"
     if [ "$s" = cartpole ]; then
-      made="scripts/generate_data.sh cartpole 450 1"
-      state="grown in session 16 to 418-419 of 450 training problems per world, stopped early; resumable; see docs/DATA.md"
+      made="scripts/generate_data.sh cartpole 700 1"
+      state="grown in session 16 to 418-419 and in session 18 to 548 of 700 training problems per world, stopped early; resumable; see docs/DATA.md"
     fi
     if [ "$s" = quadrotor ]; then
       made="scripts/generate_data.sh quadrotor 300"
