@@ -51,11 +51,9 @@ typename S::State state_at(const ExpertPath& p, int k) {
 }
 
 template <System S>
-void evaluate(const ExpertDataset& d, NeuralModels& models, const EvaluateOptions& o) {
+void evaluate(const ExpertDataset& d, NeuralModels& models, const EvaluateOptions& o,
+              const MpnetSettings& planner) {
   using State = typename S::State;
-  parse_steer_mode(o.mode, "--mode");
-  const MpnetSettings planner = learned_planner_settings(
-      S::kName, o.mode == "path" ? "mpnet-path" : "mpnet-tree", parse_planner_params(o.params));
   const CemSettings& cem = planner.cem;
   Rng rng(o.seed);
   std::vector<double> g_err, stay_err, g_step, g_hit, next_hit;
@@ -204,10 +202,15 @@ void register_evaluate(CLI::App& app) {
     if (o.paths < 1) fail("--paths", "must be at least 1");
     if (o.chain_factor < 1) fail("--chain-factor", "must be at least 1");
     const ExpertDataset d = load_expert_dataset(o.data_dir);
+    // The settings the mode's planner would steer with on this system (--params on top).
+    const SteerMode mode = parse_steer_mode(o.mode, "--mode");
+    const MpnetSettings planner =
+        learned_planner_settings(d.system, mode == SteerMode::Path ? "mpnet-path" : "mpnet-tree",
+                                 parse_planner_params(o.params));
     o.model_dir = resolve_model_path(d.system, o.model_dir);
     set_torch_threads(1);
     NeuralModels models = NeuralModels::load(o.model_dir, d.system);
-    visit_system(d.system, [&](auto s) { evaluate<decltype(s)>(d, models, o); });
+    visit_system(d.system, [&](auto s) { evaluate<decltype(s)>(d, models, o, planner); });
   });
 }
 

@@ -5,9 +5,12 @@
 #include <vector>
 
 #include "mpcmpnet/core/io.hpp"
-#include "mpcmpnet/planners/mpnet.hpp"
 #include "mpcmpnet/planners/planner.hpp"
 #include "mpcmpnet/world/world.hpp"
+
+namespace mpcmpnet {
+struct MpnetSettings;  // planners/mpnet.hpp (learned_planner_settings' result)
+}
 
 namespace mpcmpnet::cli {
 
