@@ -129,6 +129,33 @@ TYPED_TEST(MpnetTest, StagewiseExplorationSolvesWhenTheGeneratorIsUseless) {
                           "mpnet-tree, goal-biased stage 3");
 }
 
+// Stage 3 draws its edge durations from its own step range (explore_min_steps /
+// explore_max_steps; the cart-pole's default is longer than SST's): with min = max every edge
+// of a stage-3-only plan has that many steps, but the last, which ends at the goal region.
+TYPED_TEST(MpnetTest, StageThreeEdgesKeepToTheirStepRange) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  const auto [a, b] = reachable_problem<S>(w, 6);
+  UselessSampler<S> g;
+  Termination t;
+  t.time_limit_s = 120;
+  t.max_iterations = 50000;
+  auto ts = short_learned_stages<S>(SteerMode::Tree);
+  ts.stage1_iterations = ts.stage2_iterations = 0;
+  const int steps = S::kSstMaxSteps / 2 + 1;  // one fixed duration, which the plan must show
+  ts.exploration.min_steps = ts.exploration.max_steps = steps;
+  const PlanResult r = solve_mpnet_tree<S>(w, a, b, g, t, 1, ts);
+  expect_verified_plan<S>(w, a, b, r, "mpnet-tree, fixed stage-3 steps");
+  ASSERT_FALSE(r.segments.empty());
+  for (std::size_t k = 0; k < r.segments.size(); ++k) {
+    const long n = std::lround(r.segments[k].duration / S::kDt);
+    if (k + 1 < r.segments.size())
+      EXPECT_EQ(n, steps) << "segment " << k;
+    else
+      EXPECT_LE(n, steps);
+  }
+}
+
 // With explore_learned_every, stage 3 is the only stage left and the learned sampler still
 // leads: a goal-directed generator solves from interleaved learned iterations alone.
 TYPED_TEST(MpnetTest, LearnedIterationsInterleavedWithExplorationSolve) {

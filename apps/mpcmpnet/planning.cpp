@@ -130,6 +130,8 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
   r.read("explore_learned_every", m.explore_learned_every);
   r.read("goal_check_steps", m.exploration.goal_check_steps);
   r.read("explore_goal_bias", m.exploration.goal_bias);
+  r.read("explore_min_steps", m.exploration.min_steps);
+  r.read("explore_max_steps", m.exploration.max_steps);
   r.read("steer_goal_check_steps", m.steer_goal_check_steps);
   r.read("threads", m.threads);
   r.read("n_sample", m.cem.n_sample);
@@ -148,6 +150,14 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
   if (m.explore_shrink_stalled < 0) fail("--params", "explore_shrink_stalled must be at least 0");
   if (!(m.exploration.goal_bias >= 0 && m.exploration.goal_bias <= 1))
     fail("--params", "explore_goal_bias must be in [0, 1]");
+  {
+    // Stage 3's step range; −1 (unset) is SST's (SPEC §4) until mpnet_defaults sets one.
+    const int lo = m.exploration.min_steps < 0 ? S::kSstMinSteps : m.exploration.min_steps;
+    const int hi = m.exploration.max_steps < 0 ? S::kSstMaxSteps : m.exploration.max_steps;
+    if (lo < 1 || hi < lo)
+      fail("--params", "explore_min_steps and explore_max_steps need 1 <= min <= max (got " +
+                           std::to_string(lo) + ", " + std::to_string(hi) + ")");
+  }
   if (m.explore_learned_every < 0) fail("--params", "explore_learned_every must be at least 0");
   if (m.explore_batch < 1) fail("--params", "explore_batch must be at least 1");
   return m;

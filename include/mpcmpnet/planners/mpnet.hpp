@@ -221,6 +221,12 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
       // fails one at 100 s); halving them every 10 000 stage-3 batches solves those in 2–18 s.
       m.explore_shrink_every = 10000;
     }
+    // Stage 3's random edges up to 800 steps (1.6 s; SST's SPEC §4 range: 200). The slow
+    // problems need run-ups that chains of short random pushes rarely make. Session 19, MP-Tree
+    // on the 476 validation runs (docs/PLANNERS.md): 0.521 → 0.274 s to the first solution,
+    // 470 → 475 solved, cost 1.35 → 1.42 × the expert's; 400 / 600 / 1200 / 1600: 0.363 /
+    // 0.307 / 0.290 / 0.310 s.
+    m.exploration.max_steps = 800;
   }
   return m;
 }
