@@ -135,7 +135,7 @@ TYPED_TEST(MpnetTest, StagewiseExplorationSolvesWhenTheGeneratorIsUseless) {
 TYPED_TEST(MpnetTest, StageThreeEdgesKeepToTheirStepRange) {
   using S = TypeParam;
   const World w = generate_world(S::kName, 0);
-  const auto [a, b] = reachable_problem<S>(w, 6);
+  const auto [a, b] = reachable_problem<S>(w, 6, 6.0);  // far enough for several edges
   UselessSampler<S> g;
   Termination t;
   t.time_limit_s = 120;
@@ -146,7 +146,7 @@ TYPED_TEST(MpnetTest, StageThreeEdgesKeepToTheirStepRange) {
   ts.exploration.min_steps = ts.exploration.max_steps = steps;
   const PlanResult r = solve_mpnet_tree<S>(w, a, b, g, t, 1, ts);
   expect_verified_plan<S>(w, a, b, r, "mpnet-tree, fixed stage-3 steps");
-  ASSERT_FALSE(r.segments.empty());
+  ASSERT_GE(r.segments.size(), 2u);
   for (std::size_t k = 0; k < r.segments.size(); ++k) {
     const long n = std::lround(r.segments[k].duration / S::kDt);
     if (k + 1 < r.segments.size())
