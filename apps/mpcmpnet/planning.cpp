@@ -150,14 +150,11 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
   if (m.explore_shrink_stalled < 0) fail("--params", "explore_shrink_stalled must be at least 0");
   if (!(m.exploration.goal_bias >= 0 && m.exploration.goal_bias <= 1))
     fail("--params", "explore_goal_bias must be in [0, 1]");
-  {
-    // Stage 3's step range; −1 (unset) is SST's (SPEC §4) until mpnet_defaults sets one.
-    const int lo = m.exploration.min_steps < 0 ? S::kSstMinSteps : m.exploration.min_steps;
-    const int hi = m.exploration.max_steps < 0 ? S::kSstMaxSteps : m.exploration.max_steps;
-    if (lo < 1 || hi < lo)
-      fail("--params", "explore_min_steps and explore_max_steps need 1 <= min <= max (got " +
-                           std::to_string(lo) + ", " + std::to_string(hi) + ")");
-  }
+  // Stage 3's step range, unset (−1) ends as SST's; checked here so the error names the keys.
+  if (const SstSettings e = fill_sst_defaults<S>(m.exploration);
+      e.min_steps < 1 || e.max_steps < e.min_steps)
+    fail("--params", "explore_min_steps and explore_max_steps need 1 <= min <= max (got " +
+                         std::to_string(e.min_steps) + ", " + std::to_string(e.max_steps) + ")");
   if (m.explore_learned_every < 0) fail("--params", "explore_learned_every must be at least 0");
   if (m.explore_batch < 1) fail("--params", "explore_batch must be at least 1");
   return m;

@@ -30,12 +30,19 @@ struct SstSettings {
   bool goal_check_steps = false;
 };
 
+// −1 (unset) fields become the system's SPEC §4 values; nothing is checked.
 template <System S>
-SstSettings resolve_sst_settings(SstSettings s) {
+SstSettings fill_sst_defaults(SstSettings s) {
   if (s.min_steps < 0) s.min_steps = S::kSstMinSteps;
   if (s.max_steps < 0) s.max_steps = S::kSstMaxSteps;
   if (s.delta_near < 0) s.delta_near = S::kSstDeltaNear;
   if (s.delta_drain < 0) s.delta_drain = S::kSstDeltaDrain;
+  return s;
+}
+
+template <System S>
+SstSettings resolve_sst_settings(SstSettings s) {
+  s = fill_sst_defaults<S>(s);
   if (s.min_steps < 1 || s.max_steps < s.min_steps) fail("sst", "need 1 <= min_steps <= max_steps");
   if (!(s.goal_bias >= 0 && s.goal_bias <= 1)) fail("sst", "goal_bias must be in [0, 1]");
   return s;
