@@ -142,6 +142,8 @@ TYPED_TEST(MpnetTest, StageThreeEdgesKeepToTheirStepRange) {
   t.max_iterations = 50000;
   auto ts = short_learned_stages<S>(SteerMode::Tree);
   ts.stage1_iterations = ts.stage2_iterations = 0;
+  ts.goal_connect_radius = 0;  // its goal-steered edges have durations of their own
+  ts.polish_nodes = 0;
   const int steps = S::kSstMaxSteps / 2 + 1;  // one fixed duration, which the plan must show
   ts.exploration.min_steps = ts.exploration.max_steps = steps;
   const PlanResult r = solve_mpnet_tree<S>(w, a, b, g, t, 1, ts);
@@ -375,6 +377,75 @@ TYPED_TEST(MpnetTest, TreeGoalBiasedPairsFromTheNodeNearestTheGoalSolve) {
                           "mpnet-tree, goal_bias_nearest");
 }
 
+// Goal connection steers every node added near the goal at the goal region: with a useless
+// generator and no goal bias, the learned stage alone then solves a near goal (the root is
+// queued too). The acrobot's swing-up must first move away from the goal, so it gets stage 3.
+TYPED_TEST(MpnetTest, GoalConnectionSolvesFromNodesNearTheGoal) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  const auto [a, b] = reachable_problem<S>(w, 5, 1.5);
+  UselessSampler<S> g;
+  Termination t;
+  t.time_limit_s = 60;
+  t.max_iterations = 3000;
+  for (const SteerMode mode : {SteerMode::Tree, SteerMode::Path}) {
+    auto m = mpnet_defaults<S>(mode);
+    m.batch = 4;
+    m.threads = 1;
+    m.goal_bias = 0;
+    m.goal_connect_radius = 1e9;
+    if constexpr (std::is_same_v<S, Acrobot>) {
+      m.stage1_iterations = 20;
+      m.stage2_iterations = 40;
+      t.max_iterations = 0;
+    } else {
+      m.stage1_iterations = m.stage2_iterations = t.max_iterations;
+    }
+    const PlanResult r = mode == SteerMode::Tree ? solve_mpnet_tree<S>(w, a, b, g, t, 1, m)
+                                                 : solve_mpnet_path<S>(w, a, b, g, t, 1, m);
+    expect_verified_plan<S>(w, a, b, r, steer_mode_name(mode));
+  }
+}
+
+// Polishing runs after the search has found its first solution: the same search, then a plan
+// at most as dear, which verifies; the first solution's time is when polishing ended.
+TYPED_TEST(MpnetTest, PolishingKeepsTheSearchAndNeverRaisesTheCost) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  const auto [a, b] = reachable_problem<S>(w, 6);
+  TowardsGoalSampler<S> g;
+  Termination t;
+  t.time_limit_s = 120;
+  t.max_iterations = 50000;
+  for (const SteerMode mode : {SteerMode::Tree, SteerMode::Path}) {
+    auto m = short_learned_stages<S>(mode);
+    m.goal_connect_radius = 2 * S::kGoalRadius;
+    auto solve = [&](const MpnetSettings& s) {
+      return mode == SteerMode::Tree ? solve_mpnet_tree<S>(w, a, b, g, t, 1, s)
+                                     : solve_mpnet_path<S>(w, a, b, g, t, 1, s);
+    };
+    const PlanResult plain = solve(m);
+    m.polish_nodes = 64;
+    const PlanResult polished = solve(m);
+    const char* name = steer_mode_name(mode);
+    expect_verified_plan<S>(w, a, b, plain, name);
+    expect_verified_plan<S>(w, a, b, polished, name);
+    EXPECT_EQ(plain.iterations, polished.iterations) << name;
+    EXPECT_LE(polished.cost, plain.cost) << name;
+    EXPECT_GE(polished.first_solution_time_s, polished.cost_history.back().time_s) << name;
+    // Without the discriminator (MP-Path: one generator sample, another search) the
+    // candidates are the nearest to the goal, with the same guarantees.
+    m.use_discriminator = false;
+    m.polish_nodes = 0;
+    const PlanResult plain_nod = solve(m);
+    m.polish_nodes = 64;
+    const PlanResult nearest = solve(m);
+    expect_verified_plan<S>(w, a, b, nearest, name);
+    EXPECT_EQ(plain_nod.iterations, nearest.iterations) << name;
+    EXPECT_LE(nearest.cost, plain_nod.cost) << name;
+  }
+}
+
 // Both planners steer on their threads (Tree: the pairs of a batch; Path: the rollouts of its
 // steer): the same run with 1 and 2 threads gives the same tree and plan.
 TYPED_TEST(MpnetTest, ResultsDoNotDependOnThreadCount) {
@@ -402,9 +473,17 @@ TYPED_TEST(MpnetTest, ResultsDoNotDependOnThreadCount) {
   expect_same(
       "mpnet-tree",
       [&](const MpnetSettings& s) { return solve_mpnet_tree<S>(w, a, b, g, t, 3, s); }, tree);
+  tree.goal_connect_radius = 3 * S::kGoalRadius;
+  expect_same(
+      "mpnet-tree, goal connection",
+      [&](const MpnetSettings& s) { return solve_mpnet_tree<S>(w, a, b, g, t, 3, s); }, tree);
   t.max_iterations = 150;
+  auto path = mpnet_defaults<S>(SteerMode::Path);
   expect_same(
       "mpnet-path",
-      [&](const MpnetSettings& s) { return solve_mpnet_path<S>(w, a, b, g, t, 3, s); },
-      mpnet_defaults<S>(SteerMode::Path));
+      [&](const MpnetSettings& s) { return solve_mpnet_path<S>(w, a, b, g, t, 3, s); }, path);
+  path.goal_connect_radius = 3 * S::kGoalRadius;
+  expect_same(
+      "mpnet-path, goal connection",
+      [&](const MpnetSettings& s) { return solve_mpnet_path<S>(w, a, b, g, t, 3, s); }, path);
 }

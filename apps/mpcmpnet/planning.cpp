@@ -134,6 +134,13 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
   r.read("explore_max_steps", m.exploration.max_steps);
   r.read("steer_goal_check_steps", m.steer_goal_check_steps);
   r.read("threads", m.threads);
+  r.read("goal_steer_samples", m.goal_steer_samples);
+  r.read("goal_steer_segments", m.goal_steer_segments);
+  r.read("goal_steer_t_max", m.goal_steer_t_max);
+  r.read("goal_connect_radius", m.goal_connect_radius);
+  r.read("goal_connect_batch", m.goal_connect_batch);
+  r.read("polish_nodes", m.polish_nodes);
+  r.read("polish_candidates", m.polish_candidates);
   r.read("n_sample", m.cem.n_sample);
   r.read("n_elite", m.cem.n_elite);
   r.read("n_t", m.cem.n_t);
@@ -157,6 +164,13 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
                          std::to_string(e.min_steps) + ", " + std::to_string(e.max_steps) + ")");
   if (m.explore_learned_every < 0) fail("--params", "explore_learned_every must be at least 0");
   if (m.explore_batch < 1) fail("--params", "explore_batch must be at least 1");
+  if (m.goal_steer_samples < 1) fail("--params", "goal_steer_samples must be at least 1");
+  if (m.goal_steer_segments < 1) fail("--params", "goal_steer_segments must be at least 1");
+  if (!(m.goal_steer_t_max > 0)) fail("--params", "goal_steer_t_max must be positive");
+  if (!(m.goal_connect_radius >= 0)) fail("--params", "goal_connect_radius must be at least 0");
+  if (m.goal_connect_batch < 1) fail("--params", "goal_connect_batch must be at least 1");
+  if (m.polish_nodes < 0) fail("--params", "polish_nodes must be at least 0");
+  if (m.polish_candidates < 1) fail("--params", "polish_candidates must be at least 1");
   return m;
 }
 #endif

@@ -83,6 +83,25 @@ struct MpnetSettings {
   // Steering threads (0 = all cores): Tree, the pairs of a batch; Path, the rollouts of its one
   // steer. Results do not depend on it.
   int threads = 0;
+  // Goal steering, for goal connection and polishing (below): CEM at the goal region, from the
+  // planner's CEM settings but with S's metric as the loss and a rollout ending as it enters the
+  // region, these many samples and segments, and segments of at most goal_steer_t_max seconds.
+  // The edge is cut where it first enters the region.
+  int goal_steer_samples = 8;
+  int goal_steer_segments = 2;
+  double goal_steer_t_max = 1.0;
+  // Goal connection: a node added within goal_connect_radius (S::distance) of the goal is
+  // steered at the goal region at the next iteration, newest first, up to goal_connect_batch
+  // a time (0 = off). A learned or random edge that ends near the goal seldom ends in it; one
+  // steer from there often does (docs/PLANNERS.md, session 20).
+  double goal_connect_radius = 0;
+  int goal_connect_batch = 8;
+  // Polishing, first-solution mode only: once a solution is found, of the polish_candidates
+  // alive nodes nearest the goal the polish_nodes of least cost + D's time-to-go (without D:
+  // the nearest) are steered at the goal region, and the cheapest plan found is returned. The
+  // first solution's time is then the end of polishing (0 = off).
+  int polish_nodes = 0;
+  int polish_candidates = 256;
 };
 
 // Per-system defaults: the SPEC §6 table for the mode, stage limits of ours (docs/PLANNERS.md).
@@ -190,6 +209,11 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
   // car's MP-Path left world 8 problem 1 with 8 nodes for 8.2 million stage-3 iterations; after
   // 1 000 batches without a new node it solves it in 1.1 s; docs/PLANNERS.md).
   m.explore_shrink_stalled = 1000;
+  // Goal connection within twice the goal radius (session 20, validation splits, MP-Tree
+  // against none; docs/PLANNERS.md): cart-pole 0.250 → 0.208 s, car 0.127 → 0.097 s, quadrotor
+  // 0.035 → 0.028 s to the first solution, at 1.40 → 1.42, 0.73 → 0.71 and 0.97 → 0.94 × the
+  // expert's cost; the acrobot unchanged (0.115 s, 1.98 → 1.99 ×).
+  m.goal_connect_radius = 2 * S::kGoalRadius;
   m.stage1_iterations = path ? 3000 : 300;
   m.stage2_iterations = path ? 6000 : 600;
   if constexpr (std::is_same_v<S, Acrobot>) {
@@ -227,6 +251,11 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     // 470 → 475 solved, cost 1.35 → 1.42 × the expert's; 400 / 600 / 1200 / 1600: 0.363 /
     // 0.307 / 0.290 / 0.310 s.
     m.exploration.max_steps = 800;
+    // Polishing: 64 of the 128 nodes nearest the goal steered at it after the first solution.
+    // Session 20, MP-Tree on the 622 validation runs, with goal connection (docs/PLANNERS.md):
+    // 0.208 → 0.227 s, cost 1.42 → 1.32 × the expert's.
+    m.polish_nodes = 64;
+    m.polish_candidates = 128;
   }
   return m;
 }
@@ -262,6 +291,22 @@ bool end_edge_at_goal(const SteerEdge<S>& e, const typename S::State& goal, cons
   return false;
 }
 
+// CEM at the goal region (MpnetSettings' goal_steer_*): S's metric as the loss, rollouts that
+// end on entering the region.
+template <System S>
+CemSettings goal_steer_settings(const MpnetSettings& s) {
+  CemSettings c = s.cem;
+  c.n_sample = s.goal_steer_samples;
+  c.n_elite = std::min(c.n_elite, c.n_sample);
+  c.n_t = s.goal_steer_segments;
+  c.t_max = s.goal_steer_t_max;
+  c.mu_t = std::min(c.mu_t, c.t_max);
+  c.loss = LossKind::Metric;
+  c.weights.clear();
+  c.converge_r = S::kGoalRadius;
+  return c;
+}
+
 // The caller's pool, else a new one of `threads` threads (0 = all cores) owned by `own`.
 inline ThreadPool& pool_or_new(ThreadPool* pool, int threads, std::unique_ptr<ThreadPool>& own) {
   if (pool) return *pool;
@@ -294,8 +339,13 @@ struct Search {
   Stopwatch clock;
   double best_cost = std::numeric_limits<double>::infinity();
   std::vector<EdgeSegment<S>> edge;
-  SteerEdge<S> cut_;  // offer_through_goal's
+  SteerEdge<S> cut_;                // offer_through_goal's and steer_at_goal's
+  std::vector<int> connect_queue_;  // goal connection: nodes added near the goal
+  std::vector<int> goal_ids_;
+  std::vector<State> goal_from_, goal_to_;
+  std::vector<SteerEdge<S>> goal_edges_;
   SstSettings explore;
+  CemSettings goal_steer_;  // goal_steer_settings(settings)
   struct Explored {
     State sample;
     EdgeSegment<S> seg;  // seg.end: the propagated state
@@ -316,8 +366,11 @@ struct Search {
         settings(s),
         rng(seed),
         tree(s.delta_near, s.delta_drain, S::kDt),
-        explore(resolve_sst_settings<S>(s.exploration)) {
+        explore(resolve_sst_settings<S>(s.exploration)),
+        goal_steer_(goal_steer_settings<S>(s)) {
     tree.reset(start);
+    if (s.goal_connect_radius > 0 && S::distance(start, g) < s.goal_connect_radius)
+      connect_queue_.push_back(0);  // the root, as if just added
   }
 
   // A start already in the goal region: the empty plan, recorded as the solution.
@@ -363,8 +416,95 @@ struct Search {
       best_cost = cost;
       result.segments = to_plan_segments<S>(tree.path_to(id), S::kDt);
       if (record_solution(result, term, cost, clock.seconds(), it)) stop = true;
+    } else if (id >= 0 && settings.goal_connect_radius > 0 &&
+               S::distance(x, goal) < settings.goal_connect_radius) {
+      connect_queue_.push_back(id);
     }
     return id;
+  }
+
+  // Steers from the nodes `from_ids` at the goal region (goal_steer_settings) and offers every
+  // edge that gets there at a lower cost than the best. A cheaper solution whose end state
+  // SST's witness rule rejects (a cheaper node nearby holds its cell) is still recorded, with
+  // no tree node. The nodes are pinned meanwhile.
+  void steer_at_goal(std::span<const int> from_ids, BatchSteer<S>& steer, std::int64_t it,
+                     bool& stop) {
+    goal_from_.clear();
+    for (int id : from_ids) goal_from_.push_back(tree.node(id).x);
+    goal_to_.assign(goal_from_.size(), goal);
+    steer.cem(world, goal_from_, goal_to_, goal_steer_, rng.next(), goal_edges_);
+    for (int p : from_ids) tree.pin(p);
+    for (std::size_t i = 0; i < from_ids.size() && !stop; ++i) {
+      if (!end_edge_at_goal<S>(goal_edges_[i], goal, world, cut_)) continue;
+      const int parent = from_ids[i];
+      const double cost = tree.node(parent).cost + cut_.duration();
+      if (!(cost < best_cost)) continue;
+      if (offer(parent, cut_, it, stop) >= 0) continue;
+      best_cost = cost;
+      std::vector<EdgeSegment<S>> segs = tree.path_to(parent);
+      for (const auto& sg : cut_.segments) segs.push_back({sg.control, sg.steps, sg.state});
+      result.segments = to_plan_segments<S>(segs, S::kDt);
+      if (record_solution(result, term, cost, clock.seconds(), it)) stop = true;
+    }
+    for (int p : from_ids) tree.unpin(p);
+  }
+
+  // Goal connection (goal_connect_radius): the newest queued nodes that are still alive and
+  // cheaper than the best solution, up to goal_connect_batch.
+  void connect_to_goal(BatchSteer<S>& steer, std::int64_t it, bool& stop) {
+    goal_ids_.clear();
+    while (!connect_queue_.empty() &&
+           static_cast<int>(goal_ids_.size()) < settings.goal_connect_batch) {
+      const int id = connect_queue_.back();
+      connect_queue_.pop_back();
+      if (tree.node(id).alive && tree.node(id).cost < best_cost) goal_ids_.push_back(id);
+    }
+    if (!goal_ids_.empty()) steer_at_goal(goal_ids_, steer, it, stop);
+  }
+
+  // Polishing (polish_nodes), after the first solution in first-solution mode.
+  void polish(LearnedSampler<S>& sampler, BatchSteer<S>& steer, std::int64_t it) {
+    // Not past the time limit (polishing itself may overrun it by one batched steer).
+    if (!result.solved || settings.polish_nodes <= 0 || !term.stop_at_first_solution ||
+        clock.seconds() >= term.time_limit_s)
+      return;
+    goal_ids_.clear();
+    for (int id = 0; id < static_cast<int>(tree.created_count()); ++id) {
+      const auto& n = tree.node(id);
+      if (n.alive && n.cost < best_cost && !in_goal_region<S>(n.x, goal)) goal_ids_.push_back(id);
+    }
+    // The candidates nearest the goal, then the polish_nodes of least cost + D's time-to-go.
+    std::vector<double> dist(tree.created_count());
+    for (int id : goal_ids_) dist[id] = S::distance(tree.node(id).x, goal);
+    const auto by_distance = [&](int a, int b) {
+      return dist[a] < dist[b] || (dist[a] == dist[b] && a < b);
+    };
+    const auto keep = [&](std::size_t n) {
+      if (goal_ids_.size() <= n) return;
+      std::nth_element(goal_ids_.begin(), goal_ids_.begin() + n, goal_ids_.end(), by_distance);
+      goal_ids_.resize(n);
+    };
+    keep(static_cast<std::size_t>(std::max(settings.polish_candidates, settings.polish_nodes)));
+    if (sampler.has_discriminator() && settings.use_discriminator && !goal_ids_.empty()) {
+      goal_from_.clear();
+      for (int id : goal_ids_) goal_from_.push_back(tree.node(id).x);
+      std::vector<double> h(goal_ids_.size());
+      sampler.score(goal_from_, goal, h);
+      std::vector<double> key(tree.created_count());
+      for (std::size_t i = 0; i < goal_ids_.size(); ++i)
+        key[goal_ids_[i]] = tree.node(goal_ids_[i]).cost + h[i];
+      std::sort(goal_ids_.begin(), goal_ids_.end(),
+                [&](int a, int b) { return key[a] < key[b] || (key[a] == key[b] && a < b); });
+      goal_ids_.resize(std::min(goal_ids_.size(), static_cast<std::size_t>(settings.polish_nodes)));
+    } else {
+      keep(static_cast<std::size_t>(settings.polish_nodes));
+    }
+    bool stop = false;
+    if (!goal_ids_.empty()) steer_at_goal(goal_ids_, steer, it, stop);
+    // The plan returned is the polished one: its time is the first solution's.
+    result.first_solution_time_s = clock.seconds();
+    if (result.threshold_time_s >= 0)
+      result.threshold_time_s = std::max(result.threshold_time_s, result.first_solution_time_s);
   }
 
   // Called once per stage-3 iteration: the SST*-style radius schedule, and the shrink of a
@@ -456,6 +596,7 @@ PlanResult solve_mpnet_path(const World& world, const typename S::State& start,
   SteerEdge<S> e;
   std::vector<State> batch_x(s.generator_samples), batch_out(s.generator_samples);
   std::vector<double> scores(s.generator_samples);
+  BatchSteer<S> steer(*pool);  // goal connection and polishing
   int current = 0, advances = 0;
   bool stop = false;
   std::int64_t it = 0;
@@ -464,6 +605,8 @@ PlanResult solve_mpnet_path(const World& world, const typename S::State& start,
     advances = 0;
   };
   for (; !stop && !search.out_of_budget(it); ++it) {
+    search.connect_to_goal(steer, it, stop);
+    if (stop) break;
     const Stage stage = stage_of(it, s);
     if (stage == Stage::Explore) {
       search.explore_schedule(it);
@@ -501,6 +644,7 @@ PlanResult solve_mpnet_path(const World& world, const typename S::State& start,
     current = id;
     if (++advances >= s.restart_after) jump();
   }
+  search.polish(sampler, steer, it);
   return search.finish(it);
 }
 
@@ -527,6 +671,8 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
   bool stop = false;
   std::int64_t it = 0;
   for (; !stop && !search.out_of_budget(it); ++it) {
+    search.connect_to_goal(steer, it, stop);
+    if (stop) break;
     const Stage stage = stage_of(it, s);
     if (stage == Stage::Explore) {
       search.explore_schedule(it);
@@ -558,6 +704,7 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
     for (int i = 0; i < np && !stop; ++i) search.offer_through_goal(parents[i], edges[i], it, stop);
     for (int p : parents) search.tree.unpin(p);
   }
+  search.polish(sampler, steer, it);
   return search.finish(it);
 }
 
