@@ -364,6 +364,7 @@ TYPED_TEST(MpnetTest, TreeGoalBiasedPairsFromTheNodeNearestTheGoalSolve) {
   ts.threads = 1;
   ts.goal_bias = 1.0;
   ts.goal_bias_nearest = true;
+  ts.goal_connect_radius = 0;  // the goal-biased pairs alone, not goal connection
   if constexpr (!std::is_same_v<S, Acrobot>) {
     auto cem_only = ts;
     cem_only.stage1_iterations = cem_only.stage2_iterations = t.max_iterations;
