@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <memory>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "mpcmpnet/core/thread_pool.hpp"
@@ -392,8 +393,19 @@ struct Search {
     const double cost = tree.node(parent).cost + e.duration();
     if (!(cost < best_cost)) return -1;
     edge.clear();
-    for (const auto& s : e.segments) edge.push_back({s.control, s.steps, s.state});
+    append_segments(e, edge);
     return accept(parent, e.end_state, cost, it, stop);
+  }
+
+  static void append_segments(const SteerEdge<S>& e, std::vector<EdgeSegment<S>>& out) {
+    for (const auto& s : e.segments) out.push_back({s.control, s.steps, s.state});
+  }
+
+  // The plan `path` (segments from the root) of cost `cost` becomes the best solution.
+  void record(std::span<const EdgeSegment<S>> path, double cost, std::int64_t it, bool& stop) {
+    best_cost = cost;
+    result.segments = to_plan_segments<S>(path, S::kDt);
+    if (record_solution(result, term, cost, clock.seconds(), it)) stop = true;
   }
 
   // offer(), but an edge that passes through the goal region is first offered ended at its
@@ -413,9 +425,7 @@ struct Search {
     const int id = witness ? tree.add_if_better(parent, x, cost, edge, *witness)
                            : tree.add_if_better(parent, x, cost, edge);
     if (id >= 0 && in_goal_region<S>(x, goal)) {
-      best_cost = cost;
-      result.segments = to_plan_segments<S>(tree.path_to(id), S::kDt);
-      if (record_solution(result, term, cost, clock.seconds(), it)) stop = true;
+      record(tree.path_to(id), cost, it, stop);
     } else if (id >= 0 && settings.goal_connect_radius > 0 &&
                S::distance(x, goal) < settings.goal_connect_radius) {
       connect_queue_.push_back(id);
@@ -440,11 +450,9 @@ struct Search {
       const double cost = tree.node(parent).cost + cut_.duration();
       if (!(cost < best_cost)) continue;
       if (offer(parent, cut_, it, stop) >= 0) continue;
-      best_cost = cost;
-      std::vector<EdgeSegment<S>> segs = tree.path_to(parent);
-      for (const auto& sg : cut_.segments) segs.push_back({sg.control, sg.steps, sg.state});
-      result.segments = to_plan_segments<S>(segs, S::kDt);
-      if (record_solution(result, term, cost, clock.seconds(), it)) stop = true;
+      std::vector<EdgeSegment<S>> path = tree.path_to(parent);
+      append_segments(cut_, path);
+      record(path, cost, it, stop);
     }
     for (int p : from_ids) tree.unpin(p);
   }
@@ -468,37 +476,34 @@ struct Search {
     if (!result.solved || settings.polish_nodes <= 0 || !term.stop_at_first_solution ||
         clock.seconds() >= term.time_limit_s)
       return;
-    goal_ids_.clear();
+    // (distance to the goal, id) of every candidate; ties go to the lower id.
+    std::vector<std::pair<double, int>> ranked;
     for (int id = 0; id < static_cast<int>(tree.created_count()); ++id) {
       const auto& n = tree.node(id);
-      if (n.alive && n.cost < best_cost && !in_goal_region<S>(n.x, goal)) goal_ids_.push_back(id);
+      if (n.alive && n.cost < best_cost && !in_goal_region<S>(n.x, goal))
+        ranked.emplace_back(S::distance(n.x, goal), id);
     }
+    const auto keep_least = [&](int n) {
+      if (static_cast<int>(ranked.size()) <= n) return;
+      std::nth_element(ranked.begin(), ranked.begin() + n, ranked.end());
+      ranked.resize(static_cast<std::size_t>(n));
+    };
     // The candidates nearest the goal, then the polish_nodes of least cost + D's time-to-go.
-    std::vector<double> dist(tree.created_count());
-    for (int id : goal_ids_) dist[id] = S::distance(tree.node(id).x, goal);
-    const auto by_distance = [&](int a, int b) {
-      return dist[a] < dist[b] || (dist[a] == dist[b] && a < b);
-    };
-    const auto keep = [&](std::size_t n) {
-      if (goal_ids_.size() <= n) return;
-      std::nth_element(goal_ids_.begin(), goal_ids_.begin() + n, goal_ids_.end(), by_distance);
-      goal_ids_.resize(n);
-    };
-    keep(static_cast<std::size_t>(std::max(settings.polish_candidates, settings.polish_nodes)));
-    if (sampler.has_discriminator() && settings.use_discriminator && !goal_ids_.empty()) {
+    keep_least(std::max(settings.polish_candidates, settings.polish_nodes));
+    if (sampler.has_discriminator() && settings.use_discriminator && !ranked.empty()) {
       goal_from_.clear();
-      for (int id : goal_ids_) goal_from_.push_back(tree.node(id).x);
-      std::vector<double> h(goal_ids_.size());
+      for (const auto& r : ranked) goal_from_.push_back(tree.node(r.second).x);
+      std::vector<double> h(ranked.size());
       sampler.score(goal_from_, goal, h);
-      std::vector<double> key(tree.created_count());
-      for (std::size_t i = 0; i < goal_ids_.size(); ++i)
-        key[goal_ids_[i]] = tree.node(goal_ids_[i]).cost + h[i];
-      std::sort(goal_ids_.begin(), goal_ids_.end(),
-                [&](int a, int b) { return key[a] < key[b] || (key[a] == key[b] && a < b); });
-      goal_ids_.resize(std::min(goal_ids_.size(), static_cast<std::size_t>(settings.polish_nodes)));
+      for (std::size_t i = 0; i < ranked.size(); ++i)
+        ranked[i].first = tree.node(ranked[i].second).cost + h[i];
+      std::sort(ranked.begin(), ranked.end());
+      ranked.resize(std::min(ranked.size(), static_cast<std::size_t>(settings.polish_nodes)));
     } else {
-      keep(static_cast<std::size_t>(settings.polish_nodes));
+      keep_least(settings.polish_nodes);
     }
+    goal_ids_.clear();
+    for (const auto& r : ranked) goal_ids_.push_back(r.second);
     bool stop = false;
     if (!goal_ids_.empty()) steer_at_goal(goal_ids_, steer, it, stop);
     // The plan returned is the polished one: its time is the first solution's.
