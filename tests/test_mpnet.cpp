@@ -447,6 +447,57 @@ TYPED_TEST(MpnetTest, PolishingKeepsTheSearchAndNeverRaisesTheCost) {
   }
 }
 
+// Improvement (improve_ratio) goes on from the first solution: the same first solution, then a
+// plan at most as dear, which verifies, returned when the improvement ended. A ratio every
+// solution meets, or no discriminator, changes nothing.
+TYPED_TEST(MpnetTest, ImprovementGoesOnFromTheFirstSolutionAndNeverRaisesTheCost) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  const auto [a, b] = reachable_problem<S>(w, 6);
+  TowardsGoalSampler<S> g;  // its "D" is the distance to the goal: every cost exceeds 1e-9 × it
+  Termination t;
+  t.time_limit_s = 120;
+  t.max_iterations = 50000;
+  for (const SteerMode mode : {SteerMode::Tree, SteerMode::Path}) {
+    auto m = short_learned_stages<S>(mode);
+    m.goal_connect_radius = 2 * S::kGoalRadius;
+    m.polish_nodes = 0;
+    auto solve = [&](const MpnetSettings& s) {
+      return mode == SteerMode::Tree ? solve_mpnet_tree<S>(w, a, b, g, t, 1, s)
+                                     : solve_mpnet_path<S>(w, a, b, g, t, 1, s);
+    };
+    const char* name = steer_mode_name(mode);
+    const PlanResult plain = solve(m);
+    ASSERT_TRUE(plain.solved) << name;
+    m.improve_ratio = 1e-9;
+    m.improve_iterations = 300;
+    const PlanResult improved = solve(m);
+    expect_verified_plan<S>(w, a, b, improved, name);
+    ASSERT_FALSE(improved.cost_history.empty()) << name;
+    EXPECT_EQ(improved.cost_history.front().cost, plain.cost) << name;
+    EXPECT_EQ(improved.cost_history.front().iteration, plain.cost_history.front().iteration)
+        << name;
+    EXPECT_LE(improved.cost, plain.cost) << name;
+    EXPECT_GT(improved.iterations, plain.iterations) << name;
+    EXPECT_GE(improved.first_solution_time_s, improved.cost_history.back().time_s) << name;
+    // No solution meets the ratio, so the improvement ran all its iterations.
+    // (Plus one when the first solution came from goal connection, before its iteration's count.)
+    EXPECT_GE(improved.iterations, plain.iterations + m.improve_iterations) << name;
+    EXPECT_LE(improved.iterations, plain.iterations + m.improve_iterations + 1) << name;
+    m.improve_ratio = 1e9;
+    const PlanResult met = solve(m);
+    EXPECT_EQ(met.iterations, plain.iterations) << name;
+    EXPECT_EQ(met.cost, plain.cost) << name;
+    m.improve_ratio = 1e-9;
+    m.use_discriminator = false;
+    const PlanResult nod_improve = solve(m);
+    m.improve_ratio = 0;
+    const PlanResult nod = solve(m);
+    EXPECT_EQ(nod_improve.iterations, nod.iterations) << name;
+    EXPECT_EQ(nod_improve.cost, nod.cost) << name;
+  }
+}
+
 // Both planners steer on their threads (Tree: the pairs of a batch; Path: the rollouts of its
 // steer): the same run with 1 and 2 threads gives the same tree and plan.
 TYPED_TEST(MpnetTest, ResultsDoNotDependOnThreadCount) {

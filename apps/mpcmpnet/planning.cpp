@@ -141,6 +141,8 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
   r.read("goal_connect_batch", m.goal_connect_batch);
   r.read("polish_nodes", m.polish_nodes);
   r.read("polish_candidates", m.polish_candidates);
+  r.read("improve_ratio", m.improve_ratio);
+  r.read("improve_iterations", m.improve_iterations);
   r.read("n_sample", m.cem.n_sample);
   r.read("n_elite", m.cem.n_elite);
   r.read("n_t", m.cem.n_t);
@@ -171,6 +173,8 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
   if (m.goal_connect_batch < 1) fail("--params", "goal_connect_batch must be at least 1");
   if (m.polish_nodes < 0) fail("--params", "polish_nodes must be at least 0");
   if (m.polish_candidates < 1) fail("--params", "polish_candidates must be at least 1");
+  if (!(m.improve_ratio >= 0)) fail("--params", "improve_ratio must be at least 0");
+  if (m.improve_iterations < 0) fail("--params", "improve_iterations must be at least 0");
   return m;
 }
 #endif

@@ -77,6 +77,7 @@ expect 2 "explore_min_steps and explore_max_steps need 1 <= min <= max (got 500,
 expect 2 "explore_min_steps and explore_max_steps need 1 <= min <= max (got 0," -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --params '{"explore_min_steps":0}'
 expect 2 "goal_connect_radius must be at least 0" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"goal_connect_radius":-1}'
 expect 2 "polish_nodes must be at least 0" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --params '{"polish_nodes":-3}'
+expect 2 "improve_ratio must be at least 0" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"improve_ratio":-1}'
 # One parser for --params (plan, bench's PLANNER=JSON, evaluate): malformed JSON or a non-object
 # is one line, naming bench's planner.
 expect 2 "malformed JSON" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner sst --params '{"goal_bias":'

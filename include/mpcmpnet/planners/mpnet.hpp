@@ -7,6 +7,7 @@
 // δ_near/δ_drain pruning, cost-from-root). The networks come in through LearnedSampler, so the
 // planners compile without libtorch and are tested with stand-in samplers.
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <span>
 #include <utility>
@@ -103,6 +104,14 @@ struct MpnetSettings {
   // first solution's time is then the end of polishing (0 = off).
   int polish_nodes = 0;
   int polish_candidates = 256;
+  // Improvement, first-solution mode only: a first solution that costs more than improve_ratio ×
+  // D's time-to-go from the start to the goal (the discriminator's estimate of the optimal
+  // cost) is not returned yet. The search goes on as in anytime mode until a solution within the
+  // ratio is found or for improve_iterations more iterations (batches for the Tree), and
+  // polishing follows (0 = off; needs D). D's estimate tells a detour from a hard problem, so the
+  // time goes to the solutions worth it. An iteration budget keeps plans reproducible.
+  double improve_ratio = 0;
+  std::int64_t improve_iterations = 2000;
 };
 
 // Per-system defaults: the SPEC §6 table for the mode, stage limits of ours (docs/PLANNERS.md).
@@ -355,9 +364,11 @@ struct Search {
     double cost = 0;  // the parent's cost plus the edge's duration, when valid
     typename SstTree<S>::WitnessQuery witness;  // of seg.end, when valid
   };
-  std::vector<Explored> batch_;    // explore_batch's
-  std::int64_t grew_at_ = -1;      // stage 3: the last iteration that added a node
-  std::int64_t next_shrink_ = -1;  // stage 3: the iteration of explore_shrink_every's next shrink
+  std::vector<Explored> batch_;      // explore_batch's
+  std::int64_t grew_at_ = -1;        // stage 3: the last iteration that added a node
+  std::int64_t next_shrink_ = -1;    // stage 3: the iteration of explore_shrink_every's next shrink
+  double improve_bound_ = 0;         // improve_ratio × D(start, goal); 0 = no improvement
+  std::int64_t improve_until_ = -1;  // the improvement's last iteration + 1, once started
 
   Search(const World& w, const State& start, const State& g, const Termination& t,
          const MpnetSettings& s, std::uint64_t seed)
@@ -382,8 +393,29 @@ struct Search {
   }
 
   bool out_of_budget(std::int64_t it) const {
-    return (term.max_iterations > 0 && it >= term.max_iterations) ||
-           clock.seconds() >= term.time_limit_s;
+    const double now = clock.seconds();
+    return (term.max_iterations > 0 && it >= term.max_iterations) || now >= term.time_limit_s ||
+           (improve_until_ >= 0 && it >= improve_until_);
+  }
+
+  // improve_ratio's bound, from the discriminator's estimate of the optimal cost (one call).
+  void estimate_optimal_cost(LearnedSampler<S>& sampler) {
+    if (settings.improve_ratio <= 0 || settings.improve_iterations <= 0 ||
+        !term.stop_at_first_solution || !settings.use_discriminator || !sampler.has_discriminator())
+      return;
+    const State start = tree.node(0).x;
+    double h = 0;
+    sampler.score(std::span<const State>(&start, 1), goal, std::span<double>(&h, 1));
+    if (std::isfinite(h) && h > 0) improve_bound_ = settings.improve_ratio * h;
+  }
+
+  // Whether the search stops at a solution of `cost` (first-solution mode). The first solution
+  // above improve_bound_ starts the improvement instead; while it runs, a solution within the
+  // bound stops the search, and out_of_budget its deadline.
+  bool stops_at(double cost, std::int64_t it) {
+    if (improve_bound_ <= 0 || cost <= improve_bound_) return true;
+    if (improve_until_ < 0) improve_until_ = it + 1 + settings.improve_iterations;
+    return false;
   }
 
   // Offers an edge from `parent`; returns the new node (−1 = rejected) and records solutions.
@@ -405,7 +437,9 @@ struct Search {
   void record(std::span<const EdgeSegment<S>> path, double cost, std::int64_t it, bool& stop) {
     best_cost = cost;
     result.segments = to_plan_segments<S>(path, S::kDt);
-    if (record_solution(result, term, cost, clock.seconds(), it)) stop = true;
+    if (record_solution(result, term, cost, clock.seconds(), it) &&
+        (!term.stop_at_first_solution || stops_at(cost, it)))
+      stop = true;
   }
 
   // offer(), but an edge that passes through the goal region is first offered ended at its
@@ -472,6 +506,8 @@ struct Search {
 
   // Polishing (polish_nodes), after the first solution in first-solution mode.
   void polish(LearnedSampler<S>& sampler, BatchSteer<S>& steer, std::int64_t it) {
+    // The plan returned is the improved one (improve_ratio): its time is the first solution's.
+    if (result.solved && improve_until_ >= 0) report_as_first_solution();
     // Not past the time limit (polishing itself may overrun it by one batched steer).
     if (!result.solved || settings.polish_nodes <= 0 || !term.stop_at_first_solution ||
         clock.seconds() >= term.time_limit_s)
@@ -507,6 +543,11 @@ struct Search {
     bool stop = false;
     if (!goal_ids_.empty()) steer_at_goal(goal_ids_, steer, it, stop);
     // The plan returned is the polished one: its time is the first solution's.
+    report_as_first_solution();
+  }
+
+  // First-solution mode returns one plan: the time to it is now.
+  void report_as_first_solution() {
     result.first_solution_time_s = clock.seconds();
     if (result.threshold_time_s >= 0)
       result.threshold_time_s = std::max(result.threshold_time_s, result.first_solution_time_s);
@@ -597,6 +638,7 @@ PlanResult solve_mpnet_path(const World& world, const typename S::State& start,
   s.generator_samples = std::max(1, s.generator_samples);
   Search<S> search(world, start, goal, term, s, seed);
   if (search.start_in_goal(start)) return search.finish(0);
+  search.estimate_optimal_cost(sampler);
   SteerScratch<S> scratch;
   SteerEdge<S> e;
   std::vector<State> batch_x(s.generator_samples), batch_out(s.generator_samples);
@@ -670,6 +712,7 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
   BatchSteer<S> steer(*pool);
   Search<S> search(world, start, goal, term, s, seed);
   if (search.start_in_goal(start)) return search.finish(0);
+  search.estimate_optimal_cost(sampler);
   std::vector<int> parents(np);
   std::vector<State> from(np), targets(np);
   std::vector<SteerEdge<S>> edges;
