@@ -266,6 +266,19 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     // 0.208 → 0.227 s, cost 1.42 → 1.32 × the expert's.
     m.polish_nodes = 64;
     m.polish_candidates = 128;
+    // Improvement of first solutions dearer than 1.5 × D's estimate, for up to 2 000 more
+    // iterations. Session 21, the 622 validation runs, MP-Tree (docs/PLANNERS.md): 0.215 →
+    // 0.232 s, cost 1.315 → 1.201 × the expert's; MP-Path, 100 runs, 0.178 → 0.200 s, 1.436 →
+    // 1.283 ×.
+    m.improve_ratio = 1.5;
+    m.improve_iterations = 2000;
+  }
+  if constexpr (std::is_same_v<S, Acrobot>) {
+    // The same for the acrobot, whose first solutions come mostly from stage 3 at about twice the
+    // expert's cost, with up to 5 000 iterations. Session 21, 100 validation runs: MP-Tree 0.101
+    // → 0.147 s, cost 1.955 → 1.604 ×; MP-Path 0.222 → 0.252 s, 1.616 → 1.418 × (docs/PLANNERS.md).
+    m.improve_ratio = 1.5;
+    m.improve_iterations = 5000;
   }
   return m;
 }
