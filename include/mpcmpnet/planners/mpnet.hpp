@@ -147,6 +147,9 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
       // Tuned on a CPU (docs/PLANNERS.md; SPEC table: NP 128, 32 samples).
       m.batch = 8;
       m.cem.n_sample = 8;
+      // Two CEM iterations (SPEC table: 3). Session 21, with the improvement below, the 622
+      // validation runs (docs/PLANNERS.md): 0.232 → 0.212 s, cost 1.201 → 1.199 × the expert's.
+      m.cem.max_it = 2;
     }
     // Tree: SST's radii (SPEC §4) instead of the SPEC §6 table's 0.001 / 0.0005, with shorter
     // learned stages (below). Most cart-pole first solutions come from stage 3, and with the
