@@ -67,6 +67,43 @@ MpnetSettings short_learned_stages(SteerMode mode) {
   return m;
 }
 
+// The planner of `mode`.
+template <class S>
+PlanResult solve_mpnet(SteerMode mode, const World& w, const typename S::State& a,
+                       const typename S::State& b, LearnedSampler<S>& g, const Termination& t,
+                       const MpnetSettings& s) {
+  return mode == SteerMode::Tree ? solve_mpnet_tree<S>(w, a, b, g, t, 1, s)
+                                 : solve_mpnet_path<S>(w, a, b, g, t, 1, s);
+}
+
+// The query of the tests that compare a search with and without a step after its first solution
+// (polishing, improvement): world 0, reachable problem 6, a goal-directed sampler whose "D" is
+// the distance to the goal, short learned stages and goal connection.
+template <class S>
+struct AfterFirstSolution {
+  World w = generate_world(S::kName, 0);
+  std::pair<typename S::State, typename S::State> ab = reachable_problem<S>(w, 6);
+  TowardsGoalSampler<S> g;
+  Termination t = [] {
+    Termination t;
+    t.time_limit_s = 120;
+    t.max_iterations = 50000;
+    return t;
+  }();
+
+  static MpnetSettings settings(SteerMode mode) {
+    auto m = short_learned_stages<S>(mode);
+    m.goal_connect_radius = 2 * S::kGoalRadius;
+    return m;
+  }
+  PlanResult solve(SteerMode mode, const MpnetSettings& s) {
+    return solve_mpnet<S>(mode, w, ab.first, ab.second, g, t, s);
+  }
+  void expect_verified(const PlanResult& r, const char* name) const {
+    expect_verified_plan<S>(w, ab.first, ab.second, r, name);
+  }
+};
+
 }  // namespace
 
 template <class S>
@@ -402,8 +439,7 @@ TYPED_TEST(MpnetTest, GoalConnectionSolvesFromNodesNearTheGoal) {
     } else {
       m.stage1_iterations = m.stage2_iterations = t.max_iterations;
     }
-    const PlanResult r = mode == SteerMode::Tree ? solve_mpnet_tree<S>(w, a, b, g, t, 1, m)
-                                                 : solve_mpnet_path<S>(w, a, b, g, t, 1, m);
+    const PlanResult r = solve_mpnet<S>(mode, w, a, b, g, t, m);
     expect_verified_plan<S>(w, a, b, r, steer_mode_name(mode));
   }
 }
@@ -411,26 +447,16 @@ TYPED_TEST(MpnetTest, GoalConnectionSolvesFromNodesNearTheGoal) {
 // Polishing runs after the search has found its first solution: the same search, then a plan
 // at most as dear, which verifies; the first solution's time is when polishing ended.
 TYPED_TEST(MpnetTest, PolishingKeepsTheSearchAndNeverRaisesTheCost) {
-  using S = TypeParam;
-  const World w = generate_world(S::kName, 0);
-  const auto [a, b] = reachable_problem<S>(w, 6);
-  TowardsGoalSampler<S> g;
-  Termination t;
-  t.time_limit_s = 120;
-  t.max_iterations = 50000;
+  AfterFirstSolution<TypeParam> q;
   for (const SteerMode mode : {SteerMode::Tree, SteerMode::Path}) {
-    auto m = short_learned_stages<S>(mode);
-    m.goal_connect_radius = 2 * S::kGoalRadius;
-    auto solve = [&](const MpnetSettings& s) {
-      return mode == SteerMode::Tree ? solve_mpnet_tree<S>(w, a, b, g, t, 1, s)
-                                     : solve_mpnet_path<S>(w, a, b, g, t, 1, s);
-    };
+    auto m = q.settings(mode);
+    auto solve = [&](const MpnetSettings& s) { return q.solve(mode, s); };
     const PlanResult plain = solve(m);
     m.polish_nodes = 64;
     const PlanResult polished = solve(m);
     const char* name = steer_mode_name(mode);
-    expect_verified_plan<S>(w, a, b, plain, name);
-    expect_verified_plan<S>(w, a, b, polished, name);
+    q.expect_verified(plain, name);
+    q.expect_verified(polished, name);
     EXPECT_EQ(plain.iterations, polished.iterations) << name;
     EXPECT_LE(polished.cost, plain.cost) << name;
     EXPECT_GE(polished.first_solution_time_s, polished.cost_history.back().time_s) << name;
@@ -441,7 +467,7 @@ TYPED_TEST(MpnetTest, PolishingKeepsTheSearchAndNeverRaisesTheCost) {
     const PlanResult plain_nod = solve(m);
     m.polish_nodes = 64;
     const PlanResult nearest = solve(m);
-    expect_verified_plan<S>(w, a, b, nearest, name);
+    q.expect_verified(nearest, name);
     EXPECT_EQ(plain_nod.iterations, nearest.iterations) << name;
     EXPECT_LE(nearest.cost, plain_nod.cost) << name;
   }
@@ -451,28 +477,18 @@ TYPED_TEST(MpnetTest, PolishingKeepsTheSearchAndNeverRaisesTheCost) {
 // plan at most as dear, which verifies, returned when the improvement ended. A ratio every
 // solution meets, or no discriminator, changes nothing.
 TYPED_TEST(MpnetTest, ImprovementGoesOnFromTheFirstSolutionAndNeverRaisesTheCost) {
-  using S = TypeParam;
-  const World w = generate_world(S::kName, 0);
-  const auto [a, b] = reachable_problem<S>(w, 6);
-  TowardsGoalSampler<S> g;  // its "D" is the distance to the goal: every cost exceeds 1e-9 × it
-  Termination t;
-  t.time_limit_s = 120;
-  t.max_iterations = 50000;
+  AfterFirstSolution<TypeParam> q;  // its "D" is the distance: every cost exceeds 1e-9 × it
   for (const SteerMode mode : {SteerMode::Tree, SteerMode::Path}) {
-    auto m = short_learned_stages<S>(mode);
-    m.goal_connect_radius = 2 * S::kGoalRadius;
+    auto m = q.settings(mode);
     m.polish_nodes = 0;
-    auto solve = [&](const MpnetSettings& s) {
-      return mode == SteerMode::Tree ? solve_mpnet_tree<S>(w, a, b, g, t, 1, s)
-                                     : solve_mpnet_path<S>(w, a, b, g, t, 1, s);
-    };
+    auto solve = [&](const MpnetSettings& s) { return q.solve(mode, s); };
     const char* name = steer_mode_name(mode);
     const PlanResult plain = solve(m);
     ASSERT_TRUE(plain.solved) << name;
     m.improve_ratio = 1e-9;
     m.improve_iterations = 300;
     const PlanResult improved = solve(m);
-    expect_verified_plan<S>(w, a, b, improved, name);
+    q.expect_verified(improved, name);
     ASSERT_FALSE(improved.cost_history.empty()) << name;
     EXPECT_EQ(improved.cost_history.front().cost, plain.cost) << name;
     EXPECT_EQ(improved.cost_history.front().iteration, plain.cost_history.front().iteration)

@@ -417,7 +417,7 @@ struct Search {
   // improve_ratio's bound, from the discriminator's estimate of the optimal cost (one call).
   void estimate_optimal_cost(LearnedSampler<S>& sampler) {
     if (settings.improve_ratio <= 0 || settings.improve_iterations <= 0 ||
-        !term.stop_at_first_solution || !settings.use_discriminator || !sampler.has_discriminator())
+        !term.stop_at_first_solution || !scores_with_d(sampler))
       return;
     const State start = tree.node(0).x;
     double h = 0;
@@ -425,9 +425,14 @@ struct Search {
     if (std::isfinite(h) && h > 0) improve_bound_ = settings.improve_ratio * h;
   }
 
-  // Whether the search stops at a solution of `cost` (first-solution mode). The first solution
-  // above improve_bound_ starts the improvement instead; while it runs, a solution within the
-  // bound stops the search, and out_of_budget its deadline.
+  // D ranks and estimates (the settings may leave it out: the "w/o D" ablation).
+  bool scores_with_d(const LearnedSampler<S>& sampler) const {
+    return settings.use_discriminator && sampler.has_discriminator();
+  }
+
+  // Whether first-solution mode stops at a solution of `cost` (anytime mode never sets
+  // improve_bound_). The first solution above improve_bound_ starts the improvement instead;
+  // while it runs, a solution within the bound stops the search, and out_of_budget its deadline.
   bool stops_at(double cost, std::int64_t it) {
     if (improve_bound_ <= 0 || cost <= improve_bound_) return true;
     if (improve_until_ < 0) improve_until_ = it + 1 + settings.improve_iterations;
@@ -453,9 +458,7 @@ struct Search {
   void record(std::span<const EdgeSegment<S>> path, double cost, std::int64_t it, bool& stop) {
     best_cost = cost;
     result.segments = to_plan_segments<S>(path, S::kDt);
-    if (record_solution(result, term, cost, clock.seconds(), it) &&
-        (!term.stop_at_first_solution || stops_at(cost, it)))
-      stop = true;
+    if (record_solution(result, term, cost, clock.seconds(), it) && stops_at(cost, it)) stop = true;
   }
 
   // offer(), but an edge that passes through the goal region is first offered ended at its
@@ -520,14 +523,18 @@ struct Search {
     if (!goal_ids_.empty()) steer_at_goal(goal_ids_, steer, it, stop);
   }
 
-  // Polishing (polish_nodes), after the first solution in first-solution mode.
+  // After the search loop: polishing (polish_nodes) in first-solution mode, not past the time
+  // limit (it may overrun it by one batched steer). The plan returned is the polished or
+  // improved (improve_ratio) one, so its time is the first solution's.
+  void finish_first_solution(LearnedSampler<S>& sampler, BatchSteer<S>& steer, std::int64_t it) {
+    const bool polishing = result.solved && settings.polish_nodes > 0 &&
+                           term.stop_at_first_solution && clock.seconds() < term.time_limit_s;
+    if (polishing) polish(sampler, steer, it);
+    if (polishing || (result.solved && improve_until_ >= 0)) report_as_first_solution();
+  }
+
+  // Steers the polish_nodes best candidates at the goal region.
   void polish(LearnedSampler<S>& sampler, BatchSteer<S>& steer, std::int64_t it) {
-    // The plan returned is the improved one (improve_ratio): its time is the first solution's.
-    if (result.solved && improve_until_ >= 0) report_as_first_solution();
-    // Not past the time limit (polishing itself may overrun it by one batched steer).
-    if (!result.solved || settings.polish_nodes <= 0 || !term.stop_at_first_solution ||
-        clock.seconds() >= term.time_limit_s)
-      return;
     // (distance to the goal, id) of every candidate; ties go to the lower id.
     std::vector<std::pair<double, int>> ranked;
     for (int id = 0; id < static_cast<int>(tree.created_count()); ++id) {
@@ -542,7 +549,7 @@ struct Search {
     };
     // The candidates nearest the goal, then the polish_nodes of least cost + D's time-to-go.
     keep_least(std::max(settings.polish_candidates, settings.polish_nodes));
-    if (sampler.has_discriminator() && settings.use_discriminator && !ranked.empty()) {
+    if (scores_with_d(sampler) && !ranked.empty()) {
       goal_from_.clear();
       for (const auto& r : ranked) goal_from_.push_back(tree.node(r.second).x);
       std::vector<double> h(ranked.size());
@@ -558,8 +565,6 @@ struct Search {
     for (const auto& r : ranked) goal_ids_.push_back(r.second);
     bool stop = false;
     if (!goal_ids_.empty()) steer_at_goal(goal_ids_, steer, it, stop);
-    // The plan returned is the polished one: its time is the first solution's.
-    report_as_first_solution();
   }
 
   // First-solution mode returns one plan: the time to it is now.
@@ -707,7 +712,7 @@ PlanResult solve_mpnet_path(const World& world, const typename S::State& start,
     current = id;
     if (++advances >= s.restart_after) jump();
   }
-  search.polish(sampler, steer, it);
+  search.finish_first_solution(sampler, steer, it);
   return search.finish(it);
 }
 
@@ -768,7 +773,7 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
     for (int i = 0; i < np && !stop; ++i) search.offer_through_goal(parents[i], edges[i], it, stop);
     for (int p : parents) search.tree.unpin(p);
   }
-  search.polish(sampler, steer, it);
+  search.finish_first_solution(sampler, steer, it);
   return search.finish(it);
 }
 
