@@ -12,6 +12,7 @@
 
 #include "mpcmpnet/core/thread_pool.hpp"
 #include "mpcmpnet/propagate/propagate.hpp"
+#include "mpcmpnet/propagate/propagate_lanes.hpp"
 #include "mpcmpnet/steer/cem.hpp"
 #include "mpcmpnet/world/generate.hpp"
 #include "systems_fixture.hpp"
@@ -331,6 +332,60 @@ TYPED_TEST(LaneTest, LaneRolloutsEqualScalarRollouts) {
   }
   EXPECT_GT(converged, 10);
   EXPECT_GT(hits, 10);
+}
+
+// Four propagations per register (stage 3's batches) give what propagate_until gives for each
+// edge, bit for bit: states, valid steps and goal stops, with and without the goal test, for
+// 1–4 edges, zero-step edges and edges that collide.
+TYPED_TEST(LaneTest, LanePropagationsEqualScalarPropagations) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  Rng r(23);
+  int reached = 0, hit = 0, full = 0;
+  for (int rep = 0; rep < 400; ++rep) {
+    const int n = 1 + rep % 4;
+    const auto start0 = valid_state<S>(w, r);
+    // A goal on the way of the first edge, now and then, so goal stops happen.
+    typename S::State goal = S::sample_state(r);
+    LaneEdge<S> lanes[4];
+    for (int j = 0; j < n; ++j) {
+      lanes[j].x = j == 0 || rep % 3 ? valid_state<S>(w, r) : start0;
+      lanes[j].u = sample_control<S>(r);
+      lanes[j].u[0] *= 1.2;  // beyond the bounds now and then: clipped as propagate clips
+      lanes[j].steps = rep % 11 == 0 ? 0 : static_cast<int>(r.uniform_int(1, 800));
+    }
+    if (rep % 2 == 0) {
+      auto x = lanes[0].x;
+      propagate<S>(x, lanes[0].u, static_cast<int>(r.uniform_int(1, 400)), w);
+      goal = x;
+    }
+    const bool with_goal = rep % 5 != 4;
+    LaneEdge<S> scalar[4];
+    std::copy(lanes, lanes + n, scalar);
+    propagate_lanes<S>(std::span<LaneEdge<S>>(lanes, static_cast<std::size_t>(n)), w,
+                       with_goal ? &goal : nullptr);
+    for (int j = 0; j < n; ++j) {
+      LaneEdge<S>& e = scalar[j];
+      const int asked = e.steps;
+      bool stopped = false;
+      e.steps =
+          with_goal
+              ? propagate_until<S>(
+                    e.x, e.u, e.steps, w,
+                    [&](const typename S::State& y) { return in_goal_region<S>(y, goal); }, stopped)
+              : propagate<S>(e.x, e.u, e.steps, w);
+      ASSERT_EQ(lanes[j].steps, e.steps) << "rep " << rep << " lane " << j;
+      ASSERT_EQ(lanes[j].reached, stopped) << "rep " << rep << " lane " << j;
+      ASSERT_EQ(std::memcmp(lanes[j].x.data(), e.x.data(), sizeof(e.x)), 0)
+          << "rep " << rep << " lane " << j;
+      reached += stopped;
+      hit += !stopped && e.steps < asked;
+      full += asked > 0 && e.steps == asked;
+    }
+  }
+  EXPECT_GT(reached, 20);
+  EXPECT_GT(hit, 20);
+  EXPECT_GT(full, 20);
 }
 
 TYPED_TEST(SteerTest, SameSeedSameEdge) {

@@ -18,6 +18,7 @@
 #include "mpcmpnet/planners/planner.hpp"
 #include "mpcmpnet/planners/sst.hpp"
 #include "mpcmpnet/planners/tree.hpp"
+#include "mpcmpnet/propagate/propagate_lanes.hpp"
 #include "mpcmpnet/steer/cem.hpp"
 #include "mpcmpnet/steer/settings.hpp"
 
@@ -612,17 +613,44 @@ struct Search {
       b.seg.control = sample_control<S>(rng);
       b.seg.steps = static_cast<int>(rng.uniform_int(explore.min_steps, explore.max_steps));
     }
-    pool.parallel_for(batch_.size(), [&](std::size_t k, int) {
-      Explored& b = batch_[k];
-      b.parent = tree.best_near(b.sample);
-      b.seg.end = tree.node(b.parent).x;
-      b.valid = propagate_sst_edge<S>(b.seg.end, b.seg.control, b.seg.steps, world, goal,
-                                      explore.goal_check_steps);
+    // The witness search too, unless branch and bound will drop the edge anyway.
+    const auto witness = [&](Explored& b) {
       if (!b.valid) return;
       b.cost = tree.node(b.parent).cost + b.seg.steps * S::kDt;
-      // The witness search too, unless branch and bound will drop the edge anyway.
       if (b.cost < best_cost) b.witness = tree.find_witness(b.seg.end);
-    });
+    };
+    if constexpr (HasLaneStep<S> && HasGoalLanes<S>) {
+      // Four propagations per register (propagate_lanes: the same states as one at a time).
+      constexpr int L = simd::kLanes;
+      pool.parallel_for((batch_.size() + L - 1) / L, [&](std::size_t g, int) {
+        const int k0 = static_cast<int>(g) * L, k1 = std::min(n, k0 + L);
+        LaneEdge<S> lanes[L];
+        for (int k = k0; k < k1; ++k) {
+          Explored& b = batch_[static_cast<std::size_t>(k)];
+          b.parent = tree.best_near(b.sample);
+          lanes[k - k0] = {tree.node(b.parent).x, b.seg.control, b.seg.steps, false};
+        }
+        propagate_lanes<S>(std::span<LaneEdge<S>>(lanes, static_cast<std::size_t>(k1 - k0)), world,
+                           explore.goal_check_steps ? &goal : nullptr);
+        for (int k = k0; k < k1; ++k) {
+          Explored& b = batch_[static_cast<std::size_t>(k)];
+          const LaneEdge<S>& e = lanes[k - k0];
+          b.valid = e.steps == b.seg.steps || e.reached;  // propagate_sst_edge's rule
+          b.seg.steps = e.steps;
+          b.seg.end = e.x;
+          witness(b);
+        }
+      });
+    } else {
+      pool.parallel_for(batch_.size(), [&](std::size_t k, int) {
+        Explored& b = batch_[k];
+        b.parent = tree.best_near(b.sample);
+        b.seg.end = tree.node(b.parent).x;
+        b.valid = propagate_sst_edge<S>(b.seg.end, b.seg.control, b.seg.steps, world, goal,
+                                        explore.goal_check_steps);
+        witness(b);
+      });
+    }
     for (const auto& b : batch_) tree.pin(b.parent);
     for (const auto& b : batch_) {
       if (stop) break;

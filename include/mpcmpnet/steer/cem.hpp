@@ -22,6 +22,7 @@
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/core/thread_pool.hpp"
 #include "mpcmpnet/propagate/propagate.hpp"
+#include "mpcmpnet/propagate/propagate_lanes.hpp"
 #include "mpcmpnet/steer/settings.hpp"
 #include "mpcmpnet/systems/system.hpp"
 
@@ -352,27 +353,9 @@ requires HasLaneStep<S> std::int64_t rollout_range_lanes(const World& w,
     sample[j] = -1;
     return false;
   };
-  // The obstacles within reach of the longest rollout of the range (a few of the world's):
-  // the others cannot be touched, so leaving them out changes no result.
-  int horizon = 0;
-  for (int i = i0; i < i1; ++i) {
-    int steps = 0;
-    for (int s = 0; s < nt; ++s) steps += sc.Steps(s, i);
-    horizon = std::max(horizon, steps);
-  }
-  constexpr int kMaxNear = 64;
-  Box near_boxes[kMaxNear];
-  int n_near = 0;
-  for (const Box& b : w.boxes) {
-    if (!S::box_reachable(x0, horizon, S::kDt, b)) continue;
-    if (n_near == kMaxNear) {
-      n_near = -1;  // too many: test them all
-      break;
-    }
-    near_boxes[n_near++] = b;
-  }
-  const std::span<const Box> boxes =
-      n_near < 0 ? std::span<const Box>(w.boxes) : std::span<const Box>(near_boxes, n_near);
+  // The obstacles within reach of the running lanes (LaneObstacles), updated as they move.
+  LaneObstacles<S> near;
+  bool occupied[L];
 
   // Lanes left without a sample still step (their results are ignored): give them x0.
   for (int d = 0; d < D; ++d) x[d] = simd::broadcast(x0[d]);
@@ -391,6 +374,11 @@ requires HasLaneStep<S> std::int64_t rollout_range_lanes(const World& w,
   if constexpr (cached) S::lane_cache(x, cache);
   std::int64_t simulated = 0;
   while (running > 0) {
+    if (near.step_due()) {
+      for (int j = 0; j < L; ++j) occupied[j] = sample[j] >= 0;
+      near.update(w, x, occupied);
+    }
+    const std::span<const Box> boxes = near.boxes();
     simd::mask4 valid;
     if constexpr (cached) {
       valid = S::step_valid_lanes(x, cache, u, S::kDt, boxes, next, cache_next);
@@ -426,9 +414,10 @@ requires HasLaneStep<S> std::int64_t rollout_range_lanes(const World& w,
       }
       if (end) {
         finish(i, lane_state(j), done[j], hit);
-        if (load(j))
+        if (load(j)) {
           reloaded = true;
-        else
+          near.expire();  // the lane starts again at x0
+        } else
           --running;
       }
     }

@@ -145,6 +145,13 @@ struct Car {
     return std::sqrt(dx * dx + dy * dy + dth * dth);
   }
 
+  // Lanes whose state may lie within r of g (propagate_lanes' goal test): the position terms
+  // of distance() are at most its rounded square.
+  static simd::mask4 maybe_within_lanes(const simd::f64x4* x, const State& g, double r) {
+    const simd::f64x4 dx = x[0] - g[0], dy = x[1] - g[1];
+    return dx * dx + dy * dy <= r * r * (1 + 1e-9);
+  }
+
   // Nearest-neighbour embedding, a lower bound of distance() (chord for the heading).
   static constexpr int kEmbedDim = 4;
   static void embed(const State& x, double* e) {

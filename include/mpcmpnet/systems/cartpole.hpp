@@ -145,6 +145,13 @@ struct CartPole {
     return std::sqrt(dx * dx + dv * dv + dth * dth + dw * dw);
   }
 
+  // Lanes whose state may lie within r of g (propagate_lanes' goal test): the terms of
+  // distance() other than the angle's, summed in its order, are at most its rounded square.
+  static simd::mask4 maybe_within_lanes(const simd::f64x4* x, const State& g, double r) {
+    const simd::f64x4 dx = x[0] - g[0], dv = x[1] - g[1], dw = x[3] - g[3];
+    return (dx * dx + dv * dv) + dw * dw <= r * r * (1 + 1e-9);
+  }
+
   // Nearest-neighbour embedding, a lower bound of distance(): the angle as (cos θ, sin θ)
   // gives the chord 2·sin(|Δθ|/2) ≤ |Δθ|.
   static constexpr int kEmbedDim = 5;

@@ -198,6 +198,14 @@ struct Quadrotor {
     return std::sqrt(dp) + dq + 0.3 * std::sqrt(dv);
   }
 
+  // Lanes whose state may lie within r of g (propagate_lanes' goal test): distance() is at
+  // least the position distance.
+  static simd::mask4 maybe_within_lanes(const simd::f64x4* x, const State& g, double r) {
+    simd::f64x4 dp{};
+    for (int i = 0; i < 3; ++i) dp += (x[i] - g[i]) * (x[i] - g[i]);
+    return dp <= r * r * (1 + 1e-9);
+  }
+
   // Nearest-neighbour embedding, a lower bound of distance(): the position alone, as ‖Δp‖ is
   // one of the three non-negative terms. A k-d tree is only effective when n ≫ 2^dim; the
   // earlier 19-D embedding (p, q·qᵀ, 0.3·v, 0.3·ω) degenerated to a near-linear scan at SST's
