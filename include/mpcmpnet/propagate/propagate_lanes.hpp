@@ -24,13 +24,14 @@ concept HasGoalLanes = requires(const simd::f64x4* x, const typename S::State& g
 // the lanes' current states), recomputed every kWindow steps and whenever a lane jumps: the
 // lane step then tests a handful of boxes instead of the world's. A box left out cannot be
 // touched before the next update, so the step's masks, and every result, are unchanged. A
-// cart-pole edge of 800 steps can reach every obstacle of its world; in 16 steps it reaches
-// one or two.
+// cart-pole edge of 800 steps can reach every obstacle of its world; in 8 steps it reaches one
+// or two. (Cart-pole MP-Tree, 100 validation runs: windows of 4 / 8 / 16 / 32 steps 0.120 /
+// 0.118 / 0.121 / 0.125 s; docs/PLANNERS.md, session 22.)
 template <System S>
 requires HasLaneStep<S>
 class LaneObstacles {
  public:
-  static constexpr int kWindow = 16;
+  static constexpr int kWindow = 8;
 
   // Whether the window is used up (then update before the next step); counts one step.
   bool step_due() { return left_-- <= 0; }
