@@ -1,7 +1,11 @@
 // Hand-checked collision cases for every system (touching counts as collision).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/systems/registry.hpp"
+#include "mpcmpnet/world/collision.hpp"
 
 using namespace mpcmpnet;
 
@@ -20,6 +24,41 @@ TEST(Collision, SegmentRect) {
   EXPECT_FALSE(segment_hits_rect(1.5, -0.1, 3, 0.9, b));    // right, diagonal
   EXPECT_FALSE(segment_hits_rect(-0.6, 0.5, 0.5, 1.6, b));  // passes the corner outside
   EXPECT_TRUE(segment_hits_rect(-0.4, 0.5, 0.5, 1.4, b));   // clips the corner
+}
+
+// The four-lane segment test is the scalar one on every lane: random segments, segments that
+// end on or a rounding error away from an edge, and segments far from the box (the lanes' early
+// exit).
+TEST(Collision, SegmentRectLanesEqualScalar) {
+  Rng r(41);
+  const Box b{{-2, 1.75, 0}, {2, 5.75, 0}};
+  int hits = 0, misses = 0;
+  for (int rep = 0; rep < 20000; ++rep) {
+    double x0[4], y0[4], x1[4], y1[4];
+    for (int j = 0; j < 4; ++j) {
+      const double spread = rep % 3 == 0 ? 40.0 : 6.0;
+      x0[j] = r.uniform(-spread, spread);
+      y0[j] = r.uniform(-spread, spread);
+      x1[j] = x0[j] + r.uniform(-5, 5);
+      y1[j] = y0[j] + r.uniform(-5, 5);
+      if (rep % 5 == 1) {  // an end on an edge, or next to it
+        const double edge = (j % 2 ? b.hi[0] : b.lo[0]);
+        x1[j] = std::nextafter(edge, j < 2 ? -1e9 : 1e9) + (rep % 10 == 1 ? 0.0 : 1e-12);
+      }
+      if (rep % 7 == 2) y0[j] = y1[j] = b.lo[1];  // along the bottom edge's line
+    }
+    using V = simd::f64x4;
+    const simd::mask4 m =
+        segment_hits_rect_lanes(V{x0[0], x0[1], x0[2], x0[3]}, V{y0[0], y0[1], y0[2], y0[3]},
+                                V{x1[0], x1[1], x1[2], x1[3]}, V{y1[0], y1[1], y1[2], y1[3]}, b);
+    for (int j = 0; j < 4; ++j) {
+      const bool scalar = segment_hits_rect(x0[j], y0[j], x1[j], y1[j], b);
+      ASSERT_EQ(m[j] != 0, scalar) << "rep " << rep << " lane " << j;
+      (scalar ? hits : misses)++;
+    }
+  }
+  EXPECT_GT(hits, 5000);
+  EXPECT_GT(misses, 5000);
 }
 
 TEST(Collision, Acrobot) {

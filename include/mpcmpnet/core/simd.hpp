@@ -39,6 +39,15 @@ inline f64x4 select(mask4 m, f64x4 a, f64x4 b) {
   return m ? a : b;
 }
 
+// Whether some lane of m is set.
+inline bool any(mask4 m) {
+#if defined(__AVX__)
+  return _mm256_movemask_pd((__m256d)m) != 0;
+#else
+  return (m[0] | m[1] | m[2] | m[3]) != 0;
+#endif
+}
+
 // std::max(a, b) and std::min(a, b) per lane, the same comparison, so NaN cases match too.
 inline f64x4 max(f64x4 a, f64x4 b) {
   return select(a < b, b, a);

@@ -35,9 +35,19 @@ inline bool segment_hits_rect(double x0, double y0, double x1, double y1, const 
 // The same test for four segments at once (lane kernels): the same IEEE operations per lane, so
 // lane j is segment_hits_rect on lane j. A lane that fails one slab stays out (where the scalar
 // test returns early).
+//
+// Lanes whose segment's bounding box is more than kSeparation away from the box are outside
+// without the divisions: the scalar test rejects them too, since at such a gap the slab that
+// separates them gives a parameter beyond [0, 1] by far more than rounding (the gap over a
+// segment of length ≤ 100 is ≥ 1e-8 relative). When no lane is near, the test ends there.
 inline simd::mask4 segment_hits_rect_lanes(simd::f64x4 x0, simd::f64x4 y0, simd::f64x4 x1,
                                            simd::f64x4 y1, const Box& b) {
   using V = simd::f64x4;
+  constexpr double kSeparation = 1e-6;
+  const simd::mask4 near =
+      (simd::max(x0, x1) >= b.lo[0] - kSeparation) & (simd::min(x0, x1) <= b.hi[0] + kSeparation) &
+      (simd::max(y0, y1) >= b.lo[1] - kSeparation) & (simd::min(y0, y1) <= b.hi[1] + kSeparation);
+  if (!simd::any(near)) return simd::mask4{};
   const V dx = x1 - x0, dy = y1 - y0;
   const V p[4] = {-dx, dx, -dy, dy};
   const V q[4] = {x0 - b.lo[0], b.hi[0] - x0, y0 - b.lo[1], b.hi[1] - y0};
