@@ -108,15 +108,8 @@ void propagate_lanes(std::span<LaneEdge<S>> edges, const World& w, const typenam
   LaneObstacles<S> near;
   for (int j = 0; j < n; ++j) edges[j].reached = false;
 
-  constexpr bool cached = HasLaneStepCache<S>;
-  constexpr int K = [] {
-    if constexpr (cached)
-      return S::kLaneCacheDim;
-    else
-      return 1;
-  }();
-  [[maybe_unused]] V cache[K], cache_next[K];
-  if constexpr (cached) S::lane_cache(x, cache);
+  LaneStepper<S> stepper;
+  stepper.reset(x);
   auto lane_state = [&](int j) {
     typename S::State s;
     for (int d = 0; d < D; ++d) s[d] = x[d][j];
@@ -126,19 +119,12 @@ void propagate_lanes(std::span<LaneEdge<S>> edges, const World& w, const typenam
   for (int j = 0; j < L; ++j) n_running += running[j];
   while (n_running > 0) {
     if (near.step_due()) near.update(w, x, running);
-    const std::span<const Box> boxes = near.boxes();
-    simd::mask4 valid;
-    if constexpr (cached) {
-      valid = S::step_valid_lanes(x, cache, u, S::kDt, boxes, next, cache_next);
-    } else {
-      valid = S::step_valid_lanes(x, u, S::kDt, boxes, next);
-    }
+    const simd::mask4 valid = stepper.step(x, u, near.boxes(), next);
     // Lanes that stopped keep their last valid state (and cache).
     simd::mask4 take{};
     for (int j = 0; j < L; ++j) take[j] = running[j] && valid[j] ? -1 : 0;
     for (int d = 0; d < D; ++d) x[d] = simd::select(take, next[d], x[d]);
-    if constexpr (cached)
-      for (int k = 0; k < K; ++k) cache[k] = simd::select(take, cache_next[k], cache[k]);
+    stepper.advance(take);
     simd::mask4 maybe = ~simd::mask4{};
     if constexpr (HasGoalLanes<S>)
       if (goal) maybe = S::maybe_within_lanes(x, *goal, S::kGoalRadius);

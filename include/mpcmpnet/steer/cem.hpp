@@ -363,31 +363,18 @@ requires HasLaneStep<S> std::int64_t rollout_range_lanes(const World& w,
   for (int j = 0; j < L; ++j) running += load(j);
   // The lane step cache (HasLaneStepCache) follows x; after a lane takes a new sample it is
   // recomputed for all lanes (a function of the state alone: the same bits).
-  constexpr bool cached = HasLaneStepCache<S>;
-  constexpr int K = [] {
-    if constexpr (cached)
-      return S::kLaneCacheDim;
-    else
-      return 1;
-  }();
-  [[maybe_unused]] V cache[K], cache_next[K];
-  if constexpr (cached) S::lane_cache(x, cache);
+  LaneStepper<S> stepper;
+  stepper.reset(x);
   std::int64_t simulated = 0;
   while (running > 0) {
     if (near.step_due()) {
       for (int j = 0; j < L; ++j) occupied[j] = sample[j] >= 0;
       near.update(w, x, occupied);
     }
-    const std::span<const Box> boxes = near.boxes();
-    simd::mask4 valid;
-    if constexpr (cached) {
-      valid = S::step_valid_lanes(x, cache, u, S::kDt, boxes, next, cache_next);
-      for (int k = 0; k < K; ++k) cache[k] = simd::select(valid, cache_next[k], cache[k]);
-    } else {
-      valid = S::step_valid_lanes(x, u, S::kDt, boxes, next);
-    }
+    const simd::mask4 valid = stepper.step(x, u, near.boxes(), next);
+    stepper.advance(valid);
     for (int d = 0; d < D; ++d) x[d] = simd::select(valid, next[d], x[d]);  // invalid: keep
-    [[maybe_unused]] bool reloaded = false;
+    bool reloaded = false;
     const simd::mask4 maybe = steer_loss_maybe_below_lanes<S>(x, target, c, r);
     for (int j = 0; j < L; ++j) {
       const int i = sample[j];
@@ -421,8 +408,7 @@ requires HasLaneStep<S> std::int64_t rollout_range_lanes(const World& w,
           --running;
       }
     }
-    if constexpr (cached)
-      if (reloaded) S::lane_cache(x, cache);
+    if (reloaded) stepper.reset(x);
   }
   return simulated;
 }

@@ -129,6 +129,39 @@ inline simd::mask4 step_valid_lanes(const simd::f64x4* x, const simd::f64x4* u, 
   }
 }
 
+// A lane kernel's step with the lane cache carried along (HasLaneStepCache), whichever form S
+// offers: reset() computes the cache of a register of states, step() advances it by one Euler
+// step, and advance(m) moves the lanes in m to the new states' cache (those whose step the
+// kernel takes). For a system without a cache it holds nothing that matters.
+template <HasLaneStep S>
+class LaneStepper {
+ public:
+  void reset(const simd::f64x4* x) {
+    if constexpr (kCached) S::lane_cache(x, cache_);
+  }
+  simd::mask4 step(const simd::f64x4* x, const simd::f64x4* u, std::span<const Box> boxes,
+                   simd::f64x4* next) {
+    if constexpr (kCached)
+      return S::step_valid_lanes(x, cache_, u, S::kDt, boxes, next, cache_next_);
+    else
+      return S::step_valid_lanes(x, u, S::kDt, boxes, next);
+  }
+  void advance(simd::mask4 take) {
+    if constexpr (kCached)
+      for (int k = 0; k < kDim; ++k) cache_[k] = simd::select(take, cache_next_[k], cache_[k]);
+  }
+
+ private:
+  static constexpr bool kCached = HasLaneStepCache<S>;
+  static constexpr int kDim = [] {
+    if constexpr (kCached)
+      return S::kLaneCacheDim;
+    else
+      return 1;
+  }();
+  simd::f64x4 cache_[kDim], cache_next_[kDim];
+};
+
 template <System S>
 inline void clip_control(typename S::Control& u) {
   for (int i = 0; i < S::kControlDim; ++i) u[i] = clip(u[i], S::kControlLo[i], S::kControlHi[i]);
