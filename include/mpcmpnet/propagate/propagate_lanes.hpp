@@ -31,7 +31,13 @@ template <System S>
 requires HasLaneStep<S>
 class LaneObstacles {
  public:
-  static constexpr int kWindow = 8;
+  // S::kLaneObstacleWindow where a system sets it, else 8.
+  static constexpr int kWindow = [] {
+    if constexpr (requires { S::kLaneObstacleWindow; })
+      return static_cast<int>(S::kLaneObstacleWindow);
+    else
+      return 8;
+  }();
 
   // Whether the window is used up (then update before the next step); counts one step.
   bool step_due() { return left_-- <= 0; }
