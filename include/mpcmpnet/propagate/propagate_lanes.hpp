@@ -48,24 +48,21 @@ class LaneObstacles {
     typename S::State xs[simd::kLanes];
     int n_lanes = 0;
     for (int j = 0; j < simd::kLanes; ++j)
-      if (lanes[j]) {
-        for (int d = 0; d < S::kStateDim; ++d) xs[n_lanes][d] = x[d][j];
-        ++n_lanes;
-      }
+      if (lanes[j]) xs[n_lanes++] = lane_state<S>(x, j);
     n_ = 0;
-    all_ = false;
+    bool all = false;
     for (const Box& b : w.boxes) {
       bool reachable = false;
       for (int j = 0; j < n_lanes && !reachable; ++j)
         reachable = S::box_reachable(xs[j], kWindow, S::kDt, b);
       if (!reachable) continue;
       if (n_ == kMax) {
-        all_ = true;  // too many: test them all
+        all = true;  // too many: test them all
         break;
       }
       near_[n_++] = b;
     }
-    boxes_ = all_ ? std::span<const Box>(w.boxes) : std::span<const Box>(near_, n_);
+    boxes_ = all ? std::span<const Box>(w.boxes) : std::span<const Box>(near_, n_);
     left_ = kWindow - 1;  // this step is the window's first
   }
 
@@ -75,7 +72,6 @@ class LaneObstacles {
   static constexpr int kMax = 64;
   Box near_[kMax];
   int n_ = 0, left_ = 0;
-  bool all_ = false;
   std::span<const Box> boxes_;
 };
 
@@ -90,7 +86,8 @@ struct LaneEdge {
 };
 
 // propagate_until<S>(e.x, e.u, e.steps, w, in_goal_region<S>(·, *goal), e.reached) for each of
-// the 1–4 edges (goal null: no goal test, as propagate<S>); e.steps becomes the valid steps.
+// the 1–4 edges (goal null: no goal test, as propagate<S>); e.steps becomes the valid steps (an
+// edge asking for none is left as it is).
 template <System S>
 requires HasLaneStep<S>
 void propagate_lanes(std::span<LaneEdge<S>> edges, const World& w, const typename S::State* goal) {
@@ -110,17 +107,12 @@ void propagate_lanes(std::span<LaneEdge<S>> edges, const World& w, const typenam
     left[j] = j < n ? e.steps : 0;
     done[j] = 0;
     running[j] = left[j] > 0;
+    if (j < n) edges[j].reached = false;
   }
   LaneObstacles<S> near;
-  for (int j = 0; j < n; ++j) edges[j].reached = false;
 
   LaneStepper<S> stepper;
   stepper.reset(x);
-  auto lane_state = [&](int j) {
-    typename S::State s;
-    for (int d = 0; d < D; ++d) s[d] = x[d][j];
-    return s;
-  };
   int n_running = 0;
   for (int j = 0; j < L; ++j) n_running += running[j];
   while (n_running > 0) {
@@ -141,7 +133,7 @@ void propagate_lanes(std::span<LaneEdge<S>> edges, const World& w, const typenam
         end = true;
       } else {
         ++done[j];
-        if (goal && maybe[j] && in_goal_region<S>(lane_state(j), *goal)) {
+        if (goal && maybe[j] && in_goal_region<S>(lane_state<S>(x, j), *goal)) {
           edges[j].reached = true;
           end = true;
         } else if (--left[j] == 0) {
@@ -151,13 +143,11 @@ void propagate_lanes(std::span<LaneEdge<S>> edges, const World& w, const typenam
       if (end) {
         running[j] = false;
         --n_running;
-        edges[j].x = lane_state(j);
+        edges[j].x = lane_state<S>(x, j);
         edges[j].steps = done[j];
       }
     }
   }
-  for (int j = 0; j < n; ++j)
-    if (edges[j].steps <= 0) edges[j].steps = 0;  // no step asked for, or none valid
 }
 
 }  // namespace mpcmpnet

@@ -319,11 +319,6 @@ requires HasLaneStep<S> std::int64_t rollout_range_lanes(const World& w,
   V x[D], u[C], next[D];
   int sample[L], seg[L], left[L], done[L];
   int pending = i0, running = 0;
-  auto lane_state = [&](int j) {
-    typename S::State s;
-    for (int d = 0; d < D; ++d) s[d] = x[d][j];
-    return s;
-  };
   auto finish = [&](int i, const typename S::State& xs, int n_done, bool hit) {
     for (int d = 0; d < D; ++d) X[d * n + i] = xs[d];
     sc.done[i] = n_done;
@@ -385,7 +380,7 @@ requires HasLaneStep<S> std::int64_t rollout_range_lanes(const World& w,
         end = hit = true;
       } else {
         ++done[j];
-        if (maybe[j] && steer_loss_below<S>(lane_state(j), target, c, r)) {
+        if (maybe[j] && steer_loss_below<S>(lane_state<S>(x, j), target, c, r)) {
           end = true;
         } else if (--left[j] == 0) {
           int s2 = seg[j] + 1;
@@ -400,7 +395,7 @@ requires HasLaneStep<S> std::int64_t rollout_range_lanes(const World& w,
         }
       }
       if (end) {
-        finish(i, lane_state(j), done[j], hit);
+        finish(i, lane_state<S>(x, j), done[j], hit);
         if (load(j)) {
           reloaded = true;
           near.expire();  // the lane starts again at x0

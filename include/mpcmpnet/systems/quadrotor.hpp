@@ -177,13 +177,13 @@ struct Quadrotor {
     return ok & ~hit;
   }
 
-  // Whether the arms can touch box b within `steps` steps from x: every step moves each
-  // position coordinate by dt·v with |v| ≤ max(1, |v(x)|) (velocities are clipped to [−1, 1]
-  // after each step), and the arms reach kArm from the centre. The margin covers rounding.
   // The lane kernels' obstacle window (propagate_lanes.hpp, LaneObstacles): at |v| ≤ 1 the
   // quadrotor moves 0.13 in 64 steps, and updating the window every 8 steps cost more than the
   // boxes it left out saved.
   static constexpr int kLaneObstacleWindow = 64;
+  // Whether the arms can touch box b within `steps` steps from x: every step moves each
+  // position coordinate by dt·v with |v| ≤ max(1, |v(x)|) (velocities are clipped to [−1, 1]
+  // after each step), and the arms reach kArm from the centre. The margin covers rounding.
   static bool box_reachable(const State& x, int steps, double dt, const Box& b) {
     for (int i = 0; i < 3; ++i) {
       const double reach =

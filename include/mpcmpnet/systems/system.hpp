@@ -129,6 +129,14 @@ inline simd::mask4 step_valid_lanes(const simd::f64x4* x, const simd::f64x4* u, 
   }
 }
 
+// Lane j of a register of states (x[d] holds component d of the four).
+template <System S>
+inline typename S::State lane_state(const simd::f64x4* x, int j) {
+  typename S::State s;
+  for (int d = 0; d < S::kStateDim; ++d) s[d] = x[d][j];
+  return s;
+}
+
 // A lane kernel's step with the lane cache carried along (HasLaneStepCache), whichever form S
 // offers: reset() computes the cache of a register of states, step() advances it by one Euler
 // step, and advance(m) moves the lanes in m to the new states' cache (those whose step the
