@@ -245,8 +245,11 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
       // (docs/PLANNERS.md; the SPEC radii needed N1 1000 / N2 2000 to solve 70 % in 10 s).
       // Session 11, stage 3 in batches of 8 with the goal tested at every step, 100 runs on
       // seen test problems: 300 / 600 0.934 → 0.675 s; 150 / 150 (no shooting) 0.491 s.
-      m.stage1_iterations = 150;
-      m.stage2_iterations = 150;
+      // Session 23, with goal connection, polishing and the improvement below, the 622
+      // validation runs (docs/PLANNERS.md): 150 / 150 0.162 s at 1.255 × the expert's cost,
+      // 50 / 50 with ratio 1.3 0.143 s at 1.244 ×; 25 / 25 with ratio 1.2 left two unsolved.
+      m.stage1_iterations = 50;
+      m.stage2_iterations = 50;
       m.explore_shrink_every = 10000;  // batches of explore_batch, as the Tree's
     } else {
       // With SST's radii, above: 150 / 300 beat 300 / 600 and 300 / 300. Session 11, with the
@@ -276,6 +279,13 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     // 1.283 ×.
     m.improve_ratio = 1.5;
     m.improve_iterations = 2000;
+    if (path) {
+      // MP-Path: ratio 1.2 for up to 4 000 iterations, with its 50 / 50 learned stages above.
+      // Session 23, the 622 validation runs: 0.162 s at 1.255 × → 0.164 s at 1.170 × (ratio 1.2
+      // with 3 000: 0.158 s at 1.198 ×; 1.15 with 3 000: 0.160 s at 1.189 ×).
+      m.improve_ratio = 1.2;
+      m.improve_iterations = 4000;
+    }
   }
   if constexpr (std::is_same_v<S, Acrobot>) {
     // The same for the acrobot, whose first solutions come mostly from stage 3 at about twice the
