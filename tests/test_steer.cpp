@@ -388,6 +388,44 @@ TYPED_TEST(LaneTest, LanePropagationsEqualScalarPropagations) {
   EXPECT_GT(full, 20);
 }
 
+// The four-lane goal test only rejects lanes that in_goal_region would reject too, and it does
+// reject states far from the goal (else the scalar test would run every step for nothing).
+TYPED_TEST(LaneTest, GoalLanesRejectOnlyStatesOutsideTheGoalRegion) {
+  using S = TypeParam;
+  if constexpr (HasGoalLanes<S>) {
+    Rng r(29);
+    int inside = 0, rejected = 0;
+    for (int rep = 0; rep < 20000; ++rep) {
+      const typename S::State g = S::sample_state(r);
+      simd::f64x4 x[S::kStateDim];
+      typename S::State xs[simd::kLanes];
+      for (int j = 0; j < simd::kLanes; ++j) {
+        // Near the goal (a small random offset in every component) or anywhere.
+        xs[j] = S::sample_state(r);
+        if (rep % 4 != 0) {
+          const double scale = r.uniform(0.0, 0.3);
+          for (int d = 0; d < S::kStateDim; ++d) xs[j][d] = g[d] + scale * (xs[j][d] - g[d]);
+          S::project(xs[j]);
+        }
+        for (int d = 0; d < S::kStateDim; ++d) x[d][j] = xs[j][d];
+      }
+      const simd::mask4 maybe = S::maybe_within_lanes(x, g, S::kGoalRadius);
+      for (int j = 0; j < simd::kLanes; ++j) {
+        const bool in = in_goal_region<S>(xs[j], g);
+        inside += in;
+        rejected += !maybe[j];
+        if (in) {
+          ASSERT_TRUE(maybe[j]) << "rep " << rep << " lane " << j;
+        }
+      }
+    }
+    EXPECT_GT(inside, 1000);
+    EXPECT_GT(rejected, 10000);
+  } else {
+    GTEST_SKIP() << S::kName << " has no four-lane goal test";
+  }
+}
+
 TYPED_TEST(SteerTest, SameSeedSameEdge) {
   using S = TypeParam;
   const World w = generate_world(S::kName, 0);

@@ -175,6 +175,23 @@ struct Acrobot {
     return true;
   }
 
+  // Lanes whose tip may lie within r of g's (propagate_lanes' goal test). The tips come from
+  // sincos_poly (≤ 2 ulp from libm) of q1 = θ1 − π/2 and q1 + θ2, as in the lane step, where
+  // distance() takes libm's sin and cos of θ1 and θ1 + θ2: they differ by about 1e-13 at most
+  // (links of 20), far inside the margin of 1e-6.
+  static simd::mask4 maybe_within_lanes(const simd::f64x4* x, const State& g, double r) {
+    using V = simd::f64x4;
+    constexpr double L = kLinkDrawLength;
+    const double gq1 = g[0] - kPi / 2;
+    const SinCos<double> ga = sincos_poly(gq1), gb = sincos_poly(gq1 + g[1]);
+    const V q1 = x[0] - kPi / 2;
+    const SinCos<V> a = sincos_poly(q1), b = sincos_poly(q1 + x[1]);
+    const V dx = L * (a.cos + b.cos) - L * (ga.cos + gb.cos);
+    const V dy = L * (a.sin + b.sin) - L * (ga.sin + gb.sin);
+    const double bound = r + 1e-6;
+    return dx * dx + dy * dy <= bound * bound;
+  }
+
   // Euclidean distance between the tips (velocities ignored). dx² + dy² (no hypot), as the
   // k-d tree sums it: the index's distance equals this one up to rounding.
   static double distance(const State& a, const State& b) {
