@@ -73,7 +73,7 @@ expect 2 "explore_shrink must be in (0, 1]" -- "$bin" plan --world "$W/acrobot/w
 expect 2 "explore_shrink_stalled must be at least 0" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"explore_shrink_stalled":-1}'
 expect 2 "explore_learned_every must be at least 0" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"explore_learned_every":-1}'
 expect 2 "explore_goal_bias must be in" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --params '{"explore_goal_bias":1.5}'
-expect 2 "explore_min_steps and explore_max_steps need 1 <= min <= max (got 500, 100)" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"explore_min_steps":500}'
+expect 2 "explore_min_steps and explore_max_steps need 1 <= min <= max (got 500, 80)" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"explore_min_steps":500}'
 expect 2 "explore_min_steps and explore_max_steps need 1 <= min <= max (got 0," -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --params '{"explore_min_steps":0}'
 expect 2 "goal_connect_radius must be at least 0" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"goal_connect_radius":-1}'
 expect 2 "polish_nodes must be at least 0" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --params '{"polish_nodes":-3}'

@@ -141,8 +141,8 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     // With them the improvement below gets a first solution to within its bound in far fewer
     // stage-3 iterations: a sparser tree keeps only the fastest way into each 4-unit cell of the
     // tip's workspace. Session 24, the 650 validation runs (325 problems, seeds 1–2;
-    // docs/PLANNERS.md, "The acrobot at 1.2× the expert"): MP-Tree 0.154 s at 1.673 × → 0.049 s
-    // at 1.151 × the expert's cost, MP-Path 0.042 s at 1.153 ×, with the settings below.
+    // docs/PLANNERS.md, "The acrobot at 1.2× the expert"): MP-Tree 0.154 s at 1.673 × → 0.036 s
+    // at 1.157 × the expert's cost, MP-Path 0.033 s at 1.148 ×, with the settings below.
     m.delta_near = 4.0;
     m.delta_drain = 1.5;
     m.goal_bias = path ? 0.05 : 0.08;
@@ -242,15 +242,23 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
   m.stage1_iterations = path ? 3000 : 300;
   m.stage2_iterations = path ? 6000 : 600;
   if constexpr (std::is_same_v<S, Acrobot>) {
-    // Ten learned iterations (batches for the Tree), no random shooting (sessions 11–23: Path
+    // Five learned iterations (batches for the Tree), no random shooting (sessions 11–23: Path
     // 500 / 1000, Tree 300 / 600). The acrobot's generator seldom leads to the goal
     // (docs/NETWORKS.md), but its first edges from the start help: none at all was 0.165 s
-    // against 0.115 s for 20 (100 validation runs, session 24); 10 / 20 / 50 / 100 within noise,
-    // the longer dearer in time.
-    m.stage1_iterations = 10;
-    m.stage2_iterations = 10;
-    // Goal connection within four times the goal radius (the other systems: twice).
+    // against 0.115 s for 20 (100 validation runs, session 24). Session 24, the 650 validation
+    // runs, MP-Tree: 10 → 5 0.050 → 0.039 s at 1.151 → 1.161 × the expert's cost.
+    m.stage1_iterations = 5;
+    m.stage2_iterations = 5;
+    // Stage-3 edges of 10–80 steps (SST's SPEC §4 range: 5–100). Session 24, the 650 validation
+    // runs, MP-Tree with 10 learned iterations: 0.050 → 0.040 s at 1.151 → 1.155 ×; 10–60 and
+    // 20–80 were slower (a longer tail).
+    m.exploration.min_steps = 10;
+    m.exploration.max_steps = 80;
+    // Goal connection within four times the goal radius (the other systems: twice), with 16
+    // samples (8). Session 24, the 650 validation runs, MP-Tree: 0.050 → 0.045 s at 1.151 →
+    // 1.153 × (with the two changes above: 0.040 → 0.036 s; MP-Path 0.032 → 0.033 s, a tie).
     m.goal_connect_radius = 4 * S::kGoalRadius;
+    m.goal_steer_samples = 16;
   }
   if constexpr (std::is_same_v<S, CartPole>) {
     if (path) {
