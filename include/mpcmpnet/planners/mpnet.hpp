@@ -312,8 +312,8 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     // The same for the acrobot, whose first solutions come mostly from stage 3 at about 1.7 × the
     // expert's cost, at ratio 1.3 for up to 5 000 iterations. Session 21, 100 validation runs,
     // ratio 1.5: MP-Tree 0.101 → 0.147 s, cost 1.955 → 1.604 ×. Session 24, with the radii
-    // above, the 650 validation runs: ratio 1.3 0.047 s at 1.169 ×, 1.25 0.056 s at 1.159 ×
-    // (with a wider goal connection); 100 runs: 1.4 0.077 s at 1.259 × (docs/PLANNERS.md).
+    // above and goal connection within 16, the 650 validation runs: ratio 1.3 0.050 s at 1.183 ×,
+    // 1.25 0.056 s at 1.159 ×; 100 runs: 1.4 0.077 s at 1.259 × (docs/PLANNERS.md).
     m.improve_ratio = 1.3;
     m.improve_iterations = 5000;
   }
