@@ -152,8 +152,10 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     // batches, MP-Tree 0.052 → 0.049 s at 1.153 → 1.151 × the expert's cost, MP-Path 0.061 →
     // 0.042 s at 1.152 → 1.153 ×. Every 1 000 was as fast on the validation runs, but on three
     // world-2 test problems MP-Path's radii shrank towards RRT's, whose nearest node by the
-    // tip's position alone seldom leads anywhere new: 0.7–0.9 s instead of 0.04–0.14 s.
-    m.explore_shrink_every = 5000;
+    // tip's position alone seldom leads anywhere new: 0.7–0.9 s instead of 0.04–0.14 s. The
+    // Tree halves every 2 500 (with the settings below, 650 validation runs: 0.036 → 0.034 s at
+    // 1.157 → 1.155 ×), MP-Path every 5 000.
+    m.explore_shrink_every = path ? 5000 : 2500;
   } else if constexpr (std::is_same_v<S, CartPole>) {
     if (!path) {
       // Tuned on a CPU (docs/PLANNERS.md; SPEC table: NP 128, 32 samples).
