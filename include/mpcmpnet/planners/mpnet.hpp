@@ -261,8 +261,15 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     // 1.153 × (with the two changes above: 0.040 → 0.036 s; MP-Path 0.032 → 0.033 s, a tie).
     m.goal_connect_radius = 4 * S::kGoalRadius;
     m.goal_steer_samples = 16;
-  }
-  if constexpr (std::is_same_v<S, CartPole>) {
+    // Improvement (as the cart-pole's, below) of first solutions dearer than 1.3 × D's estimate,
+    // for up to 5 000 more iterations; they come mostly from stage 3 at about 1.7 × the expert's
+    // cost. Session 21, 100 validation runs, ratio 1.5: MP-Tree 0.101 → 0.147 s, cost 1.955 →
+    // 1.604 ×. Session 24, with the radii above and goal connection within 16, the 650
+    // validation runs: ratio 1.3 0.050 s at 1.183 ×, 1.25 0.056 s at 1.159 ×; 100 runs: 1.4
+    // 0.077 s at 1.259 × (docs/PLANNERS.md).
+    m.improve_ratio = 1.3;
+    m.improve_iterations = 5000;
+  } else if constexpr (std::is_same_v<S, CartPole>) {
     if (path) {
       // With SST's radii: 3.02 s → 1.72 s on 20 test problems, cost 9.32 → 6.70, all solved
       // (docs/PLANNERS.md; the SPEC radii needed N1 1000 / N2 2000 to solve 70 % in 10 s).
@@ -309,15 +316,6 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
       m.improve_ratio = 1.2;
       m.improve_iterations = 4000;
     }
-  }
-  if constexpr (std::is_same_v<S, Acrobot>) {
-    // The same for the acrobot, whose first solutions come mostly from stage 3 at about 1.7 × the
-    // expert's cost, at ratio 1.3 for up to 5 000 iterations. Session 21, 100 validation runs,
-    // ratio 1.5: MP-Tree 0.101 → 0.147 s, cost 1.955 → 1.604 ×. Session 24, with the radii
-    // above and goal connection within 16, the 650 validation runs: ratio 1.3 0.050 s at 1.183 ×,
-    // 1.25 0.056 s at 1.159 ×; 100 runs: 1.4 0.077 s at 1.259 × (docs/PLANNERS.md).
-    m.improve_ratio = 1.3;
-    m.improve_iterations = 5000;
   }
   return m;
 }
