@@ -6,6 +6,7 @@ file(GLOB MPCMPNET_CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DI
 add_executable(mpcmpnet_core_tests ${MPCMPNET_CORE_TEST_SOURCES})
 target_link_libraries(mpcmpnet_core_tests PRIVATE mpcmpnet GTest::gtest GTest::gtest_main)
 target_include_directories(mpcmpnet_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(mpcmpnet_core_tests PRIVATE MPCMPNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(mpcmpnet_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 if(NOT MPCMPNET_CORE_ONLY)

@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -326,6 +327,7 @@ TEST(Bench, OmplLogHasTheDocumentedStructure) {
       hand_row("sst", false, 0, kMissing, 0, 1000, 10.0),
       hand_row("ompl-sst", true, 2.0, kMissing, 8.0, 50, 2.0),
   };
+  rows[0].cost_history = {{0.5, 8.0, 10}, {1.0, 6.0, 100}};
   OmplLogInfo info;
   info.host = "host";
   info.date = "2024-01-01 00:00:00";
@@ -377,6 +379,18 @@ TEST(Bench, OmplLogHasTheDocumentedStructure) {
       for (std::size_t p = l.find("; "); p != std::string::npos; p = l.find("; ", p + 2)) ++fields;
       EXPECT_EQ(fields, nprops) << l;
       EXPECT_EQ(l.substr(l.size() - 2), "; ");
+    }
+    // Best cost over time, as OMPL's progress properties (ompl_benchmark_statistics.py: samples
+    // "v1,v2,v3," separated by ";", one line per run).
+    EXPECT_EQ(lines[i++], "3 progress properties for each run");
+    EXPECT_EQ(lines[i++], "best cost REAL");
+    EXPECT_EQ(lines[i++], "iterations INTEGER");
+    EXPECT_EQ(lines[i++], "time REAL");
+    EXPECT_EQ(lines[i++], std::to_string(runs) + " runs");
+    for (int r = 0; r < runs; ++r) {
+      const std::string& l = lines[i++];
+      if (name == "sst" && r == 0) EXPECT_EQ(l, "8,10,0.5,;6,100,1,;");
+      if (name == "ompl-sst") EXPECT_EQ(l, "");
     }
     EXPECT_EQ(lines[i++], ".");
   }
@@ -445,7 +459,15 @@ TEST(Bench, ParsesIdListsAndSeeds) {
 TEST(Bench, CsvAndJsonRowsAgree) {
   BenchRow r = hand_row("sst", true, 1.5, kMissing, 6.25, 100, 1.5);
   r.error = "a, \"quoted\" message";
+  r.cost_history = {{0.25, 9.0, 3}, {1.5, 6.25, 40}};
   const BenchRow back = row_from_json(row_to_json(r), "test");
+  ASSERT_EQ(back.cost_history.size(), 2u);
+  EXPECT_DOUBLE_EQ(back.cost_history[1].time_s, 1.5);
+  EXPECT_DOUBLE_EQ(back.cost_history[1].cost, 6.25);
+  EXPECT_EQ(back.cost_history[1].iteration, 40);
+  Json bad = row_to_json(r);
+  bad["cost_history"] = Json::array({Json::array({1.0, 2.0})});
+  EXPECT_THROW(row_from_json(bad, "test"), Error);
   EXPECT_EQ(back.key(), r.key());
   EXPECT_DOUBLE_EQ(back.final_cost, 6.25);
   EXPECT_TRUE(std::isnan(back.time_to_reference));
@@ -499,6 +521,34 @@ TEST(BenchSuites, QuickSuiteIsASmallSubsetOfTheSameShape) {
     EXPECT_EQ(p.spec.datasets, (std::vector<std::string>{"d/cartpole"}));
     EXPECT_LE(p.spec.time_limit_s, 20);
   }
+}
+
+// The held-out suite: the 20 held-out worlds, seeds 1–2, every planner (ablations and OMPL's
+// SST included) under one stopping rule, and the MPC-MPNet planners on one thread too.
+TEST(BenchSuites, HeldoutSuiteRunsEveryPlannerUnderOneRule) {
+  const auto parts = mpcmpnet::bench::make_suite("heldout", {"car"}, {"w", "d", "h"});
+  ASSERT_EQ(parts.size(), 12u);  // 5 MPC-MPNet planners × {2, 1} threads + sst + ompl-sst
+  int one_thread = 0;
+  for (const auto& p : parts) {
+    EXPECT_EQ(p.spec.world_ids.front(), 100);
+    EXPECT_EQ(p.spec.world_ids.size(), 20u);
+    EXPECT_EQ(p.spec.seeds, (std::vector<std::uint64_t>{1, 2}));
+    EXPECT_EQ(p.spec.worlds_dirs, (std::vector<std::string>{"h/worlds/car"}));
+    EXPECT_EQ(p.spec.datasets, (std::vector<std::string>{"h/car"}));
+    EXPECT_TRUE(p.spec.anytime && p.spec.stop_at_reference) << p.subdir;
+    EXPECT_EQ(p.spec.reference_factor, 1.2);
+    EXPECT_EQ(p.spec.time_limit_s, 10);
+    if (p.subdir.ends_with("@1")) {
+      ++one_thread;
+      EXPECT_EQ(p.spec.params.at(p.planner).at("threads"), 1);
+      EXPECT_EQ(p.jobs, 2);
+    }
+  }
+  EXPECT_EQ(one_thread, 5);
+  for (const char* planner : {"mpnet-tree-nolearn", "mpnet-path-nolearn", "ompl-sst"})
+    EXPECT_TRUE(std::any_of(parts.begin(), parts.end(),
+                            [&](const auto& p) { return p.planner == planner; }))
+        << planner;
 }
 
 TEST(BenchSuites, UnknownSuiteIsAnError) {

@@ -4,6 +4,7 @@
 
 #include "mpcmpnet/plan/verify.hpp"
 #include "mpcmpnet/planners/mpnet.hpp"
+#include "mpcmpnet/planners/uninformed_sampler.hpp"
 #include "mpcmpnet/world/generate.hpp"
 #include "planning_fixture.hpp"
 #include "systems_fixture.hpp"
@@ -109,6 +110,43 @@ struct AfterFirstSolution {
 template <class S>
 class MpnetTest : public ::testing::Test {};
 TYPED_TEST_SUITE(MpnetTest, AllSystems, SystemNames);
+
+// The -nolearn ablations: the same planners with UninformedSampler solve, verified, and its D
+// is an estimate from the metric that no propagation beats (distance covered per second along
+// random edges stays below metric_rate_bound).
+TYPED_TEST(MpnetTest, UninformedSamplerPlansAndBoundsTheMetricsRate) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  const auto [a, b] = reachable_problem<S>(w, 5);
+  UninformedSampler<S> u;
+  Termination t;
+  t.time_limit_s = 60;
+  t.max_iterations = 20000;
+  expect_verified_plan<S>(w, a, b,
+                          solve_mpnet_path<S>(w, a, b, u, t, 1, mpnet_defaults<S>(SteerMode::Path)),
+                          "mpnet-path-nolearn");
+  auto ts = mpnet_defaults<S>(SteerMode::Tree);
+  ts.threads = 2;
+  t.max_iterations = 4000;
+  expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, u, t, 1, ts),
+                          "mpnet-tree-nolearn");
+  const double rate = metric_rate_bound<S>();
+  ASSERT_TRUE(std::isfinite(rate) && rate > 0);
+  Rng r(7);
+  for (int k = 0; k < 200; ++k) {
+    typename S::State x = S::sample_state(r), y = x;
+    const auto c = sample_control<S>(r);
+    const int steps = 1 + static_cast<int>(r.uniform_int(0, 50));
+    for (int i = 0; i < steps; ++i) euler_step<S>(y, c, S::kDt);
+    EXPECT_LE(S::distance(x, y), rate * steps * S::kDt * (1 + 1e-9)) << S::kName;
+  }
+  std::vector<typename S::State> from(8, a), out(8);
+  u.sample(from, b, out, 3);
+  for (const auto& x : out) EXPECT_TRUE(S::in_bounds(x));
+  std::vector<double> h(8);
+  u.score(from, b, h);
+  EXPECT_DOUBLE_EQ(h[0], S::distance(a, b) / rate);
+}
 
 TYPED_TEST(MpnetTest, BothPlannersSolveWithAGoalDirectedSampler) {
   using S = TypeParam;

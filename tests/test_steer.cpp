@@ -608,6 +608,23 @@ TEST(ThreadPool, SpinningAndSleepingWorkersServeEveryCall) {
   }
 }
 
+// Back-to-back calls of growing and shrinking size: a worker that still holds the previous
+// call's exhausted (call, index) must not claim an index of the next call (every index of
+// every call runs exactly once, on the right call's function).
+TEST(ThreadPool, BackToBackCallsOfChangingSizeRunEachIndexOnce) {
+  ThreadPool pool(2);
+  std::vector<int> hits(8);
+  for (int round = 0; round < 200000; ++round) {
+    const std::size_t n = static_cast<std::size_t>(2 + round % 5);
+    std::fill(hits.begin(), hits.end(), 0);
+    pool.parallel_for(n, [&, round](std::size_t i, int) {
+      if (i < hits.size()) hits[i] += 1 + round % 3;
+    });
+    for (std::size_t i = 0; i < hits.size(); ++i)
+      ASSERT_EQ(hits[i], i < n ? 1 + round % 3 : 0) << "round " << round << " index " << i;
+  }
+}
+
 TEST(ThreadPool, PropagatesExceptionsAndStaysUsable) {
   ThreadPool pool(2);
   EXPECT_THROW(pool.parallel_for(100,

@@ -50,8 +50,9 @@ void check_planner_name(const std::string& name) {
   fail("--planners", "unknown planner '" + name + "' (known: " + known + ")");
 }
 
+// Planners that load a model (the -nolearn ablations use none).
 bool is_learned(const std::string& planner) {
-  return planner.rfind("mpnet", 0) == 0;
+  return planner.starts_with("mpnet") && !planner.ends_with("-nolearn");
 }
 
 // Runs one bench folder. Plans of solved runs on problems with id < save_plans are written to

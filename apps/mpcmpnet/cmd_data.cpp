@@ -108,7 +108,9 @@ void register_data(CLI::App& app) {
   static std::string shard;
   gen->add_option("--system", o.config.system, "acrobot | cartpole | car | quadrotor")->required();
   gen->add_option("--worlds", o.worlds_dir, "folder with world_XX.json")->required();
-  gen->add_option("--split", o.split, "seen (worlds 0-9) | unseen (10-11)")->capture_default_str();
+  gen->add_option("--split", o.split,
+                  "seen (worlds 0-9) | unseen (10-11) | heldout (100-119, test role only)")
+      ->capture_default_str();
   gen->add_option("--role", o.role, "train | test (default: train for seen, test for unseen)");
   gen->add_option("--problems-per-world", o.problems_per_world, "problems per world")->required();
   gen->add_option("--first-problem", o.first_problem,

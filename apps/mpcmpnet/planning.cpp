@@ -4,7 +4,9 @@
 #include <vector>
 
 #include "mpcmpnet/core/error.hpp"
+#include "mpcmpnet/planners/mpnet.hpp"
 #include "mpcmpnet/planners/sst.hpp"
+#include "mpcmpnet/planners/uninformed_sampler.hpp"
 #include "mpcmpnet/systems/registry.hpp"
 #ifdef MPCMPNET_HAVE_OMPL
 #include "mpcmpnet/ompl/ompl_planners.hpp"
@@ -18,7 +20,6 @@
 
 #include "mpcmpnet/nn/models.hpp"
 #include "mpcmpnet/nn/sampler.hpp"
-#include "mpcmpnet/planners/mpnet.hpp"
 #endif
 
 namespace mpcmpnet::cli {
@@ -106,10 +107,21 @@ NeuralModels& cached_models(const std::string& path, const std::string& system) 
   }
   return *slot;
 }
+#endif
+
+// The MPC-MPNet planners: the learned ones and their ablations (uninformed_sampler.hpp).
+bool is_mpnet_planner(const std::string& name) {
+  return name == "mpnet-path" || name == "mpnet-path-nod" || name == "mpnet-tree" ||
+         name == "mpnet-path-nolearn" || name == "mpnet-tree-nolearn";
+}
+
+bool is_tree_planner(const std::string& name) {
+  return name == "mpnet-tree" || name == "mpnet-tree-nolearn";
+}
 
 template <System S>
 MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
-  MpnetSettings m = mpnet_defaults<S>(name == "mpnet-tree" ? SteerMode::Tree : SteerMode::Path);
+  MpnetSettings m = mpnet_defaults<S>(is_tree_planner(name) ? SteerMode::Tree : SteerMode::Path);
   if (name == "mpnet-path-nod") m.use_discriminator = false;
   r.read("delta_near", m.delta_near);
   r.read("delta_drain", m.delta_drain);
@@ -177,7 +189,6 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
   if (m.improve_iterations < 0) fail("--params", "improve_iterations must be at least 0");
   return m;
 }
-#endif
 
 }  // namespace
 
@@ -221,6 +232,8 @@ std::vector<std::string> planner_names() {
   names.push_back("mpnet-path-nod");
   names.push_back("mpnet-tree");
 #endif
+  names.push_back("mpnet-path-nolearn");
+  names.push_back("mpnet-tree-nolearn");
 #ifdef MPCMPNET_HAVE_OMPL
   names.push_back("ompl-sst");
   names.push_back("ompl-rrt");
@@ -275,12 +288,14 @@ void check_planner_params(const std::string& planner, const Json& params) {
   } else if (planner == "ompl-sst" || planner == "ompl-rrt") {
     ompl_settings_from(r);
 #endif
-#ifdef MPCMPNET_HAVE_NN
-  } else if (planner == "mpnet-path" || planner == "mpnet-path-nod" || planner == "mpnet-tree") {
+  } else if (is_mpnet_planner(planner)) {
     std::string model;
-    r.read("model", model);
+    if (planner.ends_with("-nolearn")) {
+      if (params.contains("model")) fail("--params", "\"model\": " + planner + " uses no network");
+    } else {
+      r.read("model", model);
+    }
     mpnet_settings_from<Acrobot>(planner, r);  // the keys are the same for every system
-#endif
   } else {
     return;  // an unknown planner is reported by name where it is run
   }
@@ -290,8 +305,7 @@ void check_planner_params(const std::string& planner, const Json& params) {
 #ifdef MPCMPNET_HAVE_NN
 MpnetSettings learned_planner_settings(const std::string& system, const std::string& planner,
                                        const Json& params) {
-  if (planner != "mpnet-path" && planner != "mpnet-path-nod" && planner != "mpnet-tree")
-    fail("planner", "'" + planner + "' is not a learned planner");
+  if (!is_mpnet_planner(planner)) fail("planner", "'" + planner + "' is not a learned planner");
   check_planner_params(planner, params);
   ParamReader r(params);
   return visit_system(system,
@@ -319,6 +333,22 @@ PlanResult run_planner(const std::string& name, const PlanQuery& q) {
       using S = decltype(sys);
       return solve_sst<S>(*q.world, to_state<S>(q.start), to_state<S>(q.goal), q.termination,
                           q.seed, s);
+    });
+  }
+  if (name.ends_with("-nolearn")) {
+    if (!q.model.empty())
+      fail("--model", name + " uses no network (it is the ablation without one)");
+    ParamReader r(q.params);
+    return visit_system(q.world->system, [&](auto sys) {
+      using S = decltype(sys);
+      UninformedSampler<S> sampler;
+      MpnetSettings m = mpnet_settings_from<S>(name, r);
+      if (!q.params.contains("threads") && q.threads > 0) m.threads = q.threads;
+      if (is_tree_planner(name))
+        return solve_mpnet_tree<S>(*q.world, to_state<S>(q.start), to_state<S>(q.goal), sampler,
+                                   q.termination, q.seed, m);
+      return solve_mpnet_path<S>(*q.world, to_state<S>(q.start), to_state<S>(q.goal), sampler,
+                                 q.termination, q.seed, m);
     });
   }
 #ifdef MPCMPNET_HAVE_NN

@@ -68,6 +68,7 @@ BenchRow make_row(const BenchTask& t, const PlanResult& r, double wall_time_s,
   row.tree_nodes = r.tree_size;
   row.peak_memory_mb = peak_memory_mb;
   row.wall_time = wall_time_s;
+  if (r.solved) row.cost_history = r.cost_history;
   return row;
 }
 
@@ -109,6 +110,28 @@ std::string csv_text(const std::string& s) {
 
 Json json_num(double x) {
   return std::isfinite(x) ? Json(x) : Json(nullptr);
+}
+
+Json cost_history_to_json(const std::vector<CostSample>& h) {
+  Json a = Json::array();
+  for (const CostSample& c : h) a.push_back(Json::array({c.time_s, c.cost, c.iteration}));
+  return a;
+}
+
+// [[time, cost, iteration], ...]; absent in rows written before it was recorded.
+std::vector<CostSample> cost_history_from_json(const Json& j, const char* key,
+                                               const std::string& where) {
+  std::vector<CostSample> out;
+  auto it = j.find(key);
+  if (it == j.end() || it->is_null()) return out;
+  if (!it->is_array()) fail(where, std::string(key) + " is not an array");
+  for (const Json& e : *it) {
+    if (!e.is_array() || e.size() != 3 || !e[0].is_number() || !e[1].is_number() ||
+        !e[2].is_number_integer())
+      fail(where, std::string(key) + " entries must be [time, cost, iteration]");
+    out.push_back({e[0].get<double>(), e[1].get<double>(), e[2].get<std::int64_t>()});
+  }
+  return out;
 }
 
 double num_or_missing(const Json& j, const char* key, const std::string& where) {
@@ -153,6 +176,7 @@ Json row_to_json(const BenchRow& r) {
   j["peak_memory_mb"] = json_num(r.peak_memory_mb);
   j["wall_time"] = r.wall_time;
   j["error"] = r.error;
+  j["cost_history"] = cost_history_to_json(r.cost_history);
   return j;
 }
 
@@ -181,6 +205,7 @@ BenchRow row_from_json(const Json& j, const std::string& where) {
   r.peak_memory_mb = num_or_missing(j, "peak_memory_mb", where);
   const double wt = num_or_missing(j, "wall_time", where);
   r.wall_time = std::isfinite(wt) ? wt : 0.0;
+  r.cost_history = cost_history_from_json(j, "cost_history", where);
   return r;
 }
 
@@ -519,7 +544,8 @@ Json result_to_json(const PlanResult& r) {
               {"first_solution_time_s", r.first_solution_time_s},
               {"threshold_time_s", r.threshold_time_s},
               {"iterations", r.iterations},
-              {"tree_size", r.tree_size}};
+              {"tree_size", r.tree_size},
+              {"cost_history", cost_history_to_json(r.cost_history)}};
 }
 
 PlanResult result_from_json(const Json& j) {
@@ -532,6 +558,7 @@ PlanResult result_from_json(const Json& j) {
   r.threshold_time_s = j.at("threshold_time_s").get<double>();
   r.iterations = j.at("iterations").get<std::int64_t>();
   r.tree_size = j.at("tree_size").get<std::int64_t>();
+  r.cost_history = cost_history_from_json(j, "cost_history", "a run's result");
   return r;
 }
 

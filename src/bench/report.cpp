@@ -254,6 +254,17 @@ std::string ompl_log(const std::vector<BenchRow>& rows, const OmplLogInfo& info)
         << ompl_num(r->time_to_first_solution) << "; " << ompl_num(r->time_to_reference) << "; "
         << r->world << "; \n";
     }
+    // Progress properties: one "best cost,iterations,time," sample per improvement.
+    o << "3 progress properties for each run\n"
+      << "best cost REAL\n"
+      << "iterations INTEGER\n"
+      << "time REAL\n";
+    o << v.size() << " runs\n";
+    for (const BenchRow* r : v) {
+      for (const CostSample& c : r->cost_history)
+        o << ompl_num(c.cost) << "," << c.iteration << "," << ompl_num(c.time_s) << ",;";
+      o << "\n";
+    }
     o << ".\n";
   }
   return o.str();

@@ -4,17 +4,20 @@
 #include <filesystem>
 
 #include "mpcmpnet/core/error.hpp"
+#include "mpcmpnet/world/generate.hpp"
 
 namespace mpcmpnet::bench {
 
 namespace fs = std::filesystem;
 
 std::vector<std::string> suite_names() {
-  return {"paper", "quick"};
+  return {"paper", "quick", "heldout"};
 }
 
 std::vector<std::string> suite_planners(const std::string& suite) {
-  (void)suite;
+  if (suite == "heldout")
+    return {"mpnet-tree",         "mpnet-path", "mpnet-path-nod", "mpnet-tree-nolearn",
+            "mpnet-path-nolearn", "sst",        "ompl-sst"};
   return {"mpnet-path", "mpnet-path-nod", "mpnet-tree", "sst", "ompl-sst"};
 }
 
@@ -40,8 +43,42 @@ std::vector<SuitePart> make_suite(const std::string& suite, const std::vector<st
                                   const SuiteRoots& roots) {
   bool known = false;
   for (const auto& n : suite_names()) known |= n == suite;
-  if (!known) fail("--suite", "unknown suite '" + suite + "' (known: paper, quick)");
+  if (!known) fail("--suite", "unknown suite '" + suite + "' (known: paper, quick, heldout)");
   std::vector<SuitePart> parts;
+  if (suite == "heldout") {
+    for (const auto& system : systems)
+      for (const auto& planner : suite_planners(suite))
+        for (const int threads : {2, 1}) {
+          // The threads comparison: the MPC-MPNet planners also run on one thread each, two
+          // runs at a time; SST and OMPL's planners are single-threaded.
+          const bool mpnet = planner.starts_with("mpnet");
+          if (!mpnet && threads == 1) continue;
+          SuitePart part;
+          part.system = system;
+          part.planner = planner;
+          part.subdir = (fs::path(system) / (threads == 1 ? planner + "@1" : planner)).string();
+          SuiteSpec& s = part.spec;
+          s.worlds_dirs = {(fs::path(roots.heldout) / "worlds" / system).string()};
+          s.datasets = {(fs::path(roots.heldout) / system).string()};
+          s.role = "test";
+          s.world_ids.clear();
+          for (int id = kHeldoutFirstWorldId; id < kHeldoutFirstWorldId + kHeldoutWorlds; ++id)
+            s.world_ids.push_back(id);
+          s.problems_per_world = 0;
+          s.planners = {planner};
+          s.seeds = {1, 2};
+          // One stopping rule for every planner: anytime until the cost is within 1.2 × the
+          // expert's, or 10 s; the time to the first solution is recorded on the way.
+          s.anytime = true;
+          s.stop_at_reference = true;
+          s.reference_factor = 1.2;
+          s.time_limit_s = 10;
+          if (mpnet && threads == 1) s.params[planner] = Json{{"threads", 1}};
+          part.jobs = mpnet && threads == 2 ? 1 : 2;
+          parts.push_back(std::move(part));
+        }
+    return parts;
+  }
   for (const auto& system : systems)
     for (const auto& planner : suite_planners(suite)) {
       SuitePart part;

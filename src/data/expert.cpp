@@ -16,6 +16,7 @@
 #include "mpcmpnet/core/progress.hpp"
 #include "mpcmpnet/problems/problems.hpp"
 #include "mpcmpnet/systems/registry.hpp"
+#include "mpcmpnet/world/generate.hpp"
 
 namespace mpcmpnet {
 
@@ -68,7 +69,7 @@ namespace {
 
 std::string resolved_role(const GenerateOptions& o) {
   if (!o.role.empty()) return o.role;
-  return o.split == "unseen" ? "test" : "train";
+  return o.split == "seen" ? "train" : "test";
 }
 
 template <System S>
@@ -123,9 +124,12 @@ std::string record_path(const std::string& dir, const ExpertTask& t) {
 }
 
 std::vector<ExpertTask> expert_tasks(const GenerateOptions& o) {
-  if (o.split != "seen" && o.split != "unseen") fail("--split", "must be seen or unseen");
+  if (o.split != "seen" && o.split != "unseen" && o.split != "heldout")
+    fail("--split", "must be seen, unseen or heldout (got '" + o.split + "')");
   const std::string role = resolved_role(o);
   if (role != "train" && role != "test") fail("--role", "must be train or test");
+  if (o.split == "heldout" && role != "test")
+    fail("--role", "held-out worlds are for final reporting only: their role is test");
   if (o.problems_per_world <= 0) fail("--problems-per-world", "must be positive");
   if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
     fail("--shard", "must be k/K with 0 <= k < K");
@@ -137,7 +141,10 @@ std::vector<ExpertTask> expert_tasks(const GenerateOptions& o) {
   if (role == "train" && first < kFirstTrainingProblemId)
     fail("--first-problem",
          "training problem ids start at " + std::to_string(kFirstTrainingProblemId));
-  const int w0 = o.split == "seen" ? 0 : 10, w1 = o.split == "seen" ? 10 : 12;
+  const int w0 = o.split == "seen" ? 0 : o.split == "unseen" ? kSeenWorlds : kHeldoutFirstWorldId;
+  const int w1 = o.split == "seen"     ? kSeenWorlds
+                 : o.split == "unseen" ? kWorldsPerSystem
+                                       : kHeldoutFirstWorldId + kHeldoutWorlds;
   std::vector<ExpertTask> all;
   // Problem-major: any prefix of the run (a job stopped early) covers every world evenly.
   for (int p = first; p < first + o.problems_per_world; ++p)
@@ -156,13 +163,13 @@ GenerateSummary generate_expert_data(const GenerateOptions& o) {
   const auto tasks = expert_tasks(o);
 
   // Worlds (copied into the dataset) and their problems, generated once per world.
-  std::vector<World> worlds(12);
-  std::vector<std::vector<Problem>> problems(12);
+  std::map<int, World> worlds;
+  std::map<int, std::vector<Problem>> problems;
   int max_problem = 0;
   for (const auto& t : tasks) max_problem = std::max(max_problem, t.problem_id + 1);
   fs::create_directories(fs::path(o.out_dir) / "worlds");
   for (const auto& t : tasks) {
-    if (!worlds[t.world_id].system.empty()) continue;
+    if (worlds.count(t.world_id)) continue;
     const std::string base = world_base(o.worlds_dir, t.world_id);
     World w = load_world(base + ".json");
     if (w.system != config.system)
@@ -170,6 +177,8 @@ GenerateSummary generate_expert_data(const GenerateOptions& o) {
            "world is for '" + w.system + "', dataset is for '" + config.system + "'");
     if (w.centers.empty())
       fail(base + ".json", "standard worlds need obstacles; this one has none");
+    if ((o.split == "heldout") != (w.split == "heldout"))
+      fail(base + ".json", "world's split is '" + w.split + "', asked for --split " + o.split);
     const std::string out_base = world_base((fs::path(o.out_dir) / "worlds").string(), t.world_id);
     write_file_atomic(out_base + ".json", read_text_file(base + ".json"));
     if (fs::exists(base + ".voxels.npy"))
@@ -216,9 +225,9 @@ GenerateSummary generate_expert_data(const GenerateOptions& o) {
     try {
       for (std::size_t i = next++; i < todo.size(); i = next++) {
         const ExpertTask& t = todo[i];
-        const Problem& p = problems[t.world_id][t.problem_id];
+        const Problem& p = problems.at(t.world_id)[t.problem_id];
         const Json rec = visit_system(config.system, [&](auto s) {
-          return run_expert<decltype(s)>(worlds[t.world_id], p, t, config);
+          return run_expert<decltype(s)>(worlds.at(t.world_id), p, t, config);
         });
         write_file_atomic(record_path(o.out_dir, t), rec.dump() + "\n");
         std::lock_guard<std::mutex> lock(mutex);

@@ -85,6 +85,23 @@ std::vector<Center> car_obstacles(Rng& r) {
   return cs;
 }
 
+// Quadrotor: ten unit cubes, centres ~ U([−5, 5]³), none within 1.5 of an earlier one. The
+// standard set is the original study's (below); the held-out worlds follow this rule.
+std::vector<Center> quadrotor_obstacles(Rng& r) {
+  std::vector<Center> cs;
+  while (cs.size() < 10) {
+    int tries = 0;
+    while (true) {
+      if (++tries > kMaxTries) fail("worlds generate", "quadrotor obstacle rule did not converge");
+      const Center c{r.uniform(-5.0, 5.0), r.uniform(-5.0, 5.0), r.uniform(-5.0, 5.0)};
+      if (near_any(cs, c, 1.5)) continue;
+      cs.push_back(c);
+      break;
+    }
+  }
+  return cs;
+}
+
 World quadrotor_world(int id) {
   const Json src = Json::parse(kQuadrotorWorldsJson);
   for (const Json& w : src.at("worlds")) {
@@ -102,10 +119,13 @@ World quadrotor_world(int id) {
 }  // namespace
 
 World generate_world(const std::string& system, int id, std::uint64_t seed) {
-  if (id < 0 || id >= kWorldsPerSystem)
-    fail("worlds generate", "world id " + std::to_string(id) + " out of range 0-11");
+  const bool heldout = is_heldout_world_id(id);
+  if (!heldout && (id < 0 || id >= kWorldsPerSystem))
+    fail("worlds generate", "world id " + std::to_string(id) + " out of range 0-11 and " +
+                                std::to_string(kHeldoutFirstWorldId) + "-" +
+                                std::to_string(kHeldoutFirstWorldId + kHeldoutWorlds - 1));
   World w;
-  if (system == "quadrotor") {
+  if (system == "quadrotor" && !heldout) {
     w = quadrotor_world(id);
   } else {
     std::uint64_t system_index = 0;
@@ -120,6 +140,8 @@ World generate_world(const std::string& system, int id, std::uint64_t seed) {
       w = make_world(system, 4.0, cartpole_obstacles(r));
     } else if (system == "car") {
       w = make_world(system, 8.0, car_obstacles(r));
+    } else if (system == "quadrotor") {
+      w = make_world(system, 1.0, quadrotor_obstacles(r));
     } else {
       visit_system(system, [](auto) { return 0; });  // reports the unknown system
     }
@@ -127,13 +149,20 @@ World generate_world(const std::string& system, int id, std::uint64_t seed) {
     w.generator = kWorldGeneratorVersion;
   }
   w.id = id;
-  w.split = id < kSeenWorlds ? "seen" : "unseen";
+  w.split = heldout ? "heldout" : id < kSeenWorlds ? "seen" : "unseen";
   return w;
 }
 
 std::vector<World> generate_standard_worlds(const std::string& system, std::uint64_t seed) {
   std::vector<World> ws;
   for (int id = 0; id < kWorldsPerSystem; ++id) ws.push_back(generate_world(system, id, seed));
+  return ws;
+}
+
+std::vector<World> generate_heldout_worlds(const std::string& system, std::uint64_t seed) {
+  std::vector<World> ws;
+  for (int id = kHeldoutFirstWorldId; id < kHeldoutFirstWorldId + kHeldoutWorlds; ++id)
+    ws.push_back(generate_world(system, id, seed));
   return ws;
 }
 

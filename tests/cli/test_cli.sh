@@ -25,12 +25,26 @@ for i in 00 05 11; do
   cmp -s "$tmp/worlds_car/world_$i.voxels.npy" "$W/car/world_$i.voxels.npy" && ok || bad "car voxels $i differ"
 done
 expect 2 "unknown system 'boat'" -- "$bin" worlds generate --system boat --out "$tmp/x"
+# The held-out family: ids 100-119, identical to the shipped data/heldout worlds.
+expect 0 "wrote 20" -- "$bin" worlds generate --system car --family heldout --out "$tmp/heldout_car"
+for i in 100 119; do
+  cmp -s "$tmp/heldout_car/world_$i.json" "$root/data/heldout/worlds/car/world_$i.json" && ok || bad "held-out car world $i differs from the shipped one"
+done
+expect 2 "--family: must be standard or heldout" -- "$bin" worlds generate --system car --family test --out "$tmp/x"
+expect 2 "their role is test" -- "$bin" data generate --system car --worlds "$tmp/heldout_car" --split heldout --role train --problems-per-world 1 --out "$tmp/x"
+mkdir -p "$tmp/worlds_car_as_heldout"; cp "$W/car/world_00.json" "$tmp/worlds_car_as_heldout/world_100.json"
+expect 2 "split is 'seen', asked for --split heldout" -- "$bin" data generate --system car --worlds "$tmp/worlds_car_as_heldout" --split heldout --problems-per-world 1 --out "$tmp/x"
 
 # Problems.
 expect 0 '"id":2' -- "$bin" problems generate --world "$W/acrobot/world_00.json" --count 3 --seed 1
 "$bin" problems generate --world "$W/acrobot/world_00.json" --count 3 --seed 1 --out "$tmp/p.jsonl" 2>/dev/null
 [ "$(wc -l <"$tmp/p.jsonl")" = 3 ] && ok || bad "problems file has wrong line count"
 expect 2 "cannot open" -- "$bin" problems generate --world "$tmp/none.json" --count 3
+
+# The -nolearn ablations plan without a model, and refuse one.
+expect 0 "solved" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree-nolearn --time-limit 20 --seed 1 --out "$tmp/nolearn.json"
+expect 0 "valid" -- "$bin" verify --plan "$tmp/nolearn.json"
+expect 2 "uses no network" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path-nolearn --time-limit 1 --seed 1 --model "$root/models/acrobot" --out "$tmp/x.json"
 
 # Simulate.
 printf '{"start":[0,0,0,0],"control":[1],"steps":0}\n{"start":[0,0,7,0],"control":[0],"steps":10}\n{"start":[0,0,0,0],"control":[0.5],"steps":50,"dt":0.01}\n' >"$tmp/cases.jsonl"

@@ -66,6 +66,9 @@ struct BenchRow {
   double peak_memory_mb = kMissing;  // MiB, see the header comment
   double wall_time = 0;              // s, the whole query
   std::string error;                 // "" = the planner returned normally
+  // Every improvement of the best solution (time, cost, iteration), first solution first:
+  // the run's best cost over time. rows.jsonl only (the CSV keeps one line per run).
+  std::vector<CostSample> cost_history;
   std::string key() const;
 };
 
@@ -197,7 +200,9 @@ struct OmplLogInfo {
 };
 // One experiment; one planner entry per planner (named "<system>_<planner>" when the rows hold
 // several systems); run properties per OMPL's Benchmark (time REAL, solved BOOLEAN, status ENUM,
-// best cost REAL, iterations INTEGER, graph states INTEGER, memory REAL, ...).
+// best cost REAL, iterations INTEGER, graph states INTEGER, memory REAL, ...), and each run's
+// best cost over time as OMPL's progress properties (best cost REAL, iterations INTEGER,
+// time REAL), one sample per improvement.
 std::string ompl_log(const std::vector<BenchRow>& rows, const OmplLogInfo& info);
 
 }  // namespace mpcmpnet::bench

@@ -24,6 +24,8 @@ struct SuitePart {
 struct SuiteRoots {
   std::string worlds = "data/worlds";  // <worlds>/<system>/world_XX.json
   std::string data = "data";           // <data>/<system>: expert dataset, test records
+  // The held-out family: <heldout>/worlds/<system>/world_1XX.json and <heldout>/<system>.
+  std::string heldout = "data/heldout";
 };
 
 // "paper": every test problem of the 10 seen and 2 unseen worlds; SPEC §10's time limits
@@ -31,6 +33,11 @@ struct SuiteRoots {
 // 1.4×) the expert cost, capped at 100 s, quadrotor 500 s).
 // "quick": the same shape on the first test problem of seen worlds 0–3 and unseen worlds 10–11,
 // with 10 s for the learned planners and a 20 s cap for SST (≤ 15 min on 2 cores).
+// "heldout": every problem of the 20 held-out worlds (ids 100–119, data/heldout), seeds 1–2,
+// every planner (the learned ones, their -nolearn ablations, SST, OMPL's SST) under one rule:
+// anytime until ≤ 1.2 × the expert cost or 10 s. The MPC-MPNet planners run twice: on two
+// threads one query at a time (OUT/<system>/<planner>) and on one thread two queries at a time
+// (OUT/<system>/<planner>@1).
 std::vector<std::string> suite_names();
 std::vector<std::string> suite_planners(const std::string& suite);
 // Parts for `systems` (in that order) × the suite's planners. Throws Error for an unknown suite.
