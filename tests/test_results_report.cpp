@@ -8,6 +8,7 @@
 #include <fstream>
 #include <string>
 
+#include "mpcmpnet/bench/heldout_report.hpp"
 #include "mpcmpnet/bench/results_report.hpp"
 #include "mpcmpnet/core/error.hpp"
 
@@ -394,3 +395,63 @@ TEST(ResultsReport, SuiteRunInSeveralInvocationsListsItsCommitsOnOneLine) {
 }
 
 }  // namespace mpcmpnet::bench
+
+// ---- the held-out suite's section -----------------------------------------------------------
+
+namespace {
+mpcmpnet::bench::BenchRow heldout_row(const std::string& planner, double first, double reached,
+                                      double ref) {
+  mpcmpnet::bench::BenchRow r;
+  r.planner = planner;
+  r.system = "car";
+  r.success = true;
+  r.reference_cost = ref;
+  r.time_to_first_solution = first;
+  r.time_to_reference = reached;
+  r.cost_history = {{first, 2 * ref, 1}};
+  if (std::isfinite(reached)) r.cost_history.push_back({reached, 1.1 * ref, 2});
+  r.final_cost = r.cost_history.back().cost;
+  return r;
+}
+}  // namespace
+
+TEST(HeldoutReport, TablesAblationsAndTimeToCostPlot) {
+  using namespace mpcmpnet::bench;
+  ReportInput in;
+  in.suite = mpcmpnet::Json{{"suite", "heldout"}, {"command", "bench --suite heldout"}};
+  auto folder = [&](const std::string& name, std::vector<BenchRow> rows) {
+    ResultsFolder f;
+    f.name = "car/" + name;
+    f.config = mpcmpnet::Json{{"conditions", {{"time_limit_s", 10.0}}}};
+    f.rows = std::move(rows);
+    in.folders.push_back(f);
+  };
+  const double nan = kMissing;
+  folder("mpnet-tree",
+         {heldout_row("mpnet-tree", 0.1, 0.2, 10), heldout_row("mpnet-tree", 0.1, 0.4, 10)});
+  folder("mpnet-tree-nolearn", {heldout_row("mpnet-tree-nolearn", 0.5, 2.0, 10),
+                                heldout_row("mpnet-tree-nolearn", 1, nan, 10)});
+  folder("sst", {heldout_row("sst", 0.2, 3.0, 10), heldout_row("sst", 0.2, 5.0, 10)});
+  const auto lines = heldout_lines(in);
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[0].variant, "mpnet-tree");
+  EXPECT_NEAR(lines[0].mean_to_cost, 0.3, 1e-12);
+  EXPECT_EQ(lines[1].variant, "mpnet-tree-nolearn");
+  EXPECT_EQ(lines[1].reached, 1);
+  EXPECT_NEAR(lines[1].mean_to_cost, 6.0, 1e-12);  // the unreached run counts at the 10 s limit
+  EXPECT_NEAR(lines[0].first_cost, 2.0, 1e-12);
+  EXPECT_NEAR(lines[0].final_cost, 1.1, 1e-12);
+  const auto at = best_cost_ratio_at(in.folders[0].rows[0], {0.05, 0.15, 0.5});
+  EXPECT_TRUE(std::isinf(at[0]));
+  EXPECT_DOUBLE_EQ(at[1], 2.0);
+  EXPECT_DOUBLE_EQ(at[2], 1.1);
+  ReportOptions opt;
+  const Report rep = build_heldout_report(in, opt);
+  EXPECT_NE(rep.markdown.find("## Held-out"), std::string::npos);
+  EXPECT_NE(rep.markdown.find("| MP-Tree | 2 | 100.0 % |"), std::string::npos) << rep.markdown;
+  EXPECT_NE(rep.markdown.find("13.3×"), std::string::npos) << rep.markdown;     // SST 4.0 s / 0.3 s
+  EXPECT_NE(rep.markdown.find("they pay"), std::string::npos) << rep.markdown;  // 6.0 / 0.3 = 20×
+  ASSERT_EQ(rep.images.size(), 1u);
+  EXPECT_EQ(rep.images[0].file_name, "time_to_cost_car.svg");
+  EXPECT_EQ(count(rep.images[0].svg, "<path d='M"), 3) << rep.images[0].svg;
+}

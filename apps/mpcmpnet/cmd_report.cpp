@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "commands.hpp"
+#include "mpcmpnet/bench/heldout_report.hpp"
 #include "mpcmpnet/bench/results_report.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/io.hpp"
@@ -40,7 +41,13 @@ void register_report(CLI::App& app) {
     options.plots = !no_plots;
     options.example_plans = !no_plans;
     if (!notes.empty()) options.notes_markdown = read_text_file(notes);
-    const bench::Report report = bench::build_report(input, options);
+    // A held-out suite (bench --suite heldout) has its own layout: every planner under one
+    // stopping rule, the ablations and the time-to-cost plots.
+    const bool heldout =
+        input.suite.is_object() && input.suite.value("suite", std::string()) == "heldout";
+    if (heldout && title.empty()) options.title = "Held-out benchmark";
+    const bench::Report report =
+        heldout ? bench::build_heldout_report(input, options) : bench::build_report(input, options);
     for (const auto& w : report.warnings)
       std::fprintf(stderr, "mpcmpnet report: warning: %s\n", w.c_str());
     bench::write_report(report, out, images);

@@ -1,0 +1,334 @@
+// The held-out suite's report section (include/mpcmpnet/bench/heldout_report.hpp).
+#include "mpcmpnet/bench/heldout_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace mpcmpnet::bench {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string variant_of(const ResultsFolder& f) {
+  return std::filesystem::path(f.name).filename().string();
+}
+
+double folder_limit(const ResultsFolder& f) {
+  if (!f.config.is_object()) return kMissing;
+  const Json c = f.config.value("conditions", Json::object());
+  const Json t = c.value("time_limit_s", Json());
+  return t.is_number() ? t.get<double>() : kMissing;
+}
+
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return kMissing;
+  double s = 0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return kMissing;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double quantile_sorted(const std::vector<double>& v, double q) {
+  if (v.empty()) return kMissing;
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(v.size() - 1, lo + 1);
+  if (!std::isfinite(v[lo]) || !std::isfinite(v[hi])) return v[hi];
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+std::string num(double x, int digits = 3) {
+  if (!std::isfinite(x)) return "–";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", digits, x);
+  return b;
+}
+
+std::string ratio(double a, double b) {
+  if (!std::isfinite(a) || !std::isfinite(b) || b <= 0) return "–";
+  char s[64];
+  std::snprintf(s, sizeof s, "%.1f×", a / b);
+  return s;
+}
+
+std::string label(const std::string& variant) {
+  static const std::map<std::string, std::string> names = {
+      {"mpnet-tree", "MP-Tree"},
+      {"mpnet-path", "MP-Path"},
+      {"mpnet-path-nod", "MP-Path w/o D"},
+      {"mpnet-tree-nolearn", "MP-Tree, no networks"},
+      {"mpnet-path-nolearn", "MP-Path, no networks"},
+      {"sst", "SST (ours)"},
+      {"ompl-sst", "SST (OMPL)"}};
+  const bool one = variant.ends_with("@1");
+  const std::string base = one ? variant.substr(0, variant.size() - 2) : variant;
+  const auto it = names.find(base);
+  return (it == names.end() ? base : it->second) + (one ? ", 1 thread" : "");
+}
+
+const HeldoutLine* find_line(const std::vector<HeldoutLine>& lines, const std::string& system,
+                             const std::string& variant) {
+  for (const auto& l : lines)
+    if (l.system == system && l.variant == variant) return &l;
+  return nullptr;
+}
+
+std::string table(const std::vector<std::string>& header,
+                  const std::vector<std::vector<std::string>>& rows) {
+  std::ostringstream o;
+  o << "|";
+  for (const auto& h : header) o << " " << h << " |";
+  o << "\n|";
+  for (std::size_t i = 0; i < header.size(); ++i) o << (i == 0 ? "---|" : "---:|");
+  o << "\n";
+  for (const auto& r : rows) {
+    o << "|";
+    for (const auto& c : r) o << " " << c << " |";
+    o << "\n";
+  }
+  return o.str();
+}
+
+const std::vector<std::string> kOrder = {
+    "mpnet-tree",         "mpnet-path",           "mpnet-path-nod",
+    "mpnet-tree-nolearn", "mpnet-path-nolearn",   "sst",
+    "ompl-sst",           "mpnet-tree@1",         "mpnet-path@1",
+    "mpnet-path-nod@1",   "mpnet-tree-nolearn@1", "mpnet-path-nolearn@1"};
+
+int order_of(const std::string& v) {
+  const auto it = std::find(kOrder.begin(), kOrder.end(), v);
+  return it == kOrder.end() ? static_cast<int>(kOrder.size())
+                            : static_cast<int>(it - kOrder.begin());
+}
+
+// Time-to-cost plot: median (line) and quartiles (band) of best cost / reference.
+std::string time_to_cost_svg(const std::string& system, const std::vector<const ResultsFolder*>& fs,
+                             double limit) {
+  const double t0 = 1e-3, t1 = std::isfinite(limit) && limit > t0 ? limit : 10.0;
+  const double y0 = 0.8, y1 = 3.0;
+  const int W = 720, H = 420, L = 60, R = 190, T = 30, B = 50;
+  std::vector<double> times;
+  for (int k = 0; k <= 80; ++k) times.push_back(t0 * std::pow(t1 / t0, k / 80.0));
+  auto X = [&](double t) { return L + (W - L - R) * std::log(t / t0) / std::log(t1 / t0); };
+  auto Y = [&](double y) {
+    y = std::clamp(y, y0, y1);
+    return T + (H - T - B) * (1 - (y - y0) / (y1 - y0));
+  };
+  static const char* colors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b",
+                                 "#d62728", "#7f7f7f", "#17becf", "#bcbd22", "#e377c2"};
+  std::ostringstream o;
+  o << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H
+    << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' "
+       "fill='white'/>\n";
+  o << "<text x='" << L << "' y='18' font-size='14'>" << system
+    << ": best cost / reference over time (median, quartile band)</text>\n";
+  for (double t = t0; t <= t1 * 1.0001; t *= 10) {
+    o << "<line x1='" << X(t) << "' y1='" << T << "' x2='" << X(t) << "' y2='" << H - B
+      << "' stroke='#ddd'/>\n<text x='" << X(t) << "' y='" << H - B + 16
+      << "' text-anchor='middle'>" << num(t, t < 1 ? 3 : 0) << "</text>\n";
+  }
+  for (double y : {1.0, 1.2, 1.5, 2.0, 2.5, 3.0}) {
+    o << "<line x1='" << L << "' y1='" << Y(y) << "' x2='" << W - R << "' y2='" << Y(y)
+      << "' stroke='" << (y == 1.2 ? "#999" : "#eee") << "'"
+      << (y == 1.2 ? " stroke-dasharray='4 3'" : "") << "/>\n<text x='" << L - 6 << "' y='"
+      << Y(y) + 4 << "' text-anchor='end'>" << num(y, 1) << "</text>\n";
+  }
+  o << "<text x='" << (L + W - R) / 2 << "' y='" << H - 12
+    << "' text-anchor='middle'>time (s, log)</text>\n";
+  o << "<text x='16' y='" << (T + H - B) / 2 << "' transform='rotate(-90 16 " << (T + H - B) / 2
+    << ")' text-anchor='middle'>best cost / reference</text>\n";
+  int c = 0;
+  for (const ResultsFolder* f : fs) {
+    const std::string color = colors[c % 10];
+    std::vector<std::vector<double>> at(times.size());
+    for (const BenchRow& r : f->rows) {
+      const auto v = best_cost_ratio_at(r, times);
+      for (std::size_t k = 0; k < times.size(); ++k) at[k].push_back(v[k]);
+    }
+    std::string med, lo, hi;
+    for (std::size_t k = 0; k < times.size(); ++k) {
+      std::sort(at[k].begin(), at[k].end());
+      const double m = quantile_sorted(at[k], 0.5), q1 = quantile_sorted(at[k], 0.25),
+                   q3 = quantile_sorted(at[k], 0.75);
+      char b[64];
+      if (std::isfinite(m)) {
+        std::snprintf(b, sizeof b, "%s%.1f,%.1f", med.empty() ? "M" : " L", X(times[k]), Y(m));
+        med += b;
+      }
+      if (std::isfinite(q1)) {
+        std::snprintf(b, sizeof b, "%.1f,%.1f ", X(times[k]), Y(q1));
+        lo += b;
+        std::snprintf(b, sizeof b, "%.1f,%.1f ", X(times[k]), Y(std::isfinite(q3) ? q3 : y1));
+        hi = b + hi;
+      }
+    }
+    if (!lo.empty())
+      o << "<polygon points='" << lo << hi << "' fill='" << color << "' fill-opacity='0.12'/>\n";
+    if (!med.empty())
+      o << "<path d='" << med << "' fill='none' stroke='" << color << "' stroke-width='2'/>\n";
+    const int ly = T + 16 * c;
+    o << "<line x1='" << W - R + 10 << "' y1='" << ly << "' x2='" << W - R + 30 << "' y2='" << ly
+      << "' stroke='" << color << "' stroke-width='2'/><text x='" << W - R + 36 << "' y='" << ly + 4
+      << "'>" << label(variant_of(*f)) << "</text>\n";
+    ++c;
+  }
+  o << "</svg>\n";
+  return o.str();
+}
+
+}  // namespace
+
+std::vector<double> best_cost_ratio_at(const BenchRow& row, const std::vector<double>& times) {
+  std::vector<double> out(times.size(), kInf);
+  if (!row.success || !(row.reference_cost > 0)) return out;
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    double best = kInf;
+    for (const CostSample& c : row.cost_history)
+      if (c.time_s <= times[k]) best = std::min(best, c.cost);
+    out[k] = best / row.reference_cost;
+  }
+  return out;
+}
+
+std::vector<HeldoutLine> heldout_lines(const ReportInput& input) {
+  std::vector<HeldoutLine> lines;
+  for (const ResultsFolder& f : input.folders) {
+    if (f.rows.empty()) continue;
+    HeldoutLine l;
+    l.system = f.rows.front().system;
+    l.variant = variant_of(f);
+    l.limit_s = folder_limit(f);
+    std::vector<double> first, first_cost, to_cost, final_cost;
+    for (const BenchRow& r : f.rows) {
+      ++l.runs;
+      const bool reached = std::isfinite(r.time_to_reference);
+      if (r.success) {
+        ++l.solved;
+        if (std::isfinite(r.time_to_first_solution)) first.push_back(r.time_to_first_solution);
+        if (!r.cost_history.empty() && r.reference_cost > 0)
+          first_cost.push_back(r.cost_history.front().cost / r.reference_cost);
+        if (std::isfinite(r.final_cost) && r.reference_cost > 0)
+          final_cost.push_back(r.final_cost / r.reference_cost);
+      }
+      if (reached) ++l.reached;
+      to_cost.push_back(reached ? r.time_to_reference
+                                : (std::isfinite(l.limit_s) ? l.limit_s : r.wall_time));
+    }
+    l.mean_first = mean(first);
+    l.first_cost = mean(first_cost);
+    l.mean_to_cost = mean(to_cost);
+    l.median_to_cost = median(to_cost);
+    l.final_cost = mean(final_cost);
+    lines.push_back(l);
+  }
+  std::stable_sort(lines.begin(), lines.end(), [](const HeldoutLine& a, const HeldoutLine& b) {
+    return a.system != b.system ? a.system < b.system : order_of(a.variant) < order_of(b.variant);
+  });
+  return lines;
+}
+
+Report build_heldout_report(const ReportInput& input, const ReportOptions& options) {
+  Report rep;
+  const auto lines = heldout_lines(input);
+  std::set<std::string> systems;
+  for (const auto& l : lines) systems.insert(l.system);
+  std::ostringstream md;
+  md << "# " << options.title << "\n\n## Held-out\n\n";
+  md << "Problems no setting was tuned on: the 20 held-out worlds of each system (ids 100–119, "
+        "seed 20261219, data/heldout; docs/DATA.md), every problem the expert solved, seeds "
+        "1–2. Every planner runs under the same rule: anytime until its best cost is within "
+        "1.2 × the expert's (the reference), or 10 s. *Time to ≤ 1.2×* counts a run that never "
+        "got there at the limit, so where some did not (reached < 100 %) its mean is a lower "
+        "bound. *No networks* is the same planner with the same settings and the networks "
+        "replaced by uninformed stand-ins (docs/PLANNERS.md, \"Ablations\").\n\n";
+  if (input.suite.is_object()) {
+    md << "Command(s): `" << input.suite.value("command", std::string("?")) << "`; commit "
+       << input.suite.value("commit", std::string("?")) << "; "
+       << input.suite.value("cpu", std::string("?")) << ", " << input.suite.value("cores", 0)
+       << " cores.\n\n";
+  }
+  for (const std::string& system : systems) {
+    md << "### " << system << "\n\n";
+    const HeldoutLine* sst = find_line(lines, system, "sst");
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& l : lines) {
+      if (l.system != system || l.variant.ends_with("@1")) continue;
+      rows.push_back({label(l.variant), std::to_string(l.runs),
+                      num(100.0 * l.solved / std::max(1, l.runs), 1) + " %",
+                      num(l.mean_first) + " s at " + num(l.first_cost, 2) + "×",
+                      num(100.0 * l.reached / std::max(1, l.runs), 1) + " %",
+                      num(l.mean_to_cost) + " s (median " + num(l.median_to_cost) + ")",
+                      num(l.final_cost, 2) + "×",
+                      sst ? ratio(sst->mean_to_cost, l.mean_to_cost) : "–"});
+    }
+    md << table({"planner", "runs", "solved", "first solution (mean, cost / ref)", "reached ≤ 1.2×",
+                 "time to ≤ 1.2× (mean)", "final cost / ref", "SST's time / this"},
+                rows)
+       << "\n";
+    // What the networks contribute.
+    std::vector<std::vector<std::string>> ab;
+    auto row = [&](const char* what, const char* a, const char* b) {
+      const HeldoutLine *x = find_line(lines, system, a), *y = find_line(lines, system, b);
+      if (!x || !y) return;
+      ab.push_back({what, num(x->mean_to_cost) + " s / " + num(y->mean_to_cost) + " s",
+                    ratio(y->mean_to_cost, x->mean_to_cost),
+                    num(x->final_cost, 2) + "× / " + num(y->final_cost, 2) + "×"});
+    };
+    row("G + D (MP-Tree against no networks)", "mpnet-tree", "mpnet-tree-nolearn");
+    row("G + D (MP-Path against no networks)", "mpnet-path", "mpnet-path-nolearn");
+    row("D (MP-Path against MP-Path w/o D)", "mpnet-path", "mpnet-path-nod");
+    row("two threads against one (MP-Tree)", "mpnet-tree", "mpnet-tree@1");
+    row("two threads against one (MP-Path)", "mpnet-path", "mpnet-path@1");
+    if (!ab.empty())
+      md << table({"comparison", "time to ≤ 1.2× (this / other)", "other's time / this",
+                   "final cost / ref (this / other)"},
+                  ab)
+         << "\n";
+    const HeldoutLine *t = find_line(lines, system, "mpnet-tree"),
+                      *tn = find_line(lines, system, "mpnet-tree-nolearn");
+    if (t && tn) {
+      const double gain = tn->mean_to_cost / t->mean_to_cost;
+      md << "**Do the networks pay?** MP-Tree reaches 1.2 × the reference in "
+         << num(t->mean_to_cost) << " s on average against " << num(tn->mean_to_cost)
+         << " s with its networks off (" << num(gain, 1) << "×): "
+         << (gain >= 3    ? "they pay (at least the 3× the networks issue asks)."
+             : gain > 1.1 ? "they help, but less than 3×."
+                          : "they do not pay here.")
+         << "\n\n";
+    }
+    std::vector<const ResultsFolder*> fs;
+    for (const ResultsFolder& f : input.folders)
+      if (!f.rows.empty() && f.rows.front().system == system && !variant_of(f).ends_with("@1"))
+        fs.push_back(&f);
+    std::stable_sort(fs.begin(), fs.end(), [](const ResultsFolder* a, const ResultsFolder* b) {
+      return order_of(variant_of(*a)) < order_of(variant_of(*b));
+    });
+    double limit = kMissing;
+    for (const auto& l : lines)
+      if (l.system == system && std::isfinite(l.limit_s))
+        limit = std::max(std::isfinite(limit) ? limit : 0.0, l.limit_s);
+    if (options.plots && !fs.empty()) {
+      const std::string file = "time_to_cost_" + system + ".svg";
+      rep.images.push_back({file, time_to_cost_svg(system, fs, limit)});
+      md << "![time to cost, " << system << "](" << options.images_link << "/" << file << ")\n\n";
+    }
+  }
+  if (!options.notes_markdown.empty()) md << options.notes_markdown << "\n";
+  rep.markdown = md.str();
+  return rep;
+}
+
+}  // namespace mpcmpnet::bench
