@@ -389,8 +389,12 @@ TEST(Bench, OmplLogHasTheDocumentedStructure) {
     EXPECT_EQ(lines[i++], std::to_string(runs) + " runs");
     for (int r = 0; r < runs; ++r) {
       const std::string& l = lines[i++];
-      if (name == "sst" && r == 0) EXPECT_EQ(l, "8,10,0.5,;6,100,1,;");
-      if (name == "ompl-sst") EXPECT_EQ(l, "");
+      if (name == "sst" && r == 0) {
+        EXPECT_EQ(l, "8,10,0.5,;6,100,1,;");
+      }
+      if (name == "ompl-sst") {
+        EXPECT_EQ(l, "");
+      }
     }
     EXPECT_EQ(lines[i++], ".");
   }
@@ -527,7 +531,7 @@ TEST(BenchSuites, QuickSuiteIsASmallSubsetOfTheSameShape) {
 // SST included) under one stopping rule, and the MPC-MPNet planners on one thread too.
 TEST(BenchSuites, HeldoutSuiteRunsEveryPlannerUnderOneRule) {
   const auto parts = mpcmpnet::bench::make_suite("heldout", {"car"}, {"w", "d", "h"});
-  ASSERT_EQ(parts.size(), 12u);  // 5 MPC-MPNet planners × {2, 1} threads + sst + ompl-sst
+  ASSERT_EQ(parts.size(), 9u);  // 5 MPC-MPNet planners + sst + ompl-sst + Tree and Path @1
   int one_thread = 0;
   for (const auto& p : parts) {
     EXPECT_EQ(p.spec.world_ids.front(), 100);
@@ -544,11 +548,11 @@ TEST(BenchSuites, HeldoutSuiteRunsEveryPlannerUnderOneRule) {
       EXPECT_EQ(p.jobs, 2);
     }
   }
-  EXPECT_EQ(one_thread, 5);
+  EXPECT_EQ(one_thread, 2);
   for (const char* planner : {"mpnet-tree-nolearn", "mpnet-path-nolearn", "ompl-sst"})
-    EXPECT_TRUE(std::any_of(parts.begin(), parts.end(),
-                            [&](const auto& p) { return p.planner == planner; }))
-        << planner;
+    EXPECT_TRUE(std::any_of(parts.begin(), parts.end(), [&](const auto& p) {
+      return p.planner == planner;
+    })) << planner;
 }
 
 TEST(BenchSuites, UnknownSuiteIsAnError) {

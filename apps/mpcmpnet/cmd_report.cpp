@@ -19,7 +19,7 @@ void register_report(CLI::App& app) {
   auto* c = app.add_subcommand(
       "report",
       "Markdown report from bench results: Tables I and II, path costs, box plots, example plans");
-  static std::string dir, out, images, title, notes;
+  static std::string dir, out, images, title, notes, heldout_dir;
   static bool no_plots = false, no_plans = false;
   c->add_option("RESULTS_DIR", dir,
                 "folder holding bench results folders (at any depth) and optionally suite.json")
@@ -29,6 +29,9 @@ void register_report(CLI::App& app) {
   c->add_option("--title", title, "report title");
   c->add_option("--notes", notes,
                 "markdown file inserted after the setup (hand-written discussion)");
+  c->add_option("--heldout", heldout_dir,
+                "a `bench --suite heldout` results folder: its Held-out section goes first, the "
+                "report of RESULTS_DIR below it");
   c->add_flag("--no-plots", no_plots, "no box plots");
   c->add_flag("--no-plans", no_plans, "no example plans");
   c->callback([] {

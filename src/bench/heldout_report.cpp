@@ -246,7 +246,8 @@ Report build_heldout_report(const ReportInput& input, const ReportOptions& optio
   std::set<std::string> systems;
   for (const auto& l : lines) systems.insert(l.system);
   std::ostringstream md;
-  md << "# " << options.title << "\n\n## Held-out\n\n";
+  if (!options.title.empty()) md << "# " << options.title << "\n\n";
+  md << "## Held-out\n\n";
   md << "Problems no setting was tuned on: the 20 held-out worlds of each system (ids 100–119, "
         "seed 20261219, data/heldout; docs/DATA.md), every problem the expert solved, seeds "
         "1–2. Every planner runs under the same rule: anytime until its best cost is within "

@@ -49,10 +49,10 @@ std::vector<SuitePart> make_suite(const std::string& suite, const std::vector<st
     for (const auto& system : systems)
       for (const auto& planner : suite_planners(suite))
         for (const int threads : {2, 1}) {
-          // The threads comparison: the MPC-MPNet planners also run on one thread each, two
-          // runs at a time; SST and OMPL's planners are single-threaded.
+          // The threads comparison: MP-Tree and MP-Path also run on one thread each, two runs
+          // at a time; SST and OMPL's planners are single-threaded.
           const bool mpnet = planner.starts_with("mpnet");
-          if (!mpnet && threads == 1) continue;
+          if (threads == 1 && planner != "mpnet-tree" && planner != "mpnet-path") continue;
           SuitePart part;
           part.system = system;
           part.planner = planner;

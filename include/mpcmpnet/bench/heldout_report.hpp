@@ -35,7 +35,8 @@ std::vector<HeldoutLine> heldout_lines(const ReportInput& input);
 // Best cost / reference at each of `times` for one run (infinity before its first solution).
 std::vector<double> best_cost_ratio_at(const BenchRow& row, const std::vector<double>& times);
 
-// The section's markdown and its plots (time_to_cost_<system>.svg).
+// The section's markdown and its plots (time_to_cost_<system>.svg); under "# title" unless
+// options.title is empty (the section is then put at the top of another report).
 Report build_heldout_report(const ReportInput& input, const ReportOptions& options);
 
 }  // namespace mpcmpnet::bench

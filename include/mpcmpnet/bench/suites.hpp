@@ -35,9 +35,9 @@ struct SuiteRoots {
 // with 10 s for the learned planners and a 20 s cap for SST (≤ 15 min on 2 cores).
 // "heldout": every problem of the 20 held-out worlds (ids 100–119, data/heldout), seeds 1–2,
 // every planner (the learned ones, their -nolearn ablations, SST, OMPL's SST) under one rule:
-// anytime until ≤ 1.2 × the expert cost or 10 s. The MPC-MPNet planners run twice: on two
-// threads one query at a time (OUT/<system>/<planner>) and on one thread two queries at a time
-// (OUT/<system>/<planner>@1).
+// anytime until ≤ 1.2 × the expert cost or 10 s. The MPC-MPNet planners run on two threads,
+// one query at a time (OUT/<system>/<planner>); MP-Tree and MP-Path also on one thread, two
+// queries at a time (OUT/<system>/<planner>@1).
 std::vector<std::string> suite_names();
 std::vector<std::string> suite_planners(const std::string& suite);
 // Parts for `systems` (in that order) × the suite's planners. Throws Error for an unknown suite.
