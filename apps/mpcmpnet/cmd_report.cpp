@@ -49,8 +49,20 @@ void register_report(CLI::App& app) {
     const bool heldout =
         input.suite.is_object() && input.suite.value("suite", std::string()) == "heldout";
     if (heldout && title.empty()) options.title = "Held-out benchmark";
-    const bench::Report report =
+    bench::Report report =
         heldout ? bench::build_heldout_report(input, options) : bench::build_report(input, options);
+    if (!heldout_dir.empty()) {
+      bench::ReportOptions first = options;
+      first.title.clear();
+      first.notes_markdown.clear();
+      const bench::Report h = bench::build_heldout_report(bench::load_results(heldout_dir), first);
+      // Under the report's title line, before the rest of it.
+      const std::size_t end = report.markdown.find("\n\n");
+      const std::size_t at = end == std::string::npos ? 0 : end + 2;
+      report.markdown.insert(at, h.markdown + "## The paper suite\n\n");
+      report.images.insert(report.images.end(), h.images.begin(), h.images.end());
+      report.warnings.insert(report.warnings.end(), h.warnings.begin(), h.warnings.end());
+    }
     for (const auto& w : report.warnings)
       std::fprintf(stderr, "mpcmpnet report: warning: %s\n", w.c_str());
     bench::write_report(report, out, images);

@@ -122,6 +122,12 @@ expect 0 "wrote" -- "$bin" report "$root/tests/data/results_fixture" --out "$tmp
 grep -q "Table I" "$tmp/report/RESULTS.md" && ok || bad "report: no Table I"
 grep -q "</svg>" "$tmp/report/results/time_acrobot.svg" && ok || bad "report: no box plot SVG"
 expect 2 "no such folder" -- "$bin" report /nonexistent
+# The held-out section on top of another report (the committed held-out results).
+expect 0 "wrote" -- "$bin" report "$root/tests/data/results_fixture" --heldout "$root/results/heldout" --no-plans --out "$tmp/report2/RESULTS.md"
+[ "$(grep -n '^## ' "$tmp/report2/RESULTS.md" | head -1 | cut -d: -f2-)" = "## Held-out" ] && ok || bad "report --heldout: the Held-out section is not first"
+grep -q "Do the networks pay" "$tmp/report2/RESULTS.md" && ok || bad "report --heldout: no ablation sentence"
+grep -q "</svg>" "$tmp/report2/results/time_to_cost_acrobot.svg" && ok || bad "report --heldout: no time-to-cost plot"
+expect 2 "no such folder" -- "$bin" report "$root/tests/data/results_fixture" --heldout /nonexistent --out "$tmp/report3/RESULTS.md"
 
 # Standard suites: a tiny quick suite (SST only, short limit) writes suite.json, per-part folders
 # and plans; flags the suite fixes are refused.
