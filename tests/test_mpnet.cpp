@@ -35,16 +35,11 @@ class TowardsGoalSampler : public LearnedSampler<S> {
   }
 };
 
-// Uniform random states: carries no information about the problem.
+// Uniform random states and no estimate at all: carries no information about the problem.
 template <class S>
-class UselessSampler : public LearnedSampler<S> {
+class UselessSampler : public UninformedSampler<S> {
  public:
   using State = typename S::State;
-  void sample(std::span<const State> x, const State&, std::span<State> out,
-              std::uint64_t seed) override {
-    Rng r(seed);
-    for (std::size_t i = 0; i < x.size(); ++i) out[i] = S::sample_state(r);
-  }
   void score(std::span<const State> x, const State&, std::span<double> out) override {
     for (std::size_t i = 0; i < x.size(); ++i) out[i] = 0;
   }
@@ -128,8 +123,7 @@ TYPED_TEST(MpnetTest, UninformedSamplerPlansAndBoundsTheMetricsRate) {
   auto ts = mpnet_defaults<S>(SteerMode::Tree);
   ts.threads = 2;
   t.max_iterations = 4000;
-  expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, u, t, 1, ts),
-                          "mpnet-tree-nolearn");
+  expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, u, t, 1, ts), "mpnet-tree-nolearn");
   const double rate = metric_rate_bound<S>();
   ASSERT_TRUE(std::isfinite(rate) && rate > 0);
   Rng r(7);

@@ -27,20 +27,6 @@ double folder_limit(const ResultsFolder& f) {
   return t.is_number() ? t.get<double>() : kMissing;
 }
 
-double mean(const std::vector<double>& v) {
-  if (v.empty()) return kMissing;
-  double s = 0;
-  for (double x : v) s += x;
-  return s / static_cast<double>(v.size());
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return kMissing;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 double quantile_sorted(const std::vector<double>& v, double q) {
   if (v.empty()) return kMissing;
   const double pos = q * static_cast<double>(v.size() - 1);
@@ -227,11 +213,12 @@ std::vector<HeldoutLine> heldout_lines(const ReportInput& input) {
       to_cost.push_back(reached ? r.time_to_reference
                                 : (std::isfinite(l.limit_s) ? l.limit_s : r.wall_time));
     }
-    l.mean_first = mean(first);
-    l.first_cost = mean(first_cost);
-    l.mean_to_cost = mean(to_cost);
-    l.median_to_cost = median(to_cost);
-    l.final_cost = mean(final_cost);
+    l.mean_first = describe(first).mean;
+    l.first_cost = describe(first_cost).mean;
+    const Stat t = describe(to_cost);
+    l.mean_to_cost = t.mean;
+    l.median_to_cost = t.median;
+    l.final_cost = describe(final_cost).mean;
     lines.push_back(l);
   }
   std::stable_sort(lines.begin(), lines.end(), [](const HeldoutLine& a, const HeldoutLine& b) {
@@ -256,11 +243,17 @@ Report build_heldout_report(const ReportInput& input, const ReportOptions& optio
         "bound. *No networks* is the same planner with the same settings and the networks "
         "replaced by uninformed stand-ins (docs/PLANNERS.md, \"Ablations\").\n\n";
   if (input.suite.is_object()) {
-    md << "Command(s): `" << input.suite.value("command", std::string("?")) << "`; commit "
-       << input.suite.value("commit", std::string("?")) << "; "
-       << input.suite.value("cpu", std::string("?")) << ", " << input.suite.value("cores", 0)
-       << " cores.\n\n";
+    // suite.json keeps one line per invocation.
+    const auto joined = [&](const char* key, const std::string& sep) {
+      std::string v = input.suite.value(key, std::string("?")), out;
+      for (char ch : v) out += ch == '\n' ? sep : std::string(1, ch);
+      return out;
+    };
+    md << "Commands: `" << joined("command", "`, `") << "`; commits " << joined("commit", ", ")
+       << "; " << input.suite.value("cpu", std::string("?")) << ", "
+       << input.suite.value("cores", 0) << " cores.\n\n";
   }
+
   for (const std::string& system : systems) {
     md << "### " << system << "\n\n";
     const HeldoutLine* sst = find_line(lines, system, "sst");

@@ -41,7 +41,7 @@ double metric_rate_bound() {
 }
 
 template <System S>
-class UninformedSampler final : public LearnedSampler<S> {
+class UninformedSampler : public LearnedSampler<S> {
  public:
   using State = typename S::State;
   void sample(std::span<const State> x, const State&, std::span<State> out,
