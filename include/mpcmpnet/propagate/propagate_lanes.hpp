@@ -26,7 +26,7 @@ concept HasGoalLanes = requires(const simd::f64x4* x, const typename S::State& g
 // touched before the next update, so the step's masks, and every result, are unchanged. A
 // cart-pole edge of 800 steps can reach every obstacle of its world; in 8 steps it reaches one
 // or two. (Cart-pole MP-Tree, 100 validation runs: windows of 4 / 8 / 16 / 32 steps 0.120 /
-// 0.118 / 0.121 / 0.125 s; docs/PLANNERS.md, session 22.)
+// 0.118 / 0.121 / 0.125 s; docs/PLANNERS.md.)
 template <System S>
 requires HasLaneStep<S>
 class LaneObstacles {
