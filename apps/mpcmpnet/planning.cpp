@@ -190,6 +190,19 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
   return m;
 }
 
+// One MPC-MPNet query (Tree or Path by name) with `sampler` standing for the networks.
+template <System S>
+PlanResult solve_mpnet_with(const std::string& name, const PlanQuery& q, LearnedSampler<S>& sampler,
+                            ParamReader& r) {
+  MpnetSettings m = mpnet_settings_from<S>(name, r);
+  if (!q.params.contains("threads") && q.threads > 0) m.threads = q.threads;
+  if (is_tree_planner(name))
+    return solve_mpnet_tree<S>(*q.world, to_state<S>(q.start), to_state<S>(q.goal), sampler,
+                               q.termination, q.seed, m);
+  return solve_mpnet_path<S>(*q.world, to_state<S>(q.start), to_state<S>(q.goal), sampler,
+                             q.termination, q.seed, m);
+}
+
 }  // namespace
 
 std::string resolve_model_path(const std::string& system, const std::string& requested) {
@@ -342,13 +355,7 @@ PlanResult run_planner(const std::string& name, const PlanQuery& q) {
     return visit_system(q.world->system, [&](auto sys) {
       using S = decltype(sys);
       UninformedSampler<S> sampler;
-      MpnetSettings m = mpnet_settings_from<S>(name, r);
-      if (!q.params.contains("threads") && q.threads > 0) m.threads = q.threads;
-      if (is_tree_planner(name))
-        return solve_mpnet_tree<S>(*q.world, to_state<S>(q.start), to_state<S>(q.goal), sampler,
-                                   q.termination, q.seed, m);
-      return solve_mpnet_path<S>(*q.world, to_state<S>(q.start), to_state<S>(q.goal), sampler,
-                                 q.termination, q.seed, m);
+      return solve_mpnet_with<S>(name, q, sampler, r);
     });
   }
 #ifdef MPCMPNET_HAVE_NN
@@ -365,13 +372,7 @@ PlanResult run_planner(const std::string& name, const PlanQuery& q) {
     return visit_system(q.world->system, [&](auto sys) {
       using S = decltype(sys);
       NeuralSampler<S> sampler(models);
-      MpnetSettings m = mpnet_settings_from<S>(name, r);
-      if (!q.params.contains("threads") && q.threads > 0) m.threads = q.threads;
-      if (name == "mpnet-tree")
-        return solve_mpnet_tree<S>(*q.world, to_state<S>(q.start), to_state<S>(q.goal), sampler,
-                                   q.termination, q.seed, m);
-      return solve_mpnet_path<S>(*q.world, to_state<S>(q.start), to_state<S>(q.goal), sampler,
-                                 q.termination, q.seed, m);
+      return solve_mpnet_with<S>(name, q, sampler, r);
     });
   }
 #endif
