@@ -16,7 +16,7 @@ cd "$(dirname "$0")/.."
     state="resumable; see docs/DATA.md"
     if [ "$s" = cartpole ]; then
       made="scripts/generate_data.sh cartpole 700 1"
-      state="grown in session 16 to 418-419 and in session 18 to 548 of 700 training problems per world, stopped early; resumable; see docs/DATA.md"
+      state="grown to 548 of 700 training problems per world, stopped early; resumable; see docs/DATA.md"
     fi
     case "$s" in heldout/*)
       made="scripts/generate_heldout.sh 2 ${s#heldout/}"
@@ -24,7 +24,7 @@ cd "$(dirname "$0")/.."
     esac
     if [ "$s" = quadrotor ]; then
       made="scripts/generate_data.sh quadrotor 300"
-      state="complete: test sets 20 per seen world and 50 per unseen world, 300 training problems per world (session 8)"
+      state="complete: test sets 20 per seen world and 50 per unseen world, 300 training problems per world"
     fi
     echo "- made by: \`$made\` ($state)"
     echo "- records: $(find "$d/records" -name '*.json' | wc -l) files, $(du -sh "$d/records" | cut -f1)"
