@@ -13,6 +13,7 @@ option(MPCMPNET_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
 option(MPCMPNET_CORE_ONLY "Build only the core library and its tests (no libtorch, no OMPL)" OFF)
 option(MPCMPNET_BUILD_TESTS "Build the tests" ON)
 option(MPCMPNET_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(MPCMPNET_FUZZ "Build the libFuzzer targets of fuzz/ (needs clang; use with MPCMPNET_CORE_ONLY)" OFF)
 
 # -ffp-contract=off: no implicit FMA, so the same dynamics code gives bit-identical results in
 # every translation unit (planners, steering and verify replay the same arithmetic).
@@ -26,6 +27,17 @@ if(MPCMPNET_SANITIZE)
   # Without -march=x86-64-v3 the 32-byte lane vectors (core/simd.hpp) are passed in memory; GCC
   # notes the ABI change once per file, moot for inline header code.
   add_compile_options(-Wno-psabi)
+endif()
+
+if(MPCMPNET_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MPCMPNET_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  # Every object is instrumented for coverage and checked by ASan + UBSan; the fuzz targets
+  # link libFuzzer's main (fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(nlohmann_json REQUIRED)
@@ -88,6 +100,9 @@ if(NOT MPCMPNET_CORE_ONLY)
   endif()
 endif()
 
+if(MPCMPNET_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(MPCMPNET_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

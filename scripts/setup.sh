@@ -11,6 +11,7 @@ packages=(
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libtorch-dev libopenblas0-pthread
   librsvg2-bin python3
+  clang
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -30,4 +30,9 @@ if(NOT MPCMPNET_CORE_ONLY)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:mpcmpnet_cli>
                    ${CMAKE_SOURCE_DIR})
   set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 900)
+  # Malformed and hostile input over every subcommand (issue list in the script's comments).
+  add_test(NAME cli_robustness
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_robustness.sh $<TARGET_FILE:mpcmpnet_cli>
+                   ${CMAKE_SOURCE_DIR})
+  set_tests_properties(cli_robustness PROPERTIES TIMEOUT 900)
 endif()

@@ -485,7 +485,7 @@ TEST(Bench, CsvAndJsonRowsAgree) {
 }  // namespace
 }  // namespace mpcmpnet::bench
 
-// ---- standard suites (SPEC §9, §10) --------------------------------------------------------
+// ---- standard suites (docs/BENCHMARKS.md) ---------------------------------------------------
 
 TEST(BenchSuites, PaperSuiteCoversAllTestProblemsWithTheSpecTimeLimits) {
   const auto parts = mpcmpnet::bench::make_suite("paper", {"acrobot", "car", "quadrotor"}, {});

@@ -139,7 +139,8 @@ TEST(Collision, Quadrotor) {
 }
 
 TEST(Collision, QuadrotorBodyFrameMatchesThrustDirection) {
-  // The collision rotation's third column (c0 × c1) is the dynamics' thrust direction (SPEC §11.3).
+  // The collision rotation's third column (c0 × c1) is the dynamics' thrust direction
+  // (docs/SYSTEMS.md, Quadrotor).
   Rng r(8);
   for (int i = 0; i < 200; ++i) {
     const auto x = Quadrotor::sample_state(r);

@@ -1,4 +1,4 @@
-// Training pairs (SPEC §5) on hand-made paths with hand-computed pairs and labels.
+// Training pairs (docs/NETWORKS.md) on hand-made paths with hand-computed pairs and labels.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Problem generation (SPEC §3), the plan format and verify.
+// Problem generation (docs/SYSTEMS.md, Planning problems), the plan format and verify.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -358,7 +358,8 @@ TEST(ResultsReport, UnknownNamesKeptAndOtherReferenceFactorsNamed) {
             std::string::npos);
   EXPECT_NE(r.markdown.find("| my-planner | – | – | – | – | 0.500 ± 0.00 (–) |"),
             std::string::npos);
-  // A factor other than SPEC §9's: a neutral label, the factor listed, the first-solution caution.
+  // A factor other than the paper's (1.2, quadrotor 1.4): a neutral label, the factor listed,
+  // the first-solution caution.
   EXPECT_NE(r.markdown.find("| SST (to reference) | 0/1 = 0 % (–) | – | – | – | – |"),
             std::string::npos)
       << r.markdown;

@@ -1,4 +1,4 @@
-// CEM-MPC steering (SPEC §6), random shooting, batches and the thread pool.
+// CEM-MPC steering (docs/PLANNERS.md), random shooting, batches and the thread pool.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -74,7 +74,7 @@ bool same_edge(const SteerEdge<S>& a, const SteerEdge<S>& b) {
 }
 
 // Success tolerance on the CEM loss for the obstacle-free reachability test, and the settings
-// it uses: the Path parameters of SPEC §6 with converge_r lowered below the tolerance (so CEM
+// it uses: the Path parameters of cem_defaults with converge_r lowered below the tolerance (so CEM
 // does not stop at 0.1) and, for the cart-pole, 4 elites and step size 0.8 (its Tree values):
 // with the table's 2 elites and step size 1 the Gaussian collapses after one iteration and
 // CEM does no better than shooting (measured: 10 vs 12 of 30 within 0.1; 30 vs 9 with these).

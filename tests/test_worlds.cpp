@@ -178,7 +178,12 @@ TEST(Worlds, BadInputIsAClearError) {
   expect_error(Json::parse(R"({"obstacle_width":1,"obstacles":[]})"), "system");
   expect_error(Json::parse(R"({"system":"boat","obstacle_width":1,"obstacles":[]})"),
                "unknown system");
-  expect_error(Json::parse(R"({"system":"car","obstacle_width":-1,"obstacles":[]})"), "positive");
+  expect_error(Json::parse(R"({"system":"car","obstacle_width":-1,"obstacles":[]})"),
+               "\"obstacle_width\": must be in [1e-09, 1e+06] (got -1)");
+  expect_error(Json::parse(R"({"system":"car","obstacle_width":8,"obstacles":[[1e308,0]]})"),
+               "obstacle 0: must be in [-1e+06, 1e+06] (got 1e+308)");
+  expect_error(Json::parse(R"({"system":"car","obstacle_width":8,"obstacles":[],"id":2.5})"),
+               "\"id\": must be a whole number in [0, 1000000] (got 2.5)");
   expect_error(Json::parse(R"({"system":"car","obstacle_width":8,"obstacles":[[1,2,3]]})"),
                "expected 2");
   expect_error(Json::parse(R"({"system":"quadrotor","obstacle_width":1,"obstacles":[[1,2]]})"),

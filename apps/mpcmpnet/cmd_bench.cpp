@@ -104,11 +104,24 @@ bench::BenchOutcome run_spec(const bench::SuiteSpec& spec, const std::string& ou
   return bench::run_bench(suite.config, suite.tasks, fn, opt);
 }
 
+// Runs that ended in an error are not results: the command exits 1 and names the first one
+// (a resume runs them again).
 void print_errors(const std::vector<bench::BenchRow>& rows) {
   int errors = 0;
+  const bench::BenchRow* first = nullptr;
   for (const auto& r : rows)
-    if (!r.error.empty()) ++errors;
-  if (errors) std::printf("%d runs ended in an error (see the error column)\n", errors);
+    if (!r.error.empty()) {
+      if (!first) first = &r;
+      ++errors;
+    }
+  if (!errors) return;
+  const std::string what = first->error.substr(0, first->error.find('\n'));
+  std::fprintf(stderr,
+               "mpcmpnet: error: %d runs ended in an error; first: %s %s world %d problem %d seed "
+               "%llu: %s\n",
+               errors, first->system.c_str(), first->planner.c_str(), first->world, first->problem,
+               static_cast<unsigned long long>(first->seed), what.c_str());
+  exit_code = 1;
 }
 
 std::string first_line_of(const char* command) {
@@ -268,8 +281,8 @@ void register_bench(CLI::App& app) {
       "Benchmark planners over worlds x problems x seeds (resumable; see docs/BENCHMARKS.md)");
   static BenchCli o;
   c->add_option("--suite", o.suite,
-                "a standard suite instead of --worlds/--planners: paper (SPEC 9, all test "
-                "problems) or quick (<= 15 min)");
+                "a standard suite instead of --worlds/--planners: paper (the paper's protocol, "
+                "all test problems) or quick (<= 15 min)");
   c->add_option("--systems", o.systems,
                 "with --suite: comma-separated systems (default: all four)");
   c->add_option("--worlds", o.worlds,
@@ -277,9 +290,10 @@ void register_bench(CLI::App& app) {
       ->delimiter(',');
   c->add_option("--world-ids", o.world_ids, "world ids: list and ranges, e.g. 0-9 or 0,3,5-7")
       ->capture_default_str();
-  c->add_option(
-      "--problems-per-world", o.problems_per_world,
-      "generated problems 0..N-1 per world (problem seed 1); with --dataset: at most N per world");
+  add_number(
+      c, "--problems-per-world", o.problems_per_world,
+      "generated problems 0..N-1 per world (problem seed 1); with --dataset: at most N per world",
+      1, 1e4);
   c->add_option("--dataset", o.datasets,
                 "dataset folder(s) data/<system>: use its --role records (start, goal, expert cost "
                 "= reference)")
@@ -295,25 +309,27 @@ void register_bench(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--seeds", o.seeds, "seeds: N means 1..N; or a list/ranges, e.g. 1,2 or 4-6")
       ->capture_default_str();
-  c->add_option("--time-limit", o.time_limit,
-                "seconds per run (with --suite: overrides every part's limit)")
+  add_number(c, "--time-limit", o.time_limit,
+             "seconds per run (with --suite: overrides every part's limit)", 1e-6, 1e7)
       ->capture_default_str();
   c->add_flag("--anytime", o.anytime,
               "keep improving until the time limit (default: stop at the first solution)");
-  c->add_option(
-      "--reference-factor", o.reference_factor,
-      "record the time to reach <= factor x reference cost (default: 1.2, quadrotor 1.4)");
+  add_number(c, "--reference-factor", o.reference_factor,
+             "record the time to reach <= factor x reference cost (default: 1.2, quadrotor 1.4)", 1,
+             100);
   c->add_flag("--stop-at-reference", o.stop_at_reference,
               "with --anytime: stop a run once it reaches factor x reference cost");
-  c->add_option("--jobs", o.jobs,
-                "concurrent runs (with --suite: mpnet-* parts run one at a time on all cores "
-                "unless --jobs is given)")
+  add_number(c, "--jobs", o.jobs,
+             "concurrent runs (with --suite: mpnet-* parts run one at a time on all cores "
+             "unless --jobs is given)",
+             1, 256)
       ->capture_default_str();
   c->add_option("--out", o.out, "results folder (created; an existing one is resumed)");
   c->add_option("--params", o.params,
                 "planner parameters, PLANNER=JSON, e.g. 'sst={\"goal_bias\":0.05}' (repeatable)");
-  c->add_option("--save-plans", o.save_plans,
-                "write the plans of solved runs on problems with id < N to OUT/plans/ (suites: 1)");
+  add_number(c, "--save-plans", o.save_plans,
+             "write the plans of solved runs on problems with id < N to OUT/plans/ (suites: 1)", 0,
+             1e9);
   c->add_flag("--in-process", o.in_process,
               "run in threads of this process instead of one forked child per run (peak memory is "
               "then approximate)");

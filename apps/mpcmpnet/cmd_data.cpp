@@ -1,7 +1,9 @@
 // mpcmpnet data generate | merge | pack | stats | budget
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <mutex>
 #include <thread>
@@ -39,44 +41,59 @@ void budget_study(const std::string& worlds_dir, const std::string& system, int 
     int world, problem;
     std::vector<double> cost_at;
   };
+  if (!is_known_system(system)) visit_system(system, [](auto) { return 0; });  // names the list
+  // Everything that can fail on bad input is read here, before any worker starts.
+  std::vector<World> worlds;
+  for (int world_id = 0; world_id < std::min(samples, 10); ++world_id) {
+    worlds.push_back(load_world(world_base(worlds_dir, world_id) + ".json"));
+    if (worlds.back().system != system)
+      fail(world_base(worlds_dir, world_id) + ".json",
+           "is a " + worlds.back().system + " world, not " + system);
+  }
   std::vector<Row> rows(samples);
   std::atomic<int> next{0};
   std::mutex m;
+  std::exception_ptr error;  // the first worker's exception, rethrown by the caller
   auto work = [&] {
-    for (int i = next++; i < samples; i = next++) {
-      const int world_id = i % 10;
-      const World w = load_world(world_base(worlds_dir, world_id) + ".json");
-      // Ids 900–999: outside both the test (0–…) and the training (1000+) ranges.
-      const int pid = 900 + i / 10;
-      const Problem p = generate_problems(w, pid + 1, 1)[pid];
-      Termination term;
-      term.time_limit_s = 1e9;
-      term.max_iterations = max_iterations;
-      term.stop_at_first_solution = false;
-      const PlanResult r = visit_system(system, [&](auto s) {
-        using S = decltype(s);
-        typename S::State a, b;
-        for (int k = 0; k < S::kStateDim; ++k) a[k] = p.start[k], b[k] = p.goal[k];
-        return solve_sst<S>(w, a, b, term,
-                            derive_seed(seed, {static_cast<std::uint64_t>(world_id),
-                                               static_cast<std::uint64_t>(pid)}));
-      });
-      Row row{world_id, pid, {}};
-      for (std::int64_t c : checkpoints) {
-        double best = NAN;
-        for (const auto& h : r.cost_history)
-          if (h.iteration < c) best = h.cost;
-        row.cost_at.push_back(best);
+    for (int i = next++; i < samples; i = next++) try {
+        const int world_id = i % 10;
+        const World& w = worlds[world_id];
+        // Ids 900–999: outside both the test (0–…) and the training (1000+) ranges.
+        const int pid = 900 + i / 10;
+        const Problem p = generate_problems(w, pid + 1, 1)[pid];
+        Termination term;
+        term.time_limit_s = 1e9;
+        term.max_iterations = max_iterations;
+        term.stop_at_first_solution = false;
+        const PlanResult r = visit_system(system, [&](auto s) {
+          using S = decltype(s);
+          typename S::State a, b;
+          for (int k = 0; k < S::kStateDim; ++k) a[k] = p.start[k], b[k] = p.goal[k];
+          return solve_sst<S>(w, a, b, term,
+                              derive_seed(seed, {static_cast<std::uint64_t>(world_id),
+                                                 static_cast<std::uint64_t>(pid)}));
+        });
+        Row row{world_id, pid, {}};
+        for (std::int64_t c : checkpoints) {
+          double best = NAN;
+          for (const auto& h : r.cost_history)
+            if (h.iteration < c) best = h.cost;
+          row.cost_at.push_back(best);
+        }
+        std::lock_guard<std::mutex> lock(m);
+        rows[i] = row;
+        std::fprintf(stderr, "  sample %d (world %d, problem %d) done in %.1f s\n", i, world_id,
+                     pid, r.time_s);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(m);
+        if (!error) error = std::current_exception();
+        next = samples;  // the others stop after their current sample
       }
-      std::lock_guard<std::mutex> lock(m);
-      rows[i] = row;
-      std::fprintf(stderr, "  sample %d (world %d, problem %d) done in %.1f s\n", i, world_id, pid,
-                   r.time_s);
-    }
   };
   std::vector<std::thread> pool;
   for (int t = 0; t < std::max(1, threads); ++t) pool.emplace_back(work);
   for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
   std::printf("budget study: %s, %d problems, SST anytime up to %lld iterations\n", system.c_str(),
               samples, static_cast<long long>(max_iterations));
   std::printf("%12s %8s %10s %12s\n", "iterations", "solved", "mean cost", "vs final");
@@ -112,16 +129,17 @@ void register_data(CLI::App& app) {
                   "seen (worlds 0-9) | unseen (10-11) | heldout (100-119, test role only)")
       ->capture_default_str();
   gen->add_option("--role", o.role, "train | test (default: train for seen, test for unseen)");
-  gen->add_option("--problems-per-world", o.problems_per_world, "problems per world")->required();
-  gen->add_option("--first-problem", o.first_problem,
-                  "first problem id (default 0 test, 1000 train)");
+  add_number(gen, "--problems-per-world", o.problems_per_world, "problems per world", 1, 1e4)
+      ->required();
+  add_number(gen, "--first-problem", o.first_problem,
+             "first problem id (default 0 test, 1000 train)", 0, 2e4);
   gen->add_option("--out", o.out_dir, "dataset folder, e.g. data/acrobot")->required();
   gen->add_option("--shard", shard, "k/K: this job's share of the problems");
-  gen->add_option("--threads", o.threads, "worker threads (default: all cores)");
-  gen->add_option("--iterations", o.config.iterations,
-                  "SST iterations per problem (default per system)");
-  gen->add_option("--seed", o.config.seed, "expert seed")->capture_default_str();
-  gen->add_option("--problem-seed", o.config.problem_seed, "problem generation seed")
+  add_number(gen, "--threads", o.threads, "worker threads (default: all cores)", 1, 1024);
+  add_number(gen, "--iterations", o.config.iterations,
+             "SST iterations per problem (default per system)", 1, 1e12);
+  add_number(gen, "--seed", o.config.seed, "expert seed", 0, 9.2e18)->capture_default_str();
+  add_number(gen, "--problem-seed", o.config.problem_seed, "problem generation seed", 0, 9.2e18)
       ->capture_default_str();
   gen->callback([] {
     if (!is_known_system(o.config.system)) visit_system(o.config.system, [](auto) { return 0; });
@@ -159,7 +177,7 @@ void register_data(CLI::App& app) {
   stats->callback([] { std::printf("%s", dataset_stats(stats_dir).c_str()); });
 
   auto* pairs = data->add_subcommand(
-      "pairs", "Training pairs (SPEC §5) from a dataset's training paths, as .npy");
+      "pairs", "Training pairs (docs/NETWORKS.md) from a dataset's training paths, as .npy");
   static std::string pairs_data, pairs_out, pairs_options;
   pairs->add_option("--data", pairs_data, "dataset folder")->required();
   pairs->add_option("--out", pairs_out, "output folder")->required();
@@ -188,11 +206,12 @@ void register_data(CLI::App& app) {
   static std::uint64_t b_seed = 1;
   budget->add_option("--system", b_system, "system")->required();
   budget->add_option("--worlds", b_worlds, "folder with world_XX.json")->required();
-  budget->add_option("--samples", b_samples, "problems (spread over worlds 0-9)")
+  add_number(budget, "--samples", b_samples, "problems (spread over worlds 0-9)", 1, 1000)
       ->capture_default_str();
-  budget->add_option("--iterations", b_iterations, "largest budget")->capture_default_str();
-  budget->add_option("--seed", b_seed, "seed")->capture_default_str();
-  budget->add_option("--threads", b_threads, "threads (default all cores)");
+  add_number(budget, "--iterations", b_iterations, "largest budget", 1, 1e12)
+      ->capture_default_str();
+  add_number(budget, "--seed", b_seed, "seed", 0, 9.2e18)->capture_default_str();
+  add_number(budget, "--threads", b_threads, "threads (default all cores)", 1, 1024);
   budget->callback([] {
     budget_study(b_worlds, b_system, b_samples, b_iterations, b_seed,
                  b_threads > 0 ? b_threads : static_cast<int>(std::thread::hardware_concurrency()));

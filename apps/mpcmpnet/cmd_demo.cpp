@@ -25,12 +25,12 @@ void register_demo(CLI::App& app) {
   static std::uint64_t seed = 1;
   c->add_option("--out", out, "output folder")->capture_default_str();
   c->add_option("--system", system, "system")->capture_default_str();
-  c->add_option("--world-id", world_id, "standard world id (0-11)")->capture_default_str();
-  c->add_option("--problem", problem_id, "problem id")->capture_default_str();
+  add_number(c, "--world-id", world_id, "standard world id (0-11)", 0, 11)->capture_default_str();
+  add_number(c, "--problem", problem_id, "problem id", 0, 1e6)->capture_default_str();
   c->add_option("--planner", planner, "planner (auto: mpnet-tree with the shipped model, else sst)")
       ->capture_default_str();
-  c->add_option("--time-limit", time_limit, "seconds")->capture_default_str();
-  c->add_option("--seed", seed, "seed")->capture_default_str();
+  add_number(c, "--time-limit", time_limit, "seconds", 1e-6, 1e7)->capture_default_str();
+  add_number(c, "--seed", seed, "seed", 0, 9.2e18)->capture_default_str();
   c->callback([] {
     namespace fs = std::filesystem;
     fs::create_directories(out);

@@ -189,12 +189,12 @@ void register_evaluate(CLI::App& app) {
   c->add_option("--data", o.data_dir, "packed dataset folder (data/<system>)")->required();
   c->add_option("--model", o.model_dir, "model folder (default: the shipped models/<system>)");
   c->add_option("--role", o.role, "test or train paths")->capture_default_str();
-  c->add_option("--paths", o.paths, "at most this many paths")->capture_default_str();
+  add_number(c, "--paths", o.paths, "at most this many paths", 1, 1e6)->capture_default_str();
   c->add_option("--mode", o.mode, "CEM settings of mpnet-tree (tree) or mpnet-path (path)")
       ->capture_default_str();
-  c->add_option("--chain-factor", o.chain_factor, "chain length limit per expert segment")
+  add_number(c, "--chain-factor", o.chain_factor, "chain length limit per expert segment", 1, 1000)
       ->capture_default_str();
-  c->add_option("--seed", o.seed, "random seed")->capture_default_str();
+  add_number(c, "--seed", o.seed, "random seed", 0, 9.2e18)->capture_default_str();
   c->add_option("--params", o.params,
                 "the planner's parameters as JSON (as plan --params), e.g. '{\"n_t\":2}'");
   c->callback([] {

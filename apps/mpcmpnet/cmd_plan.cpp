@@ -25,14 +25,15 @@ void register_plan(CLI::App& app) {
   c->add_option("--start", start_text, "start state, comma-separated");
   c->add_option("--goal", goal_text, "goal state, comma-separated");
   c->add_option("--problems", problems_path, "problems .jsonl (instead of --start/--goal)");
-  c->add_option("--id", problem_id, "problem id in --problems");
+  add_number(c, "--id", problem_id, "problem id in --problems", 0, 2147483647);
   c->add_option("--planner", planner, "planner name")->capture_default_str();
-  c->add_option("--time-limit", time_limit, "seconds")->capture_default_str();
-  c->add_option("--max-iterations", max_iterations, "iteration budget (0 = none)");
-  c->add_option("--cost-bound", cost_bound, "with --anytime: stop once cost <= this");
+  add_number(c, "--time-limit", time_limit, "seconds", 1e-6, 1e7)->capture_default_str();
+  add_number(c, "--max-iterations", max_iterations, "iteration budget (0 = none)", 0, 1e15);
+  add_number(c, "--cost-bound", cost_bound, "with --anytime: stop once cost <= this (0 = none)", 0,
+             1e9);
   c->add_flag("--anytime", anytime,
               "keep improving until the time limit (default: first solution)");
-  c->add_option("--seed", seed, "random seed")->capture_default_str();
+  add_number(c, "--seed", seed, "random seed", 0, 9.2e18)->capture_default_str();
   c->add_option("--params", params_text, "planner parameters as JSON, e.g. '{\"goal_bias\":0.05}'");
   c->add_option(
       "--model", model,

@@ -12,15 +12,13 @@ void register_problems(CLI::App& app) {
   auto* problems = app.add_subcommand("problems", "Start/goal problems for a world");
   problems->require_subcommand(1);
   auto* gen = problems->add_subcommand(
-      "generate", "Sample valid, distinct start/goal pairs (SPEC §3) as JSON lines");
+      "generate", "Sample valid, distinct start/goal pairs (docs/SYSTEMS.md) as JSON lines");
   static std::string world_path, out;
   static int count = 10;
   static std::uint64_t seed = kDefaultProblemSeed;
   gen->add_option("--world", world_path, "world JSON")->required();
-  gen->add_option("--count", count, "number of problems")
-      ->required()
-      ->check(CLI::NonNegativeNumber);
-  gen->add_option("--seed", seed, "seed")->capture_default_str();
+  add_number(gen, "--count", count, "number of problems", 0, 1e4)->required();
+  add_number(gen, "--seed", seed, "seed", 0, 9.2e18)->capture_default_str();
   gen->add_option("--out", out, "output .jsonl (default: stdout)");
   gen->callback([] {
     const World w = load_world(world_path);

@@ -4,6 +4,7 @@
 #include "commands.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/viz/render.hpp"
+#include "planning.hpp"
 
 namespace mpcmpnet::cli {
 
@@ -26,6 +27,10 @@ void register_render(CLI::App& app) {
     if (plan && plan->system != world.system)
       fail(world_path,
            "world is for '" + world.system + "' but the plan is for '" + plan->system + "'");
+    if (plan) {  // a plan drawn from an impossible start or to an impossible goal misleads
+      check_query_state(world, plan->start, plan_path + ": start");
+      check_query_state(world, plan->goal, plan_path + ": goal");
+    }
     RenderOptions o;
     o.title = title;
     o.state_panel = !no_state_panel;

@@ -1,4 +1,4 @@
-// mpcmpnet simulate: batch replay of constant controls (SPEC §1), one output line per case.
+// mpcmpnet simulate: batch replay of constant controls (docs/SYSTEMS.md), one output line per case.
 #include <cstdio>
 #include <string>
 
@@ -18,16 +18,12 @@ void simulate_cases(const World& w, const std::vector<Json>& cases, const std::s
     const Json& c = cases[n];
     auto x = array_from_json<S::kStateDim>(require_key(c, "start", where), "start", where);
     auto u = array_from_json<S::kControlDim>(require_key(c, "control", where), "control", where);
-    const Json& steps_json = require_key(c, "steps", where);
-    if (!steps_json.is_number_integer() || steps_json.get<long long>() < 0 ||
-        steps_json.get<long long>() > 100000000LL)
-      fail(where, "\"steps\" must be an integer in [0, 1e8]");
-    const int steps = static_cast<int>(steps_json.get<long long>());
+    const int steps =
+        json_field<int>(require_key(c, "steps", where), where + ": \"steps\"", 0, 1e8);
+    // Another step than the system's is allowed here (to study integration error), within reason.
     double dt = S::kDt;
-    if (auto it = c.find("dt"); it != c.end()) {
-      dt = require_finite_number(*it, "dt", where);
-      if (dt <= 0) fail(where, "\"dt\" must be positive");
-    }
+    if (auto it = c.find("dt"); it != c.end())
+      dt = json_field<double>(*it, where + ": \"dt\"", 1e-9, 1.0);
     nlohmann::ordered_json r;  // keys in the documented order
     const bool start_valid = is_valid<S>(x, w);
     r["start_valid"] = start_valid;

@@ -1,4 +1,4 @@
-// mpcmpnet steer: one CEM-MPC steering problem (SPEC §6) → the executable edge as JSON.
+// mpcmpnet steer: one CEM-MPC steering problem (docs/PLANNERS.md) → the executable edge as JSON.
 #include <cstdio>
 #include <string>
 
@@ -55,9 +55,8 @@ void register_steer(CLI::App& app) {
   cmd->add_option("--world", world_path, "world JSON (names the system)")->required();
   cmd->add_option("--start", start_text, "start state, \"a,b,c,...\"")->required();
   cmd->add_option("--target", target_text, "target state, \"a,b,c,...\"")->required();
-  cmd->add_option("--mode", mode_text, "parameter set of SPEC §6: path or tree")
-      ->capture_default_str();
-  cmd->add_option("--seed", seed, "random seed")->capture_default_str();
+  cmd->add_option("--mode", mode_text, "CEM parameter set: path or tree")->capture_default_str();
+  add_number(cmd, "--seed", seed, "random seed", 0, 9.2e18)->capture_default_str();
   cmd->add_option("--out", out_path, "also write the edge JSON here");
   cmd->callback([] {
     const SteerMode mode = parse_steer_mode(mode_text, "--mode");

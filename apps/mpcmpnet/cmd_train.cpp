@@ -39,19 +39,19 @@ void register_train(CLI::App& app) {
   c->add_option("--system", o.system, "system")->required();
   c->add_option("--data", o.data_dir, "packed dataset folder (data/<system>)")->required();
   c->add_option("--out", o.out_dir, "model folder to write (models/<system>)")->required();
-  c->add_option("--epochs", o.epochs, "epochs")->capture_default_str();
-  c->add_option("--batch", o.batch, "batch size")->capture_default_str();
-  c->add_option("--lr", o.lr, "Adam learning rate")->capture_default_str();
-  c->add_option("--lr-step", o.lr_step_epochs, "lr ×0.9 every this many epochs")
+  add_number(c, "--epochs", o.epochs, "epochs", 0, 1e6)->capture_default_str();
+  add_number(c, "--batch", o.batch, "batch size", 1, 1e6)->capture_default_str();
+  add_number(c, "--lr", o.lr, "Adam learning rate", 1e-12, 10)->capture_default_str();
+  add_number(c, "--lr-step", o.lr_step_epochs, "lr ×0.9 every this many epochs", 1, 1e6)
       ->capture_default_str();
-  c->add_option("--seed", o.seed, "seed (weights, shuffling, dropout, pairs)")
+  add_number(c, "--seed", o.seed, "seed (weights, shuffling, dropout, pairs)", 0, 9.2e18)
       ->capture_default_str();
-  c->add_option("--threads", o.threads, "torch intra-op threads")->capture_default_str();
+  add_number(c, "--threads", o.threads, "torch intra-op threads", 1, 1024)->capture_default_str();
   c->add_option("--arch", arch_text,
                 "architecture overrides: JSON text or file (merged on the defaults)");
   c->add_option("--pairs", pairs_text, "pair options: JSON text or file (docs/NETWORKS.md)");
-  c->add_option("--max-d-steps", o.max_d_steps_per_epoch,
-                "cap on discriminator steps per epoch (0 = all)");
+  add_number(c, "--max-d-steps", o.max_d_steps_per_epoch,
+             "cap on discriminator steps per epoch (0 = all)", 0, 1e9);
   c->add_flag("--fresh", o.fresh, "ignore an existing checkpoint in --out and start over");
   c->add_flag("--quiet", quiet, "no progress bar (one line per epoch)");
   c->callback([] {
@@ -96,8 +96,8 @@ void register_nn_bench(CLI::App& app) {
   c->add_option("--system", system, "system")->required();
   c->add_option("--model", model,
                 "model folder or TorchScript file (default: untrained default architecture)");
-  c->add_option("--threads", threads, "torch threads")->capture_default_str();
-  c->add_option("--reps", reps, "repetitions per batch size")->capture_default_str();
+  add_number(c, "--threads", threads, "torch threads", 1, 1024)->capture_default_str();
+  add_number(c, "--reps", reps, "repetitions per batch size", 1, 1e6)->capture_default_str();
   c->callback([] {
     set_torch_threads(threads);
     NeuralModels m =

@@ -28,9 +28,10 @@ void register_worlds(CLI::App& app) {
   gen->add_option("--family", family,
                   "standard (ids 0-11) | heldout (ids 100-119, for final reporting only)")
       ->capture_default_str();
-  gen->add_option("--seed", seed,
-                  "generator seed (default: " + std::to_string(kDefaultWorldSeed) + " standard, " +
-                      std::to_string(kHeldoutWorldSeed) + " heldout)");
+  add_number(gen, "--seed", seed,
+             "generator seed (default: " + std::to_string(kDefaultWorldSeed) + " standard, " +
+                 std::to_string(kHeldoutWorldSeed) + " heldout)",
+             0, 9.2e18);
   gen->callback([] {
     if (family != "standard" && family != "heldout")
       fail("--family", "must be standard or heldout (got '" + family + "')");

@@ -72,6 +72,20 @@ int main(int argc, char** argv) {
   mpcmpnet::cli::register_all(app);
   for (int i = 0; i < argc; ++i)
     mpcmpnet::cli::command_line += (i ? " " : "") + std::string(i ? argv[i] : "mpcmpnet");
+  if (argc > 1 && argv[1][0] != '-') {
+    // CLI11 would answer "A subcommand is required"; name the word and the known commands.
+    std::string known;
+    bool found = false;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      found = found || sub->get_name() == argv[1];
+      if (!sub->get_group().empty()) known += (known.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!found) {
+      std::fprintf(stderr, "mpcmpnet: error: unknown command '%s' (known: %s)\n", argv[1],
+                   known.c_str());
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

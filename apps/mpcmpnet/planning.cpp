@@ -1,8 +1,10 @@
 #include "planning.hpp"
 
 #include <algorithm>
+#include <type_traits>
 #include <vector>
 
+#include "mpcmpnet/core/checked.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/planners/mpnet.hpp"
 #include "mpcmpnet/planners/sst.hpp"
@@ -33,16 +35,23 @@ class ParamReader {
  public:
   explicit ParamReader(const Json& params) : params_(params) {}
 
+  // Numbers are checked by the shared validation layer (core/checked.hpp): type, whole-ness and
+  // [lo, hi]; counts default to [0, 10^9] and reals to [0, 10^9] unless a key says otherwise.
   template <class T>
-  void read(const char* key, T& field) {
+  void read(const char* key, T& field, double lo = 0, double hi = 1e9) {
     keys_.push_back(key);
     if (!params_.is_object()) return;
     auto it = params_.find(key);
     if (it == params_.end()) return;
-    try {
-      field = it->template get<T>();
-    } catch (const std::exception&) {
-      fail("--params", std::string("\"") + key + "\" has the wrong type");
+    const std::string what = std::string("--params: \"") + key + "\"";
+    if constexpr (std::is_arithmetic_v<T>) {
+      field = json_field<T>(*it, what, lo, hi);
+    } else {
+      try {
+        field = it->template get<T>();
+      } catch (const std::exception&) {
+        fail(what, "has the wrong type (got " + it->dump() + ")");
+      }
     }
   }
 
@@ -66,11 +75,11 @@ class ParamReader {
 template <class Settings>
 Settings sst_like_settings_from(ParamReader& r) {
   Settings s;
-  r.read("min_steps", s.min_steps);
-  r.read("max_steps", s.max_steps);
-  r.read("delta_near", s.delta_near);
-  r.read("delta_drain", s.delta_drain);
-  r.read("goal_bias", s.goal_bias);
+  r.read("min_steps", s.min_steps, 1, 1e6);
+  r.read("max_steps", s.max_steps, 1, 1e6);
+  r.read("delta_near", s.delta_near, 0, 1e6);
+  r.read("delta_drain", s.delta_drain, 0, 1e6);
+  r.read("goal_bias", s.goal_bias, 0, 1);
   return s;
 }
 
@@ -123,47 +132,47 @@ template <System S>
 MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
   MpnetSettings m = mpnet_defaults<S>(is_tree_planner(name) ? SteerMode::Tree : SteerMode::Path);
   if (name == "mpnet-path-nod") m.use_discriminator = false;
-  r.read("delta_near", m.delta_near);
-  r.read("delta_drain", m.delta_drain);
-  r.read("goal_bias", m.goal_bias);
-  r.read("generator_samples", m.generator_samples);
+  r.read("delta_near", m.delta_near, 0, 1e6);
+  r.read("delta_drain", m.delta_drain, 0, 1e6);
+  r.read("goal_bias", m.goal_bias, 0, 1);
+  r.read("generator_samples", m.generator_samples, 1, 1e5);
   r.read("use_discriminator", m.use_discriminator);
   r.read("restart_after", m.restart_after);
-  r.read("batch", m.batch);
+  r.read("batch", m.batch, 1, 1e5);
   r.read("greedy_parents", m.greedy_parents);
   r.read("goal_bias_nearest", m.goal_bias_nearest);
   r.read("stage1_iterations", m.stage1_iterations);
   r.read("stage2_iterations", m.stage2_iterations);
-  r.read("shooting_rollouts", m.shooting_rollouts);
+  r.read("shooting_rollouts", m.shooting_rollouts, 1, 1e5);
   r.read("explore_shrink_every", m.explore_shrink_every);
-  r.read("explore_shrink", m.explore_shrink);
+  r.read("explore_shrink", m.explore_shrink, 1e-9, 1);
   r.read("explore_shrink_stalled", m.explore_shrink_stalled);
-  r.read("explore_batch", m.explore_batch);
+  r.read("explore_batch", m.explore_batch, 1, 1e5);
   r.read("explore_learned_every", m.explore_learned_every);
   r.read("goal_check_steps", m.exploration.goal_check_steps);
-  r.read("explore_goal_bias", m.exploration.goal_bias);
-  r.read("explore_min_steps", m.exploration.min_steps);
-  r.read("explore_max_steps", m.exploration.max_steps);
+  r.read("explore_goal_bias", m.exploration.goal_bias, 0, 1);
+  r.read("explore_min_steps", m.exploration.min_steps, 1, 1e6);
+  r.read("explore_max_steps", m.exploration.max_steps, 1, 1e6);
   r.read("steer_goal_check_steps", m.steer_goal_check_steps);
-  r.read("threads", m.threads);
-  r.read("goal_steer_samples", m.goal_steer_samples);
-  r.read("goal_steer_segments", m.goal_steer_segments);
-  r.read("goal_steer_t_max", m.goal_steer_t_max);
+  r.read("threads", m.threads, 0, 1024);
+  r.read("goal_steer_samples", m.goal_steer_samples, 1, 1e5);
+  r.read("goal_steer_segments", m.goal_steer_segments, 1, 100);
+  r.read("goal_steer_t_max", m.goal_steer_t_max, 1e-9, 1e3);
   r.read("goal_connect_radius", m.goal_connect_radius);
-  r.read("goal_connect_batch", m.goal_connect_batch);
+  r.read("goal_connect_batch", m.goal_connect_batch, 1, 1e5);
   r.read("polish_nodes", m.polish_nodes);
-  r.read("polish_candidates", m.polish_candidates);
+  r.read("polish_candidates", m.polish_candidates, 1, 1e6);
   r.read("improve_ratio", m.improve_ratio);
   r.read("improve_iterations", m.improve_iterations);
-  r.read("n_sample", m.cem.n_sample);
-  r.read("n_elite", m.cem.n_elite);
-  r.read("n_t", m.cem.n_t);
-  r.read("max_it", m.cem.max_it);
+  r.read("n_sample", m.cem.n_sample, 1, 1e5);
+  r.read("n_elite", m.cem.n_elite, 1, 1e5);
+  r.read("n_t", m.cem.n_t, 1, 100);
+  r.read("max_it", m.cem.max_it, 1, 1e4);
   r.read("converge_r", m.cem.converge_r);
-  r.read("t_max", m.cem.t_max);
-  r.read("step_size", m.cem.step_size);
-  r.read("mu_t", m.cem.mu_t);
-  r.read("sigma_t", m.cem.sigma_t);
+  r.read("t_max", m.cem.t_max, 1e-9, 1e3);
+  r.read("step_size", m.cem.step_size, 0, 1);
+  r.read("mu_t", m.cem.mu_t, 0, 1e3);
+  r.read("sigma_t", m.cem.sigma_t, 0, 1e3);
   if (!(m.explore_shrink > 0 && m.explore_shrink <= 1))
     fail("--params",
          "explore_shrink must be in (0, 1] (got " + std::to_string(m.explore_shrink) + ")");

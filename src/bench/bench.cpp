@@ -799,14 +799,26 @@ BenchOutcome run_bench(const Json& config, const std::vector<BenchTask>& tasks, 
   }
   write_file_atomic(cfg_path, cfg.dump(1) + "\n");
 
-  // Resume: what is already done, and a CSV that matches the JSONL exactly.
+  // Resume: what is already done, and a CSV that matches the JSONL exactly. A row that ended in
+  // an error (a model that would not load, a crash) is not a result: it is dropped and run again.
   std::map<std::string, BenchRow> done;
   {
     const std::vector<BenchRow> previous = read_rows(opt.out_dir);
-    std::string csv = csv_header() + "\n";
+    std::string csv = csv_header() + "\n", jsonl;
+    std::size_t dropped = 0;
     for (const auto& r : previous) {
+      if (!r.error.empty()) {
+        ++dropped;
+        continue;
+      }
       csv += to_csv_line(r) + "\n";
+      jsonl += row_to_json(r).dump() + "\n";
       done.emplace(r.key(), r);
+    }
+    if (dropped > 0) {
+      write_file_atomic(rows_jsonl(opt.out_dir), jsonl);
+      std::fprintf(stderr, "mpcmpnet bench: %zu runs of %s ended in an error; running them again\n",
+                   dropped, opt.out_dir.c_str());
     }
     write_file_atomic(rows_csv(opt.out_dir), csv);
   }

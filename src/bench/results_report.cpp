@@ -203,7 +203,7 @@ bool is_anytime_baseline(const std::string& planner) {
   return planner == "sst" || planner == "ompl-sst";
 }
 
-// SPEC §9 (the paper's Table I and II), copied verbatim: seen (unseen), GTX 1080 + i7 ×8.
+// The paper's Table I and II, copied verbatim: seen (unseen), GTX 1080 + i7 ×8.
 struct PaperRow {
   const char* method;
   const char* cells[4];  // acrobot, cart-pole, quadrotor, car
@@ -457,7 +457,9 @@ std::string setup_section(const Data& d) {
         {"jobs", "Jobs (concurrent runs)"}};
     for (const auto& [key, label] : known)
       if (s.contains(key)) o << "- " << label << ": " << one_line(json_text(s[key])) << "\n";
-    for (const auto& [key, value] : s.items()) {
+    for (const auto& item : s.items()) {
+      const std::string& key = item.key();
+      const Json& value = item.value();
       const bool shown =
           std::any_of(known.begin(), known.end(), [&](const auto& k) { return k.first == key; });
       if (shown || key == "command" || key == "commands" || key == "parts" || key == "skipped")
@@ -595,8 +597,7 @@ std::string table_one_section(const Data& d, const std::vector<Method>& methods,
     << " s (first solution, or the \"to ≤ k× expert\" time), seen (unseen):\n\n";
   o << md_table(system_header(d, "method"), within);
 
-  o << "\nTable I as published, paper (" << kPaperHardware
-    << "): mean ± std s, seen (unseen), from SPEC §9:\n\n";
+  o << "\nTable I as published, paper (" << kPaperHardware << "): mean ± std s, seen (unseen):\n\n";
   std::vector<std::vector<std::string>> paper;
   for (const auto& row : kPaperTableI) {
     std::vector<std::string> r = {std::string(row.method) + " — paper"};
@@ -819,7 +820,7 @@ Report build_report(const ReportInput& input, const ReportOptions& options) {
   o << "# " << options.title << "\n\n";
   o << "Made by `mpcmpnet report " << input.dir
     << "` from the bench results folders under it "
-       "(docs/BENCHMARKS.md); the paper's figures are SPEC §9's.\n\n";
+       "(docs/BENCHMARKS.md); the paper's figures are its Tables I and II.\n\n";
   o << setup_section(d) << "\n";
   if (!options.notes_markdown.empty()) {
     o << options.notes_markdown;

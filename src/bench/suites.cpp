@@ -1,4 +1,4 @@
-// Standard benchmark suites (SPEC §9, §10).
+// Standard benchmark suites (docs/BENCHMARKS.md, "Standard suites").
 #include "mpcmpnet/bench/suites.hpp"
 
 #include <filesystem>
@@ -27,8 +27,9 @@ bool is_sst_like(const std::string& planner) {
   return planner == "sst" || planner == "ompl-sst";
 }
 
-// SPEC §10: MP-Path 50 s (car 100 s, quadrotor 500 s), MP-Tree 50 s, SST until the bound
-// (we cap it: 100 s, quadrotor 500 s, so that a run on a problem SST cannot improve ends).
+// The original study's limits: MP-Path 50 s (car 100 s, quadrotor 500 s), MP-Tree 50 s, SST
+// until the bound (we cap it: 100 s, quadrotor 500 s, so that a run on a problem SST cannot
+// improve ends; docs/SYSTEMS.md, "Deliberate differences from the original study").
 double paper_time_limit(const std::string& system, const std::string& planner) {
   if (is_sst_like(planner)) return system == "quadrotor" ? 500 : 100;
   if (planner == "mpnet-tree") return 50;

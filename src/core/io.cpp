@@ -53,13 +53,17 @@ Json read_json_file(const std::string& path) {
   const std::string text = read_text_file(path);
   try {
     return Json::parse(text);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse errors, and numbers too large (out_of_range)
     fail(path, std::string("malformed JSON: ") + e.what());
   }
 }
 
 std::vector<Json> read_jsonl_file(const std::string& path) {
-  std::istringstream in(read_text_file(path));
+  return parse_jsonl(read_text_file(path), path);
+}
+
+std::vector<Json> parse_jsonl(const std::string& text, const std::string& path) {
+  std::istringstream in(text);
   std::vector<Json> out;
   std::string line;
   int number = 0;
@@ -68,7 +72,7 @@ std::vector<Json> read_jsonl_file(const std::string& path) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     try {
       out.push_back(Json::parse(line));
-    } catch (const Json::parse_error& e) {
+    } catch (const Json::exception& e) {
       fail(path + ":" + std::to_string(number), std::string("malformed JSON line: ") + e.what());
     }
   }

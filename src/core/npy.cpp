@@ -1,6 +1,8 @@
 #include "mpcmpnet/core/npy.hpp"
 
+#include <cmath>
 #include <cstring>
+#include <type_traits>
 
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/io.hpp"
@@ -22,11 +24,16 @@ std::size_t product(const std::vector<std::size_t>& shape) {
 }
 
 template <class Out, class In>
-std::vector<Out> convert(const std::vector<char>& bytes) {
-  std::vector<Out> out(bytes.size() / sizeof(In));
+std::vector<Out> convert(const NpyArray& a) {
+  std::vector<Out> out(a.bytes.size() / sizeof(In));
   for (std::size_t i = 0; i < out.size(); ++i) {
     In v;
-    std::memcpy(&v, bytes.data() + i * sizeof(In), sizeof(In));
+    std::memcpy(&v, a.bytes.data() + i * sizeof(In), sizeof(In));
+    if constexpr (std::is_integral_v<Out> && std::is_floating_point_v<In>) {
+      // Read as integers (ids, offsets): only whole values that fit, never a cast of NaN.
+      if (!(v == std::floor(v) && std::fabs(v) < 9.2e18))
+        fail(a.source, "element " + std::to_string(i) + " is not a whole number");
+    }
     out[i] = static_cast<Out>(v);
   }
   return out;
@@ -34,9 +41,9 @@ std::vector<Out> convert(const std::vector<char>& bytes) {
 
 template <class Out>
 std::vector<Out> convert_any(const NpyArray& a) {
-  if (a.dtype == "<f4") return convert<Out, float>(a.bytes);
-  if (a.dtype == "<f8") return convert<Out, double>(a.bytes);
-  return convert<Out, std::int64_t>(a.bytes);
+  if (a.dtype == "<f4") return convert<Out, float>(a);
+  if (a.dtype == "<f8") return convert<Out, double>(a);
+  return convert<Out, std::int64_t>(a);
 }
 
 }  // namespace
@@ -97,7 +104,10 @@ void write_npy(const std::string& path, const std::vector<std::size_t>& shape,
 }
 
 NpyArray read_npy(const std::string& path) {
-  const std::string raw = read_text_file(path);
+  return parse_npy(read_text_file(path), path);
+}
+
+NpyArray parse_npy(const std::string& raw, const std::string& path) {
   if (raw.size() < 10 || raw.compare(0, 6, "\x93NUMPY") != 0) fail(path, "not a .npy file");
   const int major = static_cast<unsigned char>(raw[6]);
   std::size_t header_len, offset;
@@ -137,15 +147,22 @@ NpyArray read_npy(const std::string& path) {
     if (pos >= dims.size()) break;
     std::size_t end = pos;
     while (end < dims.size() && dims[end] >= '0' && dims[end] <= '9') ++end;
-    if (end == pos) fail(path, "malformed .npy shape");
+    if (end == pos || end - pos > 15) fail(path, "malformed .npy shape");
     a.shape.push_back(std::stoull(dims.substr(pos, end - pos)));
     pos = end;
   }
-  const std::size_t nbytes = a.size() * item_size(a.dtype);
+  // The element count must fit in memory before it is multiplied out (no wrap-around).
+  std::size_t count = 1;
+  for (std::size_t d : a.shape) {
+    if (d != 0 && count > (std::size_t{1} << 40) / d) fail(path, ".npy shape is too large");
+    count *= d;
+  }
+  const std::size_t nbytes = count * item_size(a.dtype);
   if (raw.size() - offset - header_len != nbytes)
     fail(path, "truncated or oversized .npy data: expected " + std::to_string(nbytes) +
                    " bytes, found " + std::to_string(raw.size() - offset - header_len));
   a.bytes.assign(raw.begin() + static_cast<std::ptrdiff_t>(offset + header_len), raw.end());
+  a.source = path;
   return a;
 }
 

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <thread>
 
+#include "mpcmpnet/core/checked.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/npy.hpp"
 #include "mpcmpnet/core/progress.hpp"
@@ -250,6 +251,39 @@ GenerateSummary generate_expert_data(const GenerateOptions& o) {
   return summary;
 }
 
+void check_record(const Json& j, std::size_t nx, std::size_t nu, const std::string& where) {
+  // Every field the packer and the statistics read is checked here, so a malformed record
+  // stops them with its file named instead of being skipped or read as zeros.
+  for (const char* k :
+       {"world", "problem", "role", "solved", "states", "controls", "durations", "cost"})
+    require_key(j, k, where);
+  if (!j["role"].is_string() || (j["role"] != "train" && j["role"] != "test"))
+    fail(where, "\"role\" must be \"train\" or \"test\" (got " + j["role"].dump() + ")");
+  json_field<int>(j["world"], where + ": \"world\"", 0, 1e6);
+  json_field<int>(j["problem"], where + ": \"problem\"", 0, 2147483647);
+  const bool solved = json_field<bool>(j["solved"], where + ": \"solved\"", 0, 0);
+  if (auto it = j.find("time_s"); it != j.end())
+    json_field<double>(*it, where + ": \"time_s\"", 0, 1e9);
+  if (auto it = j.find("iterations"); it != j.end())
+    json_field<std::int64_t>(*it, where + ": \"iterations\"", 0, 1e15);
+  if (!j["states"].is_array() || !j["controls"].is_array() || !j["durations"].is_array())
+    fail(where, "\"states\", \"controls\" and \"durations\" must be lists");
+  if (j["states"].size() != j["controls"].size() + 1 ||
+      j["controls"].size() != j["durations"].size())
+    fail(where, "record has inconsistent states/controls/durations lengths");
+  if (solved) {
+    json_field<double>(j["cost"], where + ": \"cost\"", 0, 1e9);
+    require_number_array(require_key(j, "goal", where), "goal", where, nx);
+    for (std::size_t i = 0; i < j["states"].size(); ++i)
+      require_number_array(j["states"][i], "states[" + std::to_string(i) + "]", where, nx);
+    for (std::size_t i = 0; i < j["controls"].size(); ++i) {
+      require_number_array(j["controls"][i], "controls[" + std::to_string(i) + "]", where, nu);
+      json_field<double>(j["durations"][i], where + ": durations[" + std::to_string(i) + "]", 0,
+                         1e6);
+    }
+  }
+}
+
 std::vector<Json> load_records(const std::string& dir) {
   std::vector<std::string> files;
   const fs::path root = fs::path(dir) / "records";
@@ -257,15 +291,18 @@ std::vector<Json> load_records(const std::string& dir) {
   for (const auto& e : fs::recursive_directory_iterator(root))
     if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path().string());
   std::sort(files.begin(), files.end());
+  const std::string config_path = (fs::path(dir) / "config.json").string();
+  const Json config = read_json_file(config_path);
+  const Json& system = require_key(config, "system", config_path);
+  if (!system.is_string() || !is_known_system(system.get<std::string>()))
+    fail(config_path, "\"system\" is not a known system (got " + system.dump() + ")");
+  const auto [nx, nu] = visit_system(system.get<std::string>(), [](auto s) {
+    return std::pair<std::size_t, std::size_t>(decltype(s)::kStateDim, decltype(s)::kControlDim);
+  });
   std::vector<Json> out;
   for (const auto& f : files) {
     Json j = read_json_file(f);
-    for (const char* k :
-         {"world", "problem", "role", "solved", "states", "controls", "durations", "cost"})
-      require_key(j, k, f);
-    if (j["states"].size() != j["controls"].size() + 1 ||
-        j["controls"].size() != j["durations"].size())
-      fail(f, "record has inconsistent states/controls/durations lengths");
+    check_record(j, nx, nu, f);
     out.push_back(std::move(j));
   }
   return out;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "mpcmpnet/core/checked.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/npy.hpp"
 #include "mpcmpnet/core/rng.hpp"
@@ -65,6 +66,13 @@ ExpertDataset load_expert_dataset(const std::string& dir) {
     fail(manifest_path, std::string("bad manifest: ") + e.what());
   }
   if (!is_known_system(d.system)) fail(manifest_path, "unknown system '" + d.system + "'");
+  const auto [sys_nx, sys_nu] = visit_system(d.system, [](auto s) {
+    return std::pair<int, int>(decltype(s)::kStateDim, decltype(s)::kControlDim);
+  });
+  if (d.state_dim != sys_nx || d.control_dim != sys_nu)
+    fail(manifest_path, "state_dim " + std::to_string(d.state_dim) + " and control_dim " +
+                            std::to_string(d.control_dim) + " are not " + d.system + "'s (" +
+                            std::to_string(sys_nx) + ", " + std::to_string(sys_nu) + ")");
   const int nx = d.state_dim, nu = d.control_dim;
   const std::string adir = (fs::path(dir) / "arrays").string();
   const NpyArray states = read_array(dir, "states"), controls = read_array(dir, "controls"),
@@ -84,7 +92,17 @@ ExpertDataset load_expert_dataset(const std::string& dir) {
   const std::size_t ns = S.size() / nx;
   if (O.empty() || O[0] != 0 || static_cast<std::size_t>(O.back()) != ns)
     bad("path_offsets do not cover states");
-  if (D.size() != ns - np || U.size() / nu != ns - np) bad("segments != states - paths");
+  if (ns < np || D.size() != ns - np || U.size() / nu != ns - np) bad("segments != states - paths");
+  // Every index is checked before any is used: a forged offset must not read past an array.
+  for (std::size_t p = 0; p < np; ++p) {
+    if (O[p + 1] - O[p] < 1 || O[p + 1] > static_cast<std::int64_t>(ns))
+      bad("path_offsets[" + std::to_string(p + 1) + "] = " + std::to_string(O[p + 1]) +
+          " is not in (" + std::to_string(O[p]) + ", " + std::to_string(ns) + "]");
+    if (W[p] < 0 || W[p] > 1000000 || P[p] < 0 || P[p] > 2147483647)
+      bad("path " + std::to_string(p) + " has world " + std::to_string(W[p]) + " and problem " +
+          std::to_string(P[p]) + " (out of range)");
+    if (R[p] != 0 && R[p] != 1) bad("path_role[" + std::to_string(p) + "] is not 0 or 1");
+  }
   for (std::size_t p = 0; p < np; ++p) {
     ExpertPath e;
     e.world = static_cast<int>(W[p]);
@@ -150,32 +168,29 @@ PairOptions PairOptions::from_json(const Json& j, const std::string& where) {
   if (!j.is_object()) fail(where, "pair options must be a JSON object");
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string& k = it.key();
-    try {
-      if (k == "generator_interval")
-        o.generator_interval = it->get<double>();
-      else if (k == "discriminator_interval")
-        o.discriminator_interval = it->get<double>();
-      else if (k == "goals_per_state")
-        o.goals_per_state = it->get<int>();
-      else if (k == "generator_goals_per_state")
-        o.generator_goals_per_state = it->get<int>();
-      else if (k == "collision_samples_per_path")
-        o.collision_samples_per_path = it->get<int>();
-      else if (k == "unreachable_samples_per_path")
-        o.unreachable_samples_per_path = it->get<int>();
-      else if (k == "penalty_time")
-        o.penalty_time = it->get<double>();
-      else if (k == "far_distance")
-        o.far_distance = it->get<double>();
-      else if (k == "val_fraction")
-        o.val_fraction = it->get<double>();
-      else if (k == "seed")
-        o.seed = it->get<std::uint64_t>();
-      else
-        fail(where, "unknown pair option '" + k + "'");
-    } catch (const nlohmann::json::exception& e) {
-      fail(where, "pair option '" + k + "': " + e.what());
-    }
+    const std::string what = where + ": pair option \"" + k + "\"";
+    if (k == "generator_interval")
+      o.generator_interval = json_field<double>(*it, what, 0, 1e4);
+    else if (k == "discriminator_interval")
+      o.discriminator_interval = json_field<double>(*it, what, 1e-9, 1e4);
+    else if (k == "goals_per_state")
+      o.goals_per_state = json_field<int>(*it, what, 0, 1e4);
+    else if (k == "generator_goals_per_state")
+      o.generator_goals_per_state = json_field<int>(*it, what, 0, 1e4);
+    else if (k == "collision_samples_per_path")
+      o.collision_samples_per_path = json_field<int>(*it, what, 0, 1e4);
+    else if (k == "unreachable_samples_per_path")
+      o.unreachable_samples_per_path = json_field<int>(*it, what, 0, 1e4);
+    else if (k == "penalty_time")
+      o.penalty_time = json_field<double>(*it, what, 1e-9, 1e6);
+    else if (k == "far_distance")
+      o.far_distance = json_field<double>(*it, what, 1e-9, 1e6);
+    else if (k == "val_fraction")
+      o.val_fraction = json_field<double>(*it, what, 0, 0.99);
+    else if (k == "seed")
+      o.seed = json_field<std::uint64_t>(*it, what, 0, 9.2e18);
+    else
+      fail(where, "unknown pair option '" + k + "'");
   }
   return o;
 }

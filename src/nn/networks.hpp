@@ -1,5 +1,5 @@
 #pragma once
-// Private to src/nn: the libtorch modules (SPEC §8). Architectures come from JSON
+// Private to src/nn: the libtorch modules (docs/NETWORKS.md). Architectures come from JSON
 // (default_architecture in models.cpp); every module can also emit TorchScript source for the
 // same computation (export to a torch::jit module made in C++).
 #include <torch/torch.h>

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "mpcmpnet/core/checked.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/systems/registry.hpp"
 
@@ -83,13 +84,20 @@ Plan plan_from_json(const Json& j, const std::string& where) {
 
   p.start = require_number_array(require_key(j, "start", where), "start", where, nx);
   p.goal = require_number_array(require_key(j, "goal", where), "goal", where, nx);
-  p.goal_radius = radius_default;
-  if (auto it = j.find("goal_radius"); it != j.end())
-    p.goal_radius = require_finite_number(*it, "goal_radius", where);
-  if (p.goal_radius <= 0) fail(where, "goal_radius must be positive");
-  p.dt = dt_default;
-  if (auto it = j.find("dt"); it != j.end()) p.dt = require_finite_number(*it, "dt", where);
-  if (p.dt <= 0) fail(where, "dt must be positive");
+  // The system decides its integration step and goal region: a plan may restate them (every
+  // plan mpcmpnet writes does) but never change them, or a forged dt or radius would verify.
+  const auto system_value = [&](const char* key, double value) {
+    if (auto it = j.find(key); it != j.end()) {
+      const double stated = require_finite_number(*it, key, where);
+      if (std::fabs(stated - value) > 1e-12 * std::max(1.0, std::fabs(value)))
+        fail(where, std::string("\"") + key + "\" is " + format_number(stated) + " but " +
+                        p.system + "'s is " + format_number(value) +
+                        " (a plan cannot change its system's " + key + ")");
+    }
+    return value;
+  };
+  p.goal_radius = system_value("goal_radius", radius_default);
+  p.dt = system_value("dt", dt_default);
   if (auto it = j.find("solved"); it != j.end() && it->is_boolean()) p.solved = it->get<bool>();
   if (auto it = j.find("cost"); it != j.end()) p.cost = require_finite_number(*it, "cost", where);
 
@@ -101,6 +109,19 @@ Plan plan_from_json(const Json& j, const std::string& where) {
     s.control = require_number_array(require_key(segs[k], "control", w), "control", w, nu);
     s.duration = require_finite_number(require_key(segs[k], "duration", w), "duration", w);
     if (s.duration < 0) fail(w, "duration must be non-negative");
+    if (s.duration > kMaxPlanSegmentSteps * p.dt)
+      fail(w, "duration " + format_number(s.duration) + " s is more than " +
+                  std::to_string(kMaxPlanSegmentSteps) + " integration steps");
+    if (auto it = segs[k].find("steps"); it != segs[k].end()) {
+      const double steps = require_finite_number(*it, "steps", w);
+      if (steps < 0 || steps != std::floor(steps))
+        fail(w, "\"steps\" must be a non-negative whole number, not " + format_number(steps));
+      if (steps != static_cast<double>(std::llround(s.duration / p.dt)))
+        fail(w, "\"steps\" is " + format_number(steps) + " but duration " +
+                    format_number(s.duration) + " s is " +
+                    std::to_string(std::llround(s.duration / p.dt)) + " steps of " +
+                    format_number(p.dt) + " s");
+    }
     s.state = require_number_array(require_key(segs[k], "state", w), "state", w, nx);
     p.segments.push_back(std::move(s));
   }

@@ -26,6 +26,9 @@ VerifyResult verify_for(const Plan& p) {
   for (int i = 0; i < S::kStateDim; ++i) x[i] = p.start[i];
   State goal;
   for (int i = 0; i < S::kStateDim; ++i) goal[i] = p.goal[i];
+  // The system's own step and goal region decide, whatever the plan states.
+  constexpr double dt = S::kDt;
+  constexpr double goal_radius = S::kGoalRadius;
   if (!is_valid<S>(x, w)) {
     r.message = "start is " + describe_invalid<S>(x, w);
     return r;
@@ -47,17 +50,22 @@ VerifyResult verify_for(const Plan& p) {
         return r;
       }
     }
-    const double exact = seg.duration / p.dt;
+    const double exact = seg.duration / dt;
     const long long steps = std::llround(exact);
     if (std::fabs(exact - static_cast<double>(steps)) > 1e-6) {
       r.message = at + "duration " + std::to_string(seg.duration) +
-                  " is not a whole number of integration steps of " + std::to_string(p.dt);
+                  " is not a whole number of integration steps of " + std::to_string(dt);
       return r;
     }
-    const int done = propagate<S>(x, u, static_cast<int>(steps), w, p.dt);
+    if (steps > kMaxPlanSegmentSteps) {
+      r.message = at + std::to_string(steps) + " integration steps is more than " +
+                  std::to_string(kMaxPlanSegmentSteps);
+      return r;
+    }
+    const int done = propagate<S>(x, u, static_cast<int>(steps), w, dt);
     if (done < steps) {
       State bad = x;
-      euler_step<S>(bad, u, p.dt);
+      euler_step<S>(bad, u, dt);
       r.message = at + "step " + std::to_string(done + 1) + " of " + std::to_string(steps) +
                   " is " + describe_invalid<S>(bad, w);
       return r;
@@ -71,13 +79,13 @@ VerifyResult verify_for(const Plan& p) {
                   format_vector(x.data(), S::kStateDim);
       return r;
     }
-    cost += static_cast<double>(steps) * p.dt;
+    cost += static_cast<double>(steps) * dt;
   }
   r.replay_cost = cost;
   r.final_distance = S::distance(x, goal);
-  if (!(r.final_distance <= p.goal_radius + 1e-9)) {
+  if (!(r.final_distance <= goal_radius + 1e-9)) {
     r.message = "end state is " + std::to_string(r.final_distance) + " from the goal (radius " +
-                std::to_string(p.goal_radius) + ")";
+                std::to_string(goal_radius) + ")";
     return r;
   }
   if (std::fabs(cost - p.cost) > 1e-6 * std::max(1.0, cost)) {
@@ -88,7 +96,7 @@ VerifyResult verify_for(const Plan& p) {
   r.valid = true;
   r.message = "ok: " + std::to_string(p.segments.size()) + " segments, cost " +
               std::to_string(cost) + " s, end " + std::to_string(r.final_distance) +
-              " from the goal (radius " + std::to_string(p.goal_radius) + ")";
+              " from the goal (radius " + std::to_string(goal_radius) + ")";
   return r;
 }
 

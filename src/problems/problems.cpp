@@ -1,7 +1,9 @@
 #include "mpcmpnet/problems/problems.hpp"
 
 #include <cmath>
+#include <set>
 
+#include "mpcmpnet/core/checked.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/systems/registry.hpp"
@@ -10,8 +12,8 @@ namespace mpcmpnet {
 
 namespace {
 
-// One candidate (start, goal) drawn by the system's rule of SPEC §3; constraints that only
-// involve the pair itself are checked here, validity in the caller.
+// One candidate (start, goal) drawn by the system's rule (docs/SYSTEMS.md, Planning problems);
+// constraints that only involve the pair itself are checked here, validity in the caller.
 template <System S>
 bool sample_candidate(Rng& r, typename S::State& start, typename S::State& goal) {
   if constexpr (std::is_same_v<S, Acrobot>) {
@@ -88,17 +90,23 @@ Json problem_to_json(const Problem& p, const World& w) {
 }
 
 std::vector<Problem> load_problems(const std::string& path, const std::string& system) {
+  return problems_from_jsonl(read_text_file(path), path, system);
+}
+
+std::vector<Problem> problems_from_jsonl(const std::string& text, const std::string& path,
+                                         const std::string& system) {
   const std::size_t n =
       static_cast<std::size_t>(visit_system(system, [](auto s) { return decltype(s)::kStateDim; }));
   std::vector<Problem> out;
+  std::set<int> ids;
   int line = 0;
-  for (const Json& j : read_jsonl_file(path)) {
+  for (const Json& j : parse_jsonl(text, path)) {
     ++line;
     const std::string where = path + ":" + std::to_string(line);
     Problem p;
-    const Json& id = require_key(j, "id", where);
-    if (!id.is_number_integer()) fail(where, "\"id\" must be an integer");
-    p.id = id.get<int>();
+    p.id = json_field<int>(require_key(j, "id", where), where + ": \"id\"", 0, 2147483647);
+    if (!ids.insert(p.id).second)
+      fail(where, "problem id " + std::to_string(p.id) + " appears twice in the file");
     if (auto it = j.find("system");
         it != j.end() && it->is_string() && it->get<std::string>() != system)
       fail(where,

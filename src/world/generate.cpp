@@ -21,8 +21,8 @@ bool near_any(const std::vector<Center>& cs, const Center& c, double min_dist) {
 
 constexpr int kMaxTries = 100000;
 
-// Acrobot: one obstacle per quadrant on the annulus of radius 24–30 (SPEC §2). One addition,
-// documented in docs/FORMATS.md: an obstacle may not touch the hanging pendulum (x = 0,
+// Acrobot: one obstacle per quadrant on the annulus of radius 24–30 (docs/SYSTEMS.md, Worlds).
+// One addition of ours (docs/FORMATS.md): an obstacle may not touch the hanging pendulum (x = 0,
 // y ∈ [−40, 0]), since every acrobot problem starts there.
 std::vector<Center> acrobot_obstacles(Rng& r) {
   const double signs[4][2] = {{1, 1}, {-1, 1}, {1, -1}, {-1, -1}};

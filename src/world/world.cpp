@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "mpcmpnet/core/checked.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/systems/registry.hpp"
 
@@ -59,9 +60,10 @@ World world_from_json(const Json& j, const std::string& where) {
   if (!is_known_system(system))
     fail(where,
          "unknown system '" + system + "' (expected one of: acrobot, cartpole, car, quadrotor)");
-  const double width =
-      require_finite_number(require_key(j, "obstacle_width", where), "\"obstacle_width\"", where);
-  if (width <= 0) fail(where, "\"obstacle_width\" must be positive");
+  // Worlds span tens of units; far larger numbers are a corrupt file, not a world.
+  constexpr double kMaxCoordinate = 1e6;
+  const double width = json_field<double>(require_key(j, "obstacle_width", where),
+                                          where + ": \"obstacle_width\"", 1e-9, kMaxCoordinate);
   const Json& obs = require_key(j, "obstacles", where);
   if (!obs.is_array()) fail(where, "\"obstacles\" must be a list of centres");
   World w;
@@ -72,10 +74,13 @@ World world_from_json(const Json& j, const std::string& where) {
     const auto v = require_number_array(obs[i], "obstacle " + std::to_string(i), where,
                                         static_cast<std::size_t>(w.dim));
     std::array<double, 3> c{0, 0, 0};
-    for (int k = 0; k < w.dim; ++k) c[k] = v[k];
+    for (int k = 0; k < w.dim; ++k)
+      c[k] = check_real(v[k], where + ": obstacle " + std::to_string(i), -kMaxCoordinate,
+                        kMaxCoordinate);
     w.centers.push_back(c);
   }
-  if (auto it = j.find("id"); it != j.end() && it->is_number_integer()) w.id = it->get<int>();
+  if (auto it = j.find("id"); it != j.end())
+    w.id = json_field<int>(*it, where + ": \"id\"", 0, 1e6);
   if (auto it = j.find("split"); it != j.end() && it->is_string()) w.split = it->get<std::string>();
   if (auto it = j.find("generator"); it != j.end() && it->is_string())
     w.generator = it->get<std::string>();

@@ -65,7 +65,8 @@ expect 0 "solved" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "
 expect 0 "valid: ok" -- "$bin" verify --plan "$tmp/plan.json"
 expect 0 "solved" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner ompl-sst --time-limit 30 --seed 1 --out "$tmp/plan_ompl.json"
 expect 0 "valid: ok" -- "$bin" verify --plan "$tmp/plan_ompl.json"
-sed 's/"duration": \([0-9.]*\)/"duration": 1\1/' "$tmp/plan.json" >"$tmp/tampered.json"
+# Ten more steps of the first control (duration and steps agree): the replay no longer matches.
+python3 -c 'import json,sys; p=json.load(open(sys.argv[1])); s=p["segments"][0]; s["duration"]+=10*p["dt"]; s["steps"]+=10; p["cost"]+=10*p["dt"]; json.dump(p,open(sys.argv[2],"w"))' "$tmp/plan.json" "$tmp/tampered.json"
 expect 1 "invalid:" -- "$bin" verify --plan "$tmp/tampered.json"
 echo '{"system": "acrobot"' >"$tmp/broken_plan.json"
 expect 2 "malformed JSON" -- "$bin" verify --plan "$tmp/broken_plan.json"
@@ -77,21 +78,21 @@ expect 2 "time-limit" -- "$bin" plan --world "$W/acrobot/world_00.json" --start 
 expect 2 "is not a number" -- "$bin" plan --world "$W/acrobot/world_00.json" --start 0,0,x,0 --goal 1,1,0,0
 expect 2 "has 3 entries" -- "$bin" plan --world "$W/acrobot/world_00.json" --start 0,0,0 --goal 1,1,0,0
 expect 2 '"goal_bais" is not a parameter of sst' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner sst --params '{"goal_bais":0.05}'
-expect 2 '"prune_displaced" has the wrong type' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner sst --params '{"prune_displaced":3}'
+expect 2 '"prune_displaced": must be true or false' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner sst --params '{"prune_displaced":3}'
 expect 0 "solved" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner sst --params '{"prune_displaced":false}' --time-limit 20 --seed 1 --out "$tmp/plan_keep.json"
 expect 0 "valid: ok" -- "$bin" verify --plan "$tmp/plan_keep.json"
 
 # Learned planners: a missing or mismatched model is a clear error.
 expect 2 "does not exist" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --model "$tmp/no_model"
-expect 2 "explore_shrink must be in (0, 1]" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"explore_shrink":1.5}'
-expect 2 "explore_shrink_stalled must be at least 0" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"explore_shrink_stalled":-1}'
-expect 2 "explore_learned_every must be at least 0" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"explore_learned_every":-1}'
-expect 2 "explore_goal_bias must be in" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --params '{"explore_goal_bias":1.5}'
+expect 2 '"explore_shrink": must be in \[1e-09, 1\] (got 1.5)' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"explore_shrink":1.5}'
+expect 2 '"explore_shrink_stalled": must be a whole number in \[0, 1000000000\] (got -1)' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"explore_shrink_stalled":-1}'
+expect 2 '"explore_learned_every": must be a whole number in' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"explore_learned_every":-1}'
+expect 2 '"explore_goal_bias": must be in \[0, 1\]' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --params '{"explore_goal_bias":1.5}'
 expect 2 "explore_min_steps and explore_max_steps need 1 <= min <= max (got 500, 80)" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"explore_min_steps":500}'
-expect 2 "explore_min_steps and explore_max_steps need 1 <= min <= max (got 0," -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --params '{"explore_min_steps":0}'
-expect 2 "goal_connect_radius must be at least 0" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"goal_connect_radius":-1}'
-expect 2 "polish_nodes must be at least 0" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --params '{"polish_nodes":-3}'
-expect 2 "improve_ratio must be at least 0" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"improve_ratio":-1}'
+expect 2 '"explore_min_steps": must be a whole number in \[1, 1000000\] (got 0)' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --params '{"explore_min_steps":0}'
+expect 2 '"goal_connect_radius": must be in \[0, 1e+09\]' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"goal_connect_radius":-1}'
+expect 2 '"polish_nodes": must be a whole number in \[0, 1000000000\] (got -3)' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --params '{"polish_nodes":-3}'
+expect 2 '"improve_ratio": must be in \[0, 1e+09\] (got -1)' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"improve_ratio":-1}'
 # One parser for --params (plan, bench's PLANNER=JSON, evaluate): malformed JSON or a non-object
 # is one line, naming bench's planner.
 expect 2 "malformed JSON" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner sst --params '{"goal_bias":'

@@ -102,7 +102,7 @@ std::string tiny_dataset(int n) {
 }  // namespace
 
 TEST(Networks, DefaultArchitecturesBuildWithSpecShapes) {
-  // SPEC §8: encoder flatten sizes 343 (car/cart-pole), 256 (acrobot), 4608 (quadrotor).
+  // docs/NETWORKS.md: encoder flatten sizes 343 (car/cart-pole), 256 (acrobot), 4608 (quadrotor).
   for (const char* s : kSystemNames) {
     const nnimpl::SystemInfo si = nnimpl::system_info(s);
     nnimpl::Net net = nnimpl::make_net(si, default_architecture(s));

@@ -1,5 +1,5 @@
 #pragma once
-// The benchmark harness behind `mpcmpnet bench` (SPEC §9, docs/BENCHMARKS.md): worlds ×
+// The benchmark harness behind `mpcmpnet bench` (docs/BENCHMARKS.md): worlds ×
 // problems × planners × seeds, one row per run, appended (and fsync'ed) to DIR/rows.csv and
 // DIR/rows.jsonl as each run ends, so an interrupted bench resumes where it stopped; a summary
 // table and an OMPL benchmark log (Planner Arena) are regenerated from the rows at the end.
@@ -101,7 +101,7 @@ struct SuiteSpec {
   std::vector<std::uint64_t> seeds;
   double time_limit_s = 10;
   bool anytime = false;
-  double reference_factor = 0;         // 0 = SPEC §9: 1.2 (quadrotor 1.4)
+  double reference_factor = 0;         // 0 = the paper's: 1.2 (quadrotor 1.4)
   bool stop_at_reference = false;      // anytime runs stop once the reference is reached
   std::map<std::string, Json> params;  // planner → parameters
 };

@@ -1,6 +1,6 @@
 #pragma once
 // `mpcmpnet report`: benchmark results folders → a markdown report in the paper's layout
-// (SPEC §9: Table I planning times, Table II discriminator ablation, path costs), with SVG box
+// (Table I planning times, Table II discriminator ablation, path costs), with SVG box
 // plots and example plans (docs/BENCHMARKS.md, "Reports").
 //
 // Input: a directory holding, at any depth, bench results folders (rows.jsonl + config.json,

@@ -1,5 +1,5 @@
 #pragma once
-// The standard benchmark suites behind `mpcmpnet bench --suite NAME` (SPEC §9, §10;
+// The standard benchmark suites behind `mpcmpnet bench --suite NAME` (docs/BENCHMARKS.md;
 // docs/RESULTS.md). A suite is a list of parts, one per (system, planner), because planners are
 // measured under different conditions: the MPC-MPNet planners stop at their first solution; SST
 // and OMPL's SST run anytime until they reach factor × the expert cost (the paper's SST time)
@@ -28,7 +28,7 @@ struct SuiteRoots {
   std::string heldout = "data/heldout";
 };
 
-// "paper": every test problem of the 10 seen and 2 unseen worlds; SPEC §10's time limits
+// "paper": every test problem of the 10 seen and 2 unseen worlds; the original study's time limits
 // (MP-Path 50 s, car 100 s, quadrotor 500 s; MP-Tree 50 s; SST anytime until ≤ 1.2× (quadrotor
 // 1.4×) the expert cost, capped at 100 s, quadrotor 500 s).
 // "quick": the same shape on the first test problem of seen worlds 0–3 and unseen worlds 10–11,

@@ -15,6 +15,8 @@ void write_file_atomic(const std::string& path, const std::string& contents);
 Json read_json_file(const std::string& path);
 // One JSON value per non-empty line; errors name the file and line.
 std::vector<Json> read_jsonl_file(const std::string& path);
+// The same from text; `path` names it in errors.
+std::vector<Json> parse_jsonl(const std::string& text, const std::string& path);
 std::string dump_jsonl(const std::vector<Json>& lines);
 
 // Typed accessors that fail with "<where>: <key> …" instead of throwing nlohmann's messages.

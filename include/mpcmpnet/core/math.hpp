@@ -9,8 +9,9 @@ namespace mpcmpnet {
 
 inline constexpr double kPi = std::numbers::pi;
 
-// SPEC: "if θ < −π add 2π, else if θ > π subtract 2π" — a single correction, exactly as the
-// dynamics are specified (one Euler step never moves an angle by more than 2π).
+// "If θ < −π add 2π, else if θ > π subtract 2π" — a single correction, exactly as the
+// dynamics are specified (docs/SYSTEMS.md, Conventions; one Euler step never moves an angle by
+// more than 2π).
 inline double wrap_angle_once(double a) {
   if (a < -kPi) return a + 2 * kPi;
   if (a > kPi) return a - 2 * kPi;

@@ -11,6 +11,7 @@ struct NpyArray {
   std::string dtype;  // "<f4", "<f8", "<i8"
   std::vector<std::size_t> shape;
   std::vector<char> bytes;  // raw little-endian data, C order
+  std::string source;       // the file it was read from (named in conversion errors)
 
   std::size_t size() const;
   std::vector<float> as_float() const;
@@ -27,5 +28,7 @@ void write_npy(const std::string& path, const std::vector<std::size_t>& shape,
 void write_npy(const std::string& path, const std::vector<std::size_t>& shape,
                const std::vector<std::int64_t>& data);
 NpyArray read_npy(const std::string& path);
+// The same from the file's bytes; `path` names it in errors.
+NpyArray parse_npy(const std::string& raw, const std::string& path);
 
 }  // namespace mpcmpnet

@@ -1,8 +1,9 @@
 #pragma once
-// Expert demonstrations (SPEC §3–§5): SST runs on every (world, problem) and its best solution
-// within an iteration budget is stored, one JSON record per problem, written atomically. The
-// record for (world, problem) depends only on the seed and the configuration, never on order,
-// shard or thread count, so a killed run resumes where it stopped and shards merge exactly.
+// Expert demonstrations (docs/SYSTEMS.md, "SST defaults and the expert"; docs/DATA.md): SST
+// runs on every (world, problem) and its best solution within an iteration budget is stored,
+// one JSON record per problem, written atomically. The record for (world, problem) depends only
+// on the seed and the configuration, never on order, shard or thread count, so a killed run
+// resumes where it stopped and shards merge exactly.
 // `pack_dataset` turns the records into NumPy arrays + manifest.json (docs/FORMATS.md).
 #include <cstdint>
 #include <functional>
@@ -24,7 +25,7 @@ struct ExpertConfig {
   std::int64_t iterations = 0;     // SST budget per problem (0 = the system's default)
   std::uint64_t seed = 1;          // SST seeds derive from (seed, world, problem)
   std::uint64_t problem_seed = 1;  // problem generation seed
-  SstSettings sst;                 // defaults per SPEC §4
+  SstSettings sst;                 // the system's SST defaults (docs/SYSTEMS.md)
   Json to_json() const;
   static ExpertConfig from_json(const Json& j, const std::string& where);
 };
@@ -63,6 +64,9 @@ GenerateSummary generate_expert_data(const GenerateOptions& o);
 std::string record_path(const std::string& dir, const ExpertTask& t);
 
 // Reads every record under dir/records (errors name the file), sorted by (role, world, problem).
+// Checks one expert record (types, ranges, shapes for state and control sizes nx, nu); errors
+// name `where`. load_records applies it to every record it reads.
+void check_record(const Json& j, std::size_t nx, std::size_t nu, const std::string& where);
 std::vector<Json> load_records(const std::string& dir);
 // Writes dir/arrays/*.npy and dir/manifest.json from the records.
 void pack_dataset(const std::string& dir);

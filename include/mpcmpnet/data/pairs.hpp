@@ -1,5 +1,5 @@
 #pragma once
-// Training pairs from stored expert paths (SPEC §5), torch-free.
+// Training pairs from stored expert paths (docs/NETWORKS.md, "Training pairs"), torch-free.
 //
 // Generator pairs: (x_k, goal) → x_{k+1}, goal = the last state of the path. With a re-sampling
 // interval Δ > 0 every segment is re-propagated densely (propagate<S>) and a state kept every Δ

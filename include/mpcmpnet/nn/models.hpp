@@ -1,10 +1,10 @@
 #pragma once
 // The MPC-MPNet networks behind a torch-free interface (pimpl): planners and the CLI include
-// this header without libtorch. SPEC §8: encoder on the voxel grid, generator G (dropout kept
-// on when sampling: it is G's randomness), discriminator D (time-to-go, no dropout).
-// Callers pass and receive REAL states; normalisation (SPEC §1) happens inside, and outputs
-// are projected with S::project (angles wrapped, quaternion unit). docs/NETWORKS.md has the
-// file formats.
+// this header without libtorch. Encoder on the voxel grid, generator G (dropout kept on when
+// sampling: it is G's randomness), discriminator D (time-to-go, no dropout); docs/NETWORKS.md.
+// Callers pass and receive REAL states; normalisation (docs/SYSTEMS.md, Network inputs) happens
+// inside, and outputs are projected with S::project (angles wrapped, quaternion unit).
+// docs/NETWORKS.md has the file formats.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -17,7 +17,7 @@ namespace mpcmpnet {
 
 inline constexpr const char* kModelFormat = "mpcmpnet-model-v1";
 
-// Default architecture of a system (SPEC §8) as JSON; `overrides` is merged on top
+// Default architecture of a system (docs/NETWORKS.md) as JSON; `overrides` is merged on top
 // (JSON merge-patch: {"generator":{"hidden":[64,32]}} replaces just that list).
 Json default_architecture(const std::string& system);
 Json resolve_architecture(const std::string& system, const Json& overrides);

@@ -12,6 +12,8 @@
 namespace mpcmpnet {
 
 inline constexpr const char* kPlanFormat = "mpcmpnet-plan-v1";
+// A segment longer than this is refused when read and when verified (it bounds the replay).
+inline constexpr long long kMaxPlanSegmentSteps = 100'000'000;
 
 struct PlanSegment {
   std::vector<double> control;

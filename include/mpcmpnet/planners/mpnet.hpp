@@ -1,9 +1,9 @@
 #pragma once
 // MPC-MPNetPath and MPC-MPNetTree — Li, Miao, Qureshi, Yip, "MPC-MPNet: Model-Predictive
 // Motion Planning Networks", IEEE RA-L 2021 (Alg. 2 and 3), with the stage-wise exploration
-// of its discussion (SPEC §7): for iterations ≤ N1 steer towards the generator's targets with
-// CEM, for N1 < i ≤ N2 with random shooting, and after N2 explore like SST, so both planners
-// find a solution whenever SST would, given time. Both grow one SST tree (witnesses,
+// of its discussion (docs/PLANNERS.md): for iterations ≤ N1 steer towards the generator's
+// targets with CEM, for N1 < i ≤ N2 with random shooting, and after N2 explore like SST, so both
+// planners find a solution whenever SST would, given time. Both grow one SST tree (witnesses,
 // δ_near/δ_drain pruning, cost-from-root). The networks come in through LearnedSampler, so the
 // planners compile without libtorch and are tested with stand-in samplers.
 #include <algorithm>
@@ -40,7 +40,7 @@ class LearnedSampler {
 };
 
 struct MpnetSettings {
-  CemSettings cem;  // steering (SPEC §6 table, Path or Tree column)
+  CemSettings cem;  // steering (cem_defaults: Path or Tree column)
   double delta_near = 0.1;
   double delta_drain = 0.05;
   double goal_bias = 0.05;    // probability that the target is the goal itself
@@ -81,7 +81,8 @@ struct MpnetSettings {
   double explore_shrink = 0.5;
   // Stage 3: every this many iterations (batches for the Tree), one is a stage-1 iteration
   // instead (CEM towards G's targets), so the learned sampler keeps working from the nodes that
-  // exploration adds (0 = never: the stages run strictly in turn, SPEC §7).
+  // exploration adds (0 = never: the stages run strictly in turn, as in the paper's
+  // discussion).
   std::int64_t explore_learned_every = 0;
   // Steering threads (0 = all cores): Tree, the pairs of a batch; Path, the rollouts of its one
   // steer. Results do not depend on it.
@@ -115,7 +116,8 @@ struct MpnetSettings {
   std::int64_t improve_iterations = 2000;
 };
 
-// Per-system defaults: the SPEC §6 table for the mode, stage limits of ours (docs/PLANNERS.md).
+// Per-system defaults: the original study's table for the mode (cem_defaults), stage limits of
+// ours (docs/PLANNERS.md).
 template <System S>
 MpnetSettings mpnet_defaults(SteerMode mode) {
   MpnetSettings m;
@@ -125,18 +127,18 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
   m.generator_samples = path ? 5 : 1;
   if constexpr (std::is_same_v<S, Acrobot>) {
     if (!path) {
-      // Tuned on a CPU (docs/PLANNERS.md; SPEC table: NP 64, 32 samples, 3 segments). NP 16.
+      // Tuned on a CPU (docs/PLANNERS.md; original table: NP 64, 32 samples, 3 segments). NP 16.
       m.batch = 16;
       m.cem.n_sample = 8;
       m.cem.n_t = 2;
     } else {
-      // Path: 32 samples (SPEC table: 64). The 325 validation problems, seeds 1 / 2
+      // Path: 32 samples (original table: 64). The 325 validation problems, seeds 1 / 2
       // (docs/PLANNERS.md): 0.307 → 0.244 s and 0.279 → 0.252 s, cost 1.74 → 1.74 and
       // 1.71 → 1.71 × the expert's; 16 samples were as fast but 3 % dearer.
       m.cem.n_sample = 32;
       m.explore_batch = 16;
     }
-    // Radii four and three times SST's (SPEC §4: 1.0 / 0.5; the SPEC §6 table: 0.4 / 0.2).
+    // Radii four and three times SST's (SST: 1.0 / 0.5; the original table: 0.4 / 0.2).
     // With them the improvement below gets a first solution to within its bound in far fewer
     // stage-3 iterations: a sparser tree keeps only the fastest way into each 4-unit cell of the
     // tip's workspace. The 650 validation runs (325 problems, seeds 1–2;
@@ -157,14 +159,14 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     m.explore_shrink_every = path ? 5000 : 2500;
   } else if constexpr (std::is_same_v<S, CartPole>) {
     if (!path) {
-      // Tuned on a CPU (docs/PLANNERS.md; SPEC table: NP 128, 32 samples).
+      // Tuned on a CPU (docs/PLANNERS.md; original table: NP 128, 32 samples).
       m.batch = 8;
       m.cem.n_sample = 8;
-      // Two CEM iterations (SPEC table: 3). With the improvement below, the 622
+      // Two CEM iterations (original table: 3). With the improvement below, the 622
       // validation runs (docs/PLANNERS.md): 0.232 → 0.212 s, cost 1.201 → 1.199 × the expert's.
       m.cem.max_it = 2;
     }
-    // Tree: SST's radii (SPEC §4) instead of the SPEC §6 table's 0.001 / 0.0005, with shorter
+    // Tree: SST's radii (2.0 / 1.2) instead of the original table's 0.001 / 0.0005, with shorter
     // learned stages (below). Most cart-pole first solutions come from stage 3, and with the
     // tiny radii it grew an RRT-like tree of ~40 000 nodes. With the radius schedule below,
     // paper suite (docs/PLANNERS.md): 1.47 s → 0.73 s on seen worlds, cost 1.58 → 1.45 × the
@@ -175,17 +177,17 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     m.restart_after = 40;
   } else if constexpr (std::is_same_v<S, Car>) {
     if (!path) {
-      // Tuned on a CPU (docs/PLANNERS.md; SPEC table: NP 128, 32 samples).
+      // Tuned on a CPU (docs/PLANNERS.md; original table: NP 128, 32 samples).
       m.batch = 8;
       m.cem.n_sample = 8;
-      // One segment and two CEM iterations per edge (SPEC table: 4 segments, 3 iterations).
+      // One segment and two CEM iterations per edge (original table: 4 segments, 3 iterations).
       // 602 runs on the validation split of the training problems (`bench --role
       // train --split validation`, problems no model learned from; docs/PLANNERS.md): 0.235 s →
       // 0.152 s to the first solution, cost 1.08 → 0.72 × the expert's.
       m.cem.n_t = 1;
       m.cem.max_it = 2;
     } else {
-      // Path: one segment, two iterations, 8 samples (SPEC table: 2 segments, 3 iterations,
+      // Path: one segment, two iterations, 8 samples (original table: 2 segments, 3 iterations,
       // 32 samples). The 301 validation problems (docs/PLANNERS.md): 0.511 s →
       // 0.237 s to the first solution, cost 1.09 → 0.87 × the expert's. An earlier setting kept 2 /
       // 3 because with one segment 2 of 273 paper-suite problems never left a dead end;
@@ -203,7 +205,7 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     if (!path) m.greedy_parents = 2;
   } else {
     // Quadrotor, tuned on a CPU on 20 test problems (docs/PLANNERS.md): Tree NP 16 + 16 samples
-    // was 3.5x faster than the SPEC's NP 128 + 32; Path 16 samples, 3 iterations, 1.4x.
+    // was 3.5x faster than the original table's NP 128 + 32; Path 16 samples, 3 iterations, 1.4x.
     if (path) {
       m.cem.n_sample = 16;
       m.cem.max_it = 3;
@@ -212,7 +214,7 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
       // greedy_parents 2: 0.54 s → 0.42 s on 40 runs, but 1.08 → 1.19 × the expert cost; kept 0.
       // The 252 validation problems (`bench --role train --split validation`;
       // docs/PLANNERS.md): one segment of 8 samples and two CEM iterations, and the goal as
-      // one target in five (SPEC table: 2 segments, 32 samples, 3 iterations; goal bias 0.02),
+      // one target in five (original table: 2 segments, 32 samples, 3 iterations; goal bias 0.02),
       // 0.102 → 0.053 s to the first solution at 0.95 → 1.03 × the expert's cost.
       m.cem.n_sample = 8;
       m.cem.n_t = 1;
@@ -250,7 +252,7 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
     // runs, MP-Tree: 10 → 5 0.050 → 0.039 s at 1.151 → 1.161 × the expert's cost.
     m.stage1_iterations = 5;
     m.stage2_iterations = 5;
-    // Stage-3 edges of 10–80 steps (SST's SPEC §4 range: 5–100). The 650 validation
+    // Stage-3 edges of 10–80 steps (SST's range: 5–100). The 650 validation
     // runs, MP-Tree with 10 learned iterations: 0.050 → 0.040 s at 1.151 → 1.155 ×; 10–60 and
     // 20–80 were slower (a longer tail).
     m.exploration.min_steps = 10;
@@ -271,7 +273,8 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
   } else if constexpr (std::is_same_v<S, CartPole>) {
     if (path) {
       // With SST's radii: 3.02 s → 1.72 s on 20 test problems, cost 9.32 → 6.70, all solved
-      // (docs/PLANNERS.md; the SPEC radii needed N1 1000 / N2 2000 to solve 70 % in 10 s).
+      // (docs/PLANNERS.md; the original table's radii needed N1 1000 / N2 2000 to solve 70 % in
+      // 10 s).
       // Stage 3 in batches of 8 with the goal tested at every step, 100 runs on
       // seen test problems: 300 / 600 0.934 → 0.675 s; 150 / 150 (no shooting) 0.491 s.
       // With goal connection, polishing and the improvement below, the 622
@@ -291,7 +294,7 @@ MpnetSettings mpnet_defaults(SteerMode mode) {
       // fails one at 100 s); halving them every 10 000 stage-3 batches solves those in 2–18 s.
       m.explore_shrink_every = 10000;
     }
-    // Stage 3's random edges up to 800 steps (1.6 s; SST's SPEC §4 range: 200). The slow
+    // Stage 3's random edges up to 800 steps (1.6 s; SST's range: 200). The slow
     // problems need run-ups that chains of short random pushes rarely make. MP-Tree
     // on the 476 validation runs (docs/PLANNERS.md): 0.521 → 0.274 s to the first solution,
     // 470 → 475 solved, cost 1.35 → 1.42 × the expert's; 400 / 600 / 1200 / 1600: 0.363 /

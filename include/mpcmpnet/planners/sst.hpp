@@ -15,22 +15,22 @@
 namespace mpcmpnet {
 
 struct SstSettings {
-  int min_steps = -1;  // −1 = the system's default (SPEC §4)
+  int min_steps = -1;  // −1 = the system's default (docs/SYSTEMS.md)
   int max_steps = -1;
   double delta_near = -1;
   double delta_drain = -1;
   double goal_bias = 0.0;  // probability of sampling the goal instead of a random state
-  // true (the paper, SPEC §4): a representative displaced from its witness becomes inactive and
+  // true (the paper): a representative displaced from its witness becomes inactive and
   // is pruned once it is a leaf. false: it stays selectable and in the tree, which is what OMPL
   // 1.5's control::SST does (its pruning loop tests `inactive_` before anything sets it; see
   // docs/BENCHMARKS.md, run G). The witness competition itself is the same in both.
   bool prune_displaced = true;
   // true: test the goal after every integration step, and end an edge at the first state in
-  // the goal region. false (the paper, SPEC §4; OMPL): only the end state of each edge.
+  // the goal region. false (the paper; OMPL): only the end state of each edge.
   bool goal_check_steps = false;
 };
 
-// −1 (unset) fields become the system's SPEC §4 values; nothing is checked.
+// −1 (unset) fields become the system's values (S::kSst*; docs/SYSTEMS.md); nothing is checked.
 template <System S>
 SstSettings fill_sst_defaults(SstSettings s) {
   if (s.min_steps < 0) s.min_steps = S::kSstMinSteps;

@@ -1,6 +1,7 @@
 #pragma once
-// Explicit Euler propagation with per-step validity (SPEC preamble): after each step enforce
-// bounds, then check validity; stop at the first invalid state. Inline and allocation-free.
+// Explicit Euler propagation with per-step validity (docs/SYSTEMS.md, Conventions): after each
+// step enforce bounds, then check validity; stop at the first invalid state. Inline and
+// allocation-free.
 #include "mpcmpnet/systems/system.hpp"
 
 namespace mpcmpnet {

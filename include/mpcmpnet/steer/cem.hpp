@@ -1,6 +1,6 @@
 #pragma once
-// CEM-MPC steering (SPEC §6, Alg. 1 of the paper), random shooting, and batches of both over a
-// thread pool.
+// CEM-MPC steering (docs/PLANNERS.md; Alg. 1 of the paper), random shooting, and batches of
+// both over a thread pool.
 //
 // Rollouts: the n_sample sequences of one iteration live in structure-of-arrays buffers
 // (u[(s·C + c)·n + i], steps[s·n + i], x[d·n + i]) allocated once per thread. A rollout ends

@@ -1,6 +1,6 @@
 #pragma once
-// CEM-MPC steering parameters (SPEC §6) and the per-system defaults of its table, for the
-// two uses: Path (one pair at a time, the MPC-MPNetPath planner) and Tree (batches of pairs).
+// CEM-MPC steering parameters (docs/PLANNERS.md) and the original study's per-system table, for
+// the two uses: Path (one pair at a time, the MPC-MPNetPath planner) and Tree (batches of pairs).
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -15,7 +15,7 @@ enum class SteerMode { Path, Tree };
 SteerMode parse_steer_mode(const std::string& text, const std::string& where);
 const char* steer_mode_name(SteerMode m);
 
-// Terminal loss of a rollout against the target (SPEC §6).
+// Terminal loss of a rollout against the target.
 enum class LossKind {
   Metric,      // S::distance(x, target) (quadrotor)
   WeightedL1,  // Σ w_i·|Δ_i|, angles wrapped (acrobot)
@@ -28,7 +28,7 @@ struct CemSettings {
   int n_elite = 4;          // elites kept per iteration
   int n_t = 1;              // segments per sequence (constant control + duration each)
   int max_it = 3;           // stop after this many iterations without improvement of the best loss
-  int max_total_it = 20;    // hard cap on iterations (ours; the SPEC gives none)
+  int max_total_it = 20;    // hard cap on iterations (ours; the original has none)
   double converge_r = 0.1;  // stop / end a rollout when the loss is below this
   std::vector<double> mu_u, sigma_u;  // initial control Gaussian (control dim each)
   double mu_t = 0.2, sigma_t = 0.4;   // initial duration Gaussian (seconds)
@@ -37,14 +37,14 @@ struct CemSettings {
   LossKind loss = LossKind::Metric;
   std::vector<double> weights;        // state dim; empty = all ones (unused for Metric)
   double collision_penalty = 1000.0;  // added when a rollout hits an obstacle or leaves bounds
-  int batch_np = 1;                   // pairs per batch the planner uses (SPEC table "batch NP")
+  int batch_np = 1;                   // pairs per batch the planner uses (the table's "batch NP")
 };
 
 // Throws Error("<where>: …") naming the first bad field.
 void validate_cem_settings(const CemSettings& s, int state_dim, int control_dim,
                            const std::string& where);
 
-// The SPEC §6 table.
+// The original study's per-system table (Path and Tree columns).
 template <System S>
 CemSettings cem_defaults(SteerMode mode) {
   CemSettings c;

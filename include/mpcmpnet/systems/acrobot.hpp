@@ -1,5 +1,5 @@
 #pragma once
-// Acrobot (SPEC §1.1): two-link underactuated pendulum, torque at the elbow only.
+// Acrobot (docs/SYSTEMS.md, Acrobot): two-link underactuated pendulum, torque at the elbow only.
 // Everything about the system lives here: state layout, bounds, dynamics, geometry, metric,
 // normalisation and SST defaults. Algorithms are templates over this struct.
 #include <array>
@@ -37,7 +37,7 @@ struct Acrobot {
   static constexpr std::array<int, 3> kVoxelCells{32, 32, 1};
   static constexpr double kLinkDrawLength = 20.0;
 
-  // SST defaults (SPEC §4).
+  // SST defaults (docs/SYSTEMS.md, SST defaults and the expert).
   static constexpr int kSstMinSteps = 5, kSstMaxSteps = 100;
   static constexpr double kSstDeltaNear = 1.0, kSstDeltaDrain = 0.5;
 

@@ -1,5 +1,6 @@
 #pragma once
-// First-order car (SPEC §1.3): unicycle kinematics, heading measured clockwise (ẏ = −v·sin θ).
+// First-order car (docs/SYSTEMS.md, Car): unicycle kinematics, heading measured clockwise
+// (ẏ = −v·sin θ).
 #include <array>
 #include <cmath>
 #include <span>

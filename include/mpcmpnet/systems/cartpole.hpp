@@ -1,5 +1,6 @@
 #pragma once
-// Cart-pole (SPEC §1.2): a cart on a track, pole hanging at θ = 0, force on the cart.
+// Cart-pole (docs/SYSTEMS.md, Cart-pole): a cart on a track, pole hanging at θ = 0, force on
+// the cart.
 #include <array>
 #include <cmath>
 #include <span>
@@ -89,7 +90,7 @@ struct CartPole {
   }
   static Pole pole(const State& x) { return pole(x, step_cache(x)); }
 
-  // Only the pole collides (SPEC §1.2).
+  // Only the pole collides; the cart has no extent.
   static bool collides(const State& x, const StepCache& c, const World& w) {
     const Pole p = pole(x, c);
     return segment_hits_any(p.px, p.py, p.ex, p.ey, w);

@@ -1,5 +1,5 @@
 #pragma once
-// Quadrotor (SPEC §1.4): the OMPL.app QuadrotorPlanning model. State
+// Quadrotor (docs/SYSTEMS.md, Quadrotor): the OMPL.app QuadrotorPlanning model. State
 // (x, y, z, qx, qy, qz, qw, vx, vy, vz, wx, wy, wz); control (u0 thrust, u1..u3 angular accel).
 #include <array>
 #include <cmath>

@@ -182,7 +182,8 @@ inline typename S::Control sample_control(Rng& r) {
   return u;
 }
 
-// Normalised network coordinates (SPEC §1): x / scale, and back (then projected).
+// Normalised network coordinates (docs/SYSTEMS.md, Network inputs): x / scale, and back (then
+// projected).
 template <System S, class T>
 inline void normalize_state(const typename S::State& x, T* out) {
   for (int i = 0; i < S::kStateDim; ++i) out[i] = static_cast<T>(x[i] / S::kNormScale[i]);

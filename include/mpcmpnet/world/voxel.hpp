@@ -1,7 +1,8 @@
 #pragma once
 // Exact rasterisation of obstacles into coverage fractions over a system's fixed workspace
-// (SPEC §2). 2-D grids are [nx][ny] (index [ix][iy], x then y), 3-D grids [nx][ny][nz]; cell
-// (ix, iy) spans [x0 + ix·hx, x0 + (ix+1)·hx] × [y0 + iy·hy, …]. Overlapping obstacles count once.
+// (docs/SYSTEMS.md, Voxel grids). 2-D grids are [nx][ny] (index [ix][iy], x then y), 3-D grids
+// [nx][ny][nz]; cell (ix, iy) spans [x0 + ix·hx, x0 + (ix+1)·hx] × [y0 + iy·hy, …]. Overlapping
+// obstacles count once.
 #include <array>
 #include <vector>
 

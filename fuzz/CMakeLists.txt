@@ -1,0 +1,10 @@
+# libFuzzer targets for the readers of user files (scripts/fuzz.sh runs them on fuzz/corpus).
+foreach(name world problems plan record npy)
+  add_executable(fuzz_${name} fuzz_${name}.cpp)
+  target_link_libraries(fuzz_${name} PRIVATE mpcmpnet)
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+endforeach()
+# The --params reader lives with the CLI's planner table.
+add_executable(fuzz_params fuzz_params.cpp ${PROJECT_SOURCE_DIR}/apps/mpcmpnet/planning.cpp)
+target_link_libraries(fuzz_params PRIVATE mpcmpnet CLI11::CLI11)
+target_link_options(fuzz_params PRIVATE -fsanitize=fuzzer)
