@@ -4,7 +4,7 @@ foreach(name world problems plan record npy)
   target_link_libraries(fuzz_${name} PRIVATE mpcmpnet)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
-# The --params reader lives with the CLI's planner table.
-add_executable(fuzz_params fuzz_params.cpp ${PROJECT_SOURCE_DIR}/apps/mpcmpnet/planning.cpp)
-target_link_libraries(fuzz_params PRIVATE mpcmpnet CLI11::CLI11)
+# The --params reader belongs to the planner registry.
+add_executable(fuzz_params fuzz_params.cpp)
+target_link_libraries(fuzz_params PRIVATE mpcmpnet_planning)
 target_link_options(fuzz_params PRIVATE -fsanitize=fuzzer)

@@ -10,7 +10,8 @@ shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(world problems plan record npy params)
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
-  -DMPCMPNET_CORE_ONLY=ON -DMPCMPNET_FUZZ=ON -DMPCMPNET_BUILD_TESTS=OFF -DMPCMPNET_BUILD_BENCH=OFF >/dev/null
+  -DMPCMPNET_CORE_ONLY=ON -DMPCMPNET_FUZZ=ON -DMPCMPNET_BUILD_TESTS=OFF -DMPCMPNET_BUILD_BENCH=OFF \
+  -DMPCMPNET_BUILD_CLI=OFF >/dev/null
 cmake --build build-fuzz -j2 --target "${targets[@]/#/fuzz_}"
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1

@@ -12,6 +12,7 @@ packages=(
   libtorch-dev libopenblas0-pthread
   librsvg2-bin python3
   clang
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -25,6 +26,6 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 if [ "${1:-}" != "--no-build" ]; then
-  cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+  cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DMPCMPNET_MARCH=x86-64-v3
   cmake --build build -j2
 fi

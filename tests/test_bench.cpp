@@ -549,6 +549,11 @@ TEST(BenchSuites, HeldoutSuiteRunsEveryPlannerUnderOneRule) {
     }
   }
   EXPECT_EQ(one_thread, 2);
+  // Every planner of a system on the same problems: all of them (car), or the first 5 per world
+  // (quadrotor, whose baselines run to the limit; the suite stays within 3 hours).
+  for (const auto& p : parts) EXPECT_EQ(p.spec.problems_per_world, 0) << p.subdir;
+  for (const auto& p : mpcmpnet::bench::make_suite("heldout", {"quadrotor"}, {"w", "d", "h"}))
+    EXPECT_EQ(p.spec.problems_per_world, 5) << p.subdir;
   for (const char* planner : {"mpnet-tree-nolearn", "mpnet-path-nolearn", "ompl-sst"})
     EXPECT_TRUE(std::any_of(parts.begin(), parts.end(), [&](const auto& p) {
       return p.planner == planner;

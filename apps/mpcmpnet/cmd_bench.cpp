@@ -13,8 +13,8 @@
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/io.hpp"
 #include "mpcmpnet/plan/plan.hpp"
+#include "mpcmpnet/planning/planning.hpp"
 #include "mpcmpnet/systems/registry.hpp"
-#include "planning.hpp"
 
 namespace mpcmpnet::cli {
 
@@ -25,8 +25,8 @@ namespace fs = std::filesystem;
 struct BenchCli {
   std::vector<std::string> worlds, datasets, params;
   std::string world_ids = "0-9", planners = "sst", seeds = "1", role = "test", split = "all", out,
-              suite, systems;
-  int problems_per_world = 0, jobs = 2, save_plans = 0;
+              suite, systems, shard;
+  int problems_per_world = 0, jobs = 2, save_plans = 0, shard_index = 0, shard_count = 1;
   double time_limit = 10.0, reference_factor = 0.0;
   bool anytime = false, stop_at_reference = false, in_process = false, quiet = false;
 };
@@ -59,7 +59,15 @@ bool is_learned(const std::string& planner) {
 // OUT/plans/ (for pictures and for checking them with `mpcmpnet verify`).
 bench::BenchOutcome run_spec(const bench::SuiteSpec& spec, const std::string& out,
                              const BenchCli& o, int jobs) {
-  const bench::Suite suite = bench::build_suite(spec);
+  bench::Suite suite = bench::build_suite(spec);
+  // A shard runs every K-th task of the full list: the shards of one bench are disjoint, cover
+  // it, and keep its configuration, so `bench merge` joins them.
+  if (o.shard_count > 1) {
+    std::vector<bench::BenchTask> mine;
+    for (std::size_t i = 0; i < suite.tasks.size(); ++i)
+      if (static_cast<int>(i % o.shard_count) == o.shard_index) mine.push_back(suite.tasks[i]);
+    suite.tasks = std::move(mine);
+  }
   // Fail fast on a bad start/goal instead of recording it once per planner and seed.
   for (const auto& t : suite.tasks) {
     const std::string what =
@@ -334,7 +342,35 @@ void register_bench(CLI::App& app) {
               "run in threads of this process instead of one forked child per run (peak memory is "
               "then approximate)");
   c->add_flag("--quiet", o.quiet, "no progress bar");
-  c->callback([c] {
+  c->add_option("--shard", o.shard,
+                "k/K: run every K-th run from the k-th (0-based) of this bench or suite; join the "
+                "shards' folders with `bench merge`");
+  auto* merge = c->add_subcommand("merge", "Join results folders (shards) of one bench or suite");
+  static std::vector<std::string> merge_inputs;
+  static std::string merge_out;
+  merge->add_option("--inputs", merge_inputs, "results folders (shards)")->required();
+  merge->add_option("--out", merge_out, "new results folder to write")->required();
+  merge->callback([] {
+    const bench::MergeSummary m = bench::merge_results(merge_inputs, merge_out);
+    std::printf("merged %zu folders into %s: %zu folders, %zu rows\n", merge_inputs.size(),
+                merge_out.c_str(), m.folders, m.rows);
+  });
+  c->callback([c, merge] {
+    if (merge->parsed()) return;  // `bench merge` did its work
+    if (!o.shard.empty()) {
+      const auto slash = o.shard.find('/');
+      try {
+        if (slash == std::string::npos) throw std::invalid_argument("no slash");
+        o.shard_index =
+            static_cast<int>(parse_integer(o.shard.substr(0, slash), "--shard", 0, 9999));
+        o.shard_count =
+            static_cast<int>(parse_integer(o.shard.substr(slash + 1), "--shard", 1, 10000));
+      } catch (const std::exception&) {
+        fail("--shard", "expected k/K with 0 <= k < K, e.g. 0/4 (got '" + o.shard + "')");
+      }
+      if (o.shard_index >= o.shard_count)
+        fail("--shard", "expected k/K with 0 <= k < K, e.g. 0/4 (got '" + o.shard + "')");
+    }
     if (o.jobs < 1) fail("--jobs", "must be at least 1");
     if (!(o.time_limit > 0)) fail("--time-limit", "must be positive");
     if (o.save_plans < 0) fail("--save-plans", "must not be negative");

@@ -1,32 +1,65 @@
 // mpcmpnet demo: the main job on an embedded default — plan a shipped problem, verify the
 // plan, write it and its picture. Needs no input files.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <vector>
 
 #include "commands.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/plan/verify.hpp"
+#include "mpcmpnet/planning/planning.hpp"
 #include "mpcmpnet/problems/problems.hpp"
 #include "mpcmpnet/systems/registry.hpp"
 #include "mpcmpnet/viz/render.hpp"
 #include "mpcmpnet/world/generate.hpp"
-#include "planning.hpp"
 
 namespace mpcmpnet::cli {
 
 namespace {
 
+// The demo's default problem: the first test problem of world w that the expert solved (its
+// record in the shipped dataset, data/<system>/records/test/wXX), so the plan has a reference
+// cost; without the dataset, the world's first generated problem.
+Problem expert_solved_problem(const World& w, double& expert_cost) {
+  namespace fs = std::filesystem;
+  char wdir[16];
+  std::snprintf(wdir, sizeof wdir, "w%02d", w.id);
+  const fs::path dir = fs::path("data") / w.system / "records" / "test" / wdir;
+  std::error_code ec;
+  if (fs::is_directory(dir, ec)) {
+    std::vector<fs::path> files;
+    for (const auto& f : fs::directory_iterator(dir))
+      if (f.path().extension() == ".json") files.push_back(f.path());
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) {
+      const Json r = read_json_file(f.string());
+      if (!r.value("solved", false)) continue;
+      Problem p;
+      p.id = r.at("problem").get<int>();
+      p.start = r.at("start").get<std::vector<double>>();
+      p.goal = r.at("goal").get<std::vector<double>>();
+      expert_cost = r.at("cost").get<double>();
+      return p;
+    }
+  }
+  return generate_problems(w, 1, kDefaultProblemSeed).front();
+}
+
 void register_demo(CLI::App& app) {
   auto* c = app.add_subcommand(
       "demo", "Plan a shipped problem (acrobot, world 0) and write the plan and its picture");
   static std::string out = "demo", system = "acrobot", planner = "auto";
-  static int world_id = 0, problem_id = 0;
+  static int world_id = 0, problem_id = -1;
   static double time_limit = 30;
   static std::uint64_t seed = 1;
   c->add_option("--out", out, "output folder")->capture_default_str();
   c->add_option("--system", system, "system")->capture_default_str();
   add_number(c, "--world-id", world_id, "standard world id (0-11)", 0, 11)->capture_default_str();
-  add_number(c, "--problem", problem_id, "problem id", 0, 1e6)->capture_default_str();
+  add_number(c, "--problem", problem_id,
+             "id among the world's generated problems (default: the first test problem of the "
+             "world the expert solved, from data/<system>/records)",
+             0, 1e4);
   c->add_option("--planner", planner, "planner (auto: mpnet-tree with the shipped model, else sst)")
       ->capture_default_str();
   add_number(c, "--time-limit", time_limit, "seconds", 1e-6, 1e7)->capture_default_str();
@@ -37,8 +70,14 @@ void register_demo(CLI::App& app) {
     const World w = generate_world(system, world_id);  // the shipped worlds are these, bit for bit
     const std::string world_path = (fs::path(out) / "world.json").string();
     save_world(world_path, w);
-    if (problem_id < 0) fail("--problem", "must be non-negative");
-    const Problem p = generate_problems(w, problem_id + 1, kDefaultProblemSeed)[problem_id];
+    double expert_cost = -1;
+    Problem p;
+    if (problem_id >= 0) {
+      p = generate_problems(w, problem_id + 1, kDefaultProblemSeed)[problem_id];
+    } else {
+      p = expert_solved_problem(w, expert_cost);
+      problem_id = p.id;
+    }
     if (planner == "auto") planner = shipped_model_exists(system) ? "mpnet-tree" : "sst";
     PlanQuery q;
     q.world = &w;
@@ -60,6 +99,9 @@ void register_demo(CLI::App& app) {
                 planner.c_str(), system.c_str(), world_id, problem_id, r.time_s, r.cost,
                 r.segments.size());
     std::printf("verify: %s\n", v.message.c_str());
+    if (expert_cost > 0)
+      std::printf("the expert's cost on this problem: %.2f s (this plan: %.2f ×)\n", expert_cost,
+                  r.cost / expert_cost);
     if (!v.valid) exit_code = 1;
     RenderOptions o;
     o.title = planner + " — " + system + ", world " + std::to_string(world_id) + ", problem " +

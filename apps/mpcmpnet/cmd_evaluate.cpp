@@ -19,8 +19,8 @@
 #include "mpcmpnet/data/pairs.hpp"
 #include "mpcmpnet/nn/models.hpp"
 #include "mpcmpnet/planners/mpnet.hpp"
+#include "mpcmpnet/planning/planning.hpp"
 #include "mpcmpnet/systems/registry.hpp"
-#include "planning.hpp"
 
 namespace mpcmpnet::cli {
 

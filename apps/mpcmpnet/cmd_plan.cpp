@@ -4,9 +4,9 @@
 #include "commands.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/plan/verify.hpp"
+#include "mpcmpnet/planning/planning.hpp"
 #include "mpcmpnet/problems/problems.hpp"
 #include "mpcmpnet/systems/registry.hpp"
-#include "planning.hpp"
 
 namespace mpcmpnet::cli {
 
@@ -20,7 +20,7 @@ void register_plan(CLI::App& app) {
   static double time_limit = 10.0, cost_bound = 0.0;
   static std::int64_t max_iterations = 0;
   static std::uint64_t seed = 1;
-  static bool anytime = false, inline_world = false;
+  static bool anytime = false, inline_world = false, list_params = false;
   c->add_option("--world", world_path, "world JSON")->required();
   c->add_option("--start", start_text, "start state, comma-separated");
   c->add_option("--goal", goal_text, "goal state, comma-separated");
@@ -40,8 +40,17 @@ void register_plan(CLI::App& app) {
       "learned planners: model folder or TorchScript file (default: shipped models/<system>)");
   c->add_option("--out", out, "plan JSON to write");
   c->add_flag("--inline-world", inline_world, "embed the world in the plan file");
+  c->add_flag("--list-params", list_params,
+              "print --planner's --params keys with their defaults on the world's system, then "
+              "exit (docs/PLANNERS.md explains each)");
   c->callback([] {
     const World w = load_world(world_path);
+    if (list_params) {
+      const Json d = planner_parameter_defaults(planner, w.system);
+      for (auto it = d.begin(); it != d.end(); ++it)
+        std::printf("%-24s %s\n", it.key().c_str(), it.value().dump().c_str());
+      return;
+    }
     PlanQuery q;
     q.world = &w;
     if (!problems_path.empty()) {

@@ -3,8 +3,8 @@
 
 #include "commands.hpp"
 #include "mpcmpnet/core/error.hpp"
+#include "mpcmpnet/planning/planning.hpp"
 #include "mpcmpnet/viz/render.hpp"
-#include "planning.hpp"
 
 namespace mpcmpnet::cli {
 

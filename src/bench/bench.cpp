@@ -867,15 +867,110 @@ BenchOutcome run_bench(const Json& config, const std::vector<BenchTask>& tasks, 
 
   for (auto& s : slots) out.rows.push_back(std::move(*s));
 
-  OmplLogInfo info;
-  info.setup = cfg.dump(1);
-  info.time_limit_s = cfg.at("conditions").value("time_limit_s", 0.0);
-  info.seed = tasks.empty() ? 0 : tasks.front().seed;
-  write_file_atomic((fs::path(opt.out_dir) / "ompl.log").string(), ompl_log(out.rows, info));
-  write_file_atomic((fs::path(opt.out_dir) / "summary.txt").string(),
-                    format_summary(summarize(out.rows)));
+  write_derived_files(opt.out_dir, cfg, out.rows);
   out.seconds = clock.seconds();
   return out;
+}
+
+void write_derived_files(const std::string& out_dir, const Json& config,
+                         const std::vector<BenchRow>& rows) {
+  OmplLogInfo info;
+  info.setup = config.dump(1);
+  info.time_limit_s = config.at("conditions").value("time_limit_s", 0.0);
+  info.seed = rows.empty() ? 0 : rows.front().seed;
+  write_file_atomic((fs::path(out_dir) / "ompl.log").string(), ompl_log(rows, info));
+  write_file_atomic((fs::path(out_dir) / "summary.txt").string(), format_summary(summarize(rows)));
+}
+
+namespace {
+
+// One results folder (config.json + rows.jsonl) from several with the same configuration.
+std::size_t merge_folder(const std::vector<fs::path>& inputs, const fs::path& out) {
+  Json cfg;
+  std::vector<BenchRow> rows;
+  std::map<std::string, std::pair<Json, std::string>> seen;  // key → row, input it came from
+  for (const fs::path& in : inputs) {
+    const std::string cfg_path = (in / "config.json").string();
+    const Json c = read_json_file(cfg_path);
+    cfg = cfg.is_null() ? c : merge_config(cfg, c, cfg_path);
+    for (const BenchRow& r : read_rows(in.string())) {
+      if (!r.error.empty()) continue;  // not a result; a resume of the merged folder reruns it
+      const Json j = row_to_json(r);
+      auto [it, fresh] = seen.emplace(r.key(), std::make_pair(j, in.string()));
+      if (fresh) {
+        rows.push_back(r);
+      } else if (it->second.first != j) {
+        fail(in.string(), "the run " + r.key() + " is also in " + it->second.second +
+                              " with another result; shards must not overlap");
+      }
+    }
+  }
+  std::error_code ec;
+  if (fs::exists(out / "rows.jsonl", ec))
+    fail(out.string(), "already holds results; merge into a new folder");
+  fs::create_directories(out);
+  std::string jsonl, csv = csv_header() + "\n";
+  for (const BenchRow& r : rows) {
+    jsonl += row_to_json(r).dump() + "\n";
+    csv += to_csv_line(r) + "\n";
+  }
+  write_file_atomic((out / "config.json").string(), cfg.dump(1) + "\n");
+  write_file_atomic(rows_jsonl(out.string()), jsonl);
+  write_file_atomic(rows_csv(out.string()), csv);
+  write_derived_files(out.string(), cfg, rows);
+  for (const fs::path& in : inputs)  // saved plans: one file per run, disjoint across shards
+    if (fs::is_directory(in / "plans", ec))
+      for (const auto& f : fs::directory_iterator(in / "plans")) {
+        fs::create_directories(out / "plans");
+        fs::copy_file(f.path(), out / "plans" / f.path().filename(),
+                      fs::copy_options::skip_existing);
+      }
+  return rows.size();
+}
+
+}  // namespace
+
+MergeSummary merge_results(const std::vector<std::string>& inputs, const std::string& out) {
+  if (inputs.empty()) fail("--inputs", "no results folders given");
+  MergeSummary summary;
+  std::vector<fs::path> ins;
+  std::error_code ec;
+  for (const auto& i : inputs) {
+    if (!fs::is_directory(i, ec)) fail(i, "no such results folder");
+    ins.emplace_back(i);
+  }
+  // Every folder with a config.json, relative to its input (a suite has one per part).
+  std::set<fs::path> folders;
+  for (const fs::path& in : ins) {
+    if (fs::exists(in / "config.json", ec)) folders.insert(".");
+    for (const auto& e : fs::recursive_directory_iterator(in))
+      if (e.is_regular_file() && e.path().filename() == "config.json" &&
+          e.path().parent_path() != in)
+        folders.insert(fs::relative(e.path().parent_path(), in));
+  }
+  if (folders.empty()) fail(inputs.front(), "holds no results (no config.json)");
+  for (const fs::path& rel : folders) {
+    std::vector<fs::path> parts;
+    for (const fs::path& in : ins)
+      if (fs::exists(in / rel / "config.json", ec)) parts.push_back(in / rel);
+    summary.rows += merge_folder(parts, fs::path(out) / rel);
+    ++summary.folders;
+  }
+  // A suite's description: the first input's, with every input's commands.
+  Json suite;
+  for (const fs::path& in : ins) {
+    if (!fs::exists(in / "suite.json", ec)) continue;
+    const Json s = read_json_file((in / "suite.json").string());
+    if (suite.is_null()) {
+      suite = s;
+    } else if (s.contains("command") && s["command"].is_string()) {
+      suite["command"] =
+          suite.value("command", std::string()) + "\n" + s["command"].get<std::string>();
+    }
+  }
+  if (!suite.is_null())
+    write_file_atomic((fs::path(out) / "suite.json").string(), suite.dump(1) + "\n");
+  return summary;
 }
 
 }  // namespace mpcmpnet::bench

@@ -38,6 +38,13 @@ double paper_time_limit(const std::string& system, const std::string& planner) {
   return 50;
 }
 
+// Held-out problems per world the suite runs (0 = all). The quadrotor's SST and OMPL's SST
+// reach 1.2 × the expert's cost on few problems within 10 s and so run to the limit; so
+// its first 5 of 10 keep the whole suite within 3 hours on 2 cores.
+int heldout_problems_per_world(const std::string& system) {
+  return system == "quadrotor" ? 5 : 0;
+}
+
 }  // namespace
 
 std::vector<SuitePart> make_suite(const std::string& suite, const std::vector<std::string>& systems,
@@ -65,7 +72,7 @@ std::vector<SuitePart> make_suite(const std::string& suite, const std::vector<st
           s.world_ids.clear();
           for (int id = kHeldoutFirstWorldId; id < kHeldoutFirstWorldId + kHeldoutWorlds; ++id)
             s.world_ids.push_back(id);
-          s.problems_per_world = 0;
+          s.problems_per_world = heldout_problems_per_world(system);
           s.planners = {planner};
           s.seeds = {1, 2};
           // One stopping rule for every planner: anytime until the cost is within 1.2 × the

@@ -31,12 +31,14 @@
 #include <ompl/base/OptimizationObjective.h>
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/ScopedState.h>
 #include <ompl/base/StateSampler.h>
 #include <ompl/base/StateValidityChecker.h>
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/control/ControlSampler.h>
 #include <ompl/control/PathControl.h>
+#include <ompl/control/SimpleSetup.h>
 #include <ompl/control/SpaceInformation.h>
 #include <ompl/control/StatePropagator.h>
 #include <ompl/control/planners/rrt/RRT.h>
@@ -175,9 +177,13 @@ class SystemValidityChecker : public ob::StateValidityChecker {
  public:
   SystemValidityChecker(const ob::SpaceInformationPtr& si, const World& world)
       : ob::StateValidityChecker(si), world_(world) {}
+  // Keeps the world alive (a SimpleSetup made for OMPL users outlives the caller's world).
+  SystemValidityChecker(const ob::SpaceInformationPtr& si, std::shared_ptr<const World> world)
+      : ob::StateValidityChecker(si), owned_(std::move(world)), world_(*owned_) {}
   bool isValid(const ob::State* s) const override { return is_valid<S>(to_state<S>(s), world_); }
 
  private:
+  std::shared_ptr<const World> owned_;
   const World& world_;
 };
 
@@ -231,6 +237,11 @@ class SystemGoal : public ob::GoalSampleableRegion {
       : ob::GoalSampleableRegion(si), goal_(goal), ctx_(ctx) {
     setThreshold(S::kGoalRadius);
   }
+  SystemGoal(const ob::SpaceInformationPtr& si, const typename S::State& goal,
+             std::shared_ptr<Context> ctx)
+      : ob::GoalSampleableRegion(si), goal_(goal), owned_(std::move(ctx)), ctx_(*owned_) {
+    setThreshold(S::kGoalRadius);
+  }
   double distanceGoal(const ob::State* s) const override {
     return S::distance(to_state<S>(s), goal_);
   }
@@ -253,6 +264,7 @@ class SystemGoal : public ob::GoalSampleableRegion {
 
  private:
   typename S::State goal_;
+  std::shared_ptr<Context> owned_;
   Context& ctx_;
 };
 
@@ -463,7 +475,53 @@ PlanResult solve_for(bool use_sst, const World& world, const std::vector<double>
   return finish(result);
 }
 
+template <System S>
+oc::SimpleSetupPtr simple_setup_for(const World& world, const std::vector<double>& start_v,
+                                    const std::vector<double>& goal_v, std::uint64_t seed) {
+  const auto start = state_from_vector<S>(start_v, "start");
+  const auto goal = state_from_vector<S>(goal_v, "goal");
+  auto space = std::make_shared<SystemStateSpace<S>>();
+  space->set_sampler_seed(derive_seed(seed, {kStreamStates}));
+  auto cspace = std::make_shared<oc::RealVectorControlSpace>(space, S::kControlDim);
+  ob::RealVectorBounds cb(S::kControlDim);
+  for (int i = 0; i < S::kControlDim; ++i) {
+    cb.setLow(i, S::kControlLo[i]);
+    cb.setHigh(i, S::kControlHi[i]);
+  }
+  cspace->setBounds(cb);
+  const std::uint64_t control_seed = derive_seed(seed, {kStreamControls});
+  auto control_count = std::make_shared<std::uint64_t>(0);
+  cspace->setControlSamplerAllocator([control_seed, control_count](const oc::ControlSpace* cs) {
+    return std::make_shared<SystemControlSampler<S>>(cs, control_seed + (*control_count)++);
+  });
+  auto ss = std::make_shared<oc::SimpleSetup>(cspace);
+  const oc::SpaceInformationPtr& si = ss->getSpaceInformation();
+  si->setStateValidityChecker(
+      std::make_shared<SystemValidityChecker<S>>(si, std::make_shared<const World>(world)));
+  si->setStatePropagator(std::make_shared<SystemPropagator<S>>(si));
+  si->setPropagationStepSize(S::kDt);
+  si->setMinMaxControlDuration(static_cast<unsigned>(S::kSstMinSteps),
+                               static_cast<unsigned>(S::kSstMaxSteps));
+  ob::ScopedState<> s(space);
+  write_state<S>(s.get(), start, 0.0);
+  ss->setStartState(s);
+  auto ctx = std::make_shared<Context>();
+  ctx->t0 = Clock::now();
+  ctx->dt = S::kDt;
+  ss->setGoal(std::make_shared<SystemGoal<S>>(si, goal, ctx));
+  ss->setOptimizationObjective(std::make_shared<StepCountObjective>(
+      si, S::kStateDim, std::numeric_limits<double>::infinity()));
+  return ss;
+}
+
 }  // namespace
+
+oc::SimpleSetupPtr make_simple_setup(const World& world, const std::vector<double>& start,
+                                     const std::vector<double>& goal, std::uint64_t seed) {
+  return visit_system(world.system, [&](auto s) {
+    return simple_setup_for<decltype(s)>(world, start, goal, seed);
+  });
+}
 
 bool is_ompl_planner(const std::string& planner) {
   for (const char* n : kOmplPlannerNames)

@@ -1,4 +1,4 @@
-#include "planning.hpp"
+#include "mpcmpnet/planning/planning.hpp"
 
 #include <algorithm>
 #include <type_traits>
@@ -24,7 +24,7 @@
 #include "mpcmpnet/nn/sampler.hpp"
 #endif
 
-namespace mpcmpnet::cli {
+namespace mpcmpnet {
 
 namespace {
 
@@ -40,6 +40,7 @@ class ParamReader {
   template <class T>
   void read(const char* key, T& field, double lo = 0, double hi = 1e9) {
     keys_.push_back(key);
+    defaults_.emplace_back(key, Json(field));
     if (!params_.is_object()) return;
     auto it = params_.find(key);
     if (it == params_.end()) return;
@@ -55,6 +56,9 @@ class ParamReader {
     }
   }
 
+  // Every key read so far with the value its field held before reading (the default).
+  const std::vector<std::pair<std::string, Json>>& defaults() const { return defaults_; }
+
   void require_all_read(const std::string& planner) const {
     if (!params_.is_object()) return;
     for (auto it = params_.begin(); it != params_.end(); ++it) {
@@ -69,6 +73,7 @@ class ParamReader {
  private:
   const Json& params_;
   std::vector<std::string> keys_;
+  std::vector<std::pair<std::string, Json>> defaults_;
 };
 
 // The parameters our SST and OMPL's planners share (same names, same meaning).
@@ -169,7 +174,7 @@ MpnetSettings mpnet_settings_from(const std::string& name, ParamReader& r) {
   r.read("n_t", m.cem.n_t, 1, 100);
   r.read("max_it", m.cem.max_it, 1, 1e4);
   r.read("converge_r", m.cem.converge_r);
-  r.read("t_max", m.cem.t_max, 1e-9, 1e3);
+  r.read("t_max", m.cem.t_max, 1e-9, 1e4);
   r.read("step_size", m.cem.step_size, 0, 1);
   r.read("mu_t", m.cem.mu_t, 0, 1e3);
   r.read("sigma_t", m.cem.sigma_t, 0, 1e3);
@@ -225,7 +230,10 @@ std::string resolve_model_path(const std::string& system, const std::string& req
   const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
   if (n > 0) {
     exe[n] = 0;
-    candidates.push_back(fs::path(exe).parent_path().parent_path() / "models" / system);
+    // Next to a build's executable (build/../models) or an installed one (share/mpcmpnet).
+    const fs::path prefix = fs::path(exe).parent_path().parent_path();
+    candidates.push_back(prefix / "models" / system);
+    candidates.push_back(prefix / "share" / "mpcmpnet" / "models" / system);
   }
   for (const auto& c : candidates)
     if (fs::exists(c / "model.json")) return c.string();
@@ -324,6 +332,44 @@ void check_planner_params(const std::string& planner, const Json& params) {
   r.require_all_read(planner);
 }
 
+Json planner_parameter_defaults(const std::string& planner, const std::string& system) {
+  if (!is_known_planner(planner)) fail("planner", "unknown planner '" + planner + "'");
+  const Json none = Json::object();
+  ParamReader r(none);
+  visit_system(system, [&](auto sys) {
+    using S = decltype(sys);
+    if (planner == "sst") {
+      sst_settings_from(r);
+    } else if (is_mpnet_planner(planner)) {
+      if (!planner.ends_with("-nolearn")) {
+        std::string model;
+        r.read("model", model);
+      }
+      mpnet_settings_from<S>(planner, r);
+#ifdef MPCMPNET_HAVE_OMPL
+    } else {
+      ompl_settings_from(r);
+#endif
+    }
+    return 0;
+  });
+  Json out = Json::object();
+  for (const auto& [key, value] : r.defaults()) out[key] = value;
+  // −1 stands for "the system's SST value" in these settings; show the value itself.
+  visit_system(system, [&](auto sys) {
+    using S = decltype(sys);
+    const std::pair<const char*, double> sst[] = {
+        {"min_steps", S::kSstMinSteps},         {"max_steps", S::kSstMaxSteps},
+        {"delta_near", S::kSstDeltaNear},       {"delta_drain", S::kSstDeltaDrain},
+        {"explore_min_steps", S::kSstMinSteps}, {"explore_max_steps", S::kSstMaxSteps}};
+    for (const auto& [key, value] : sst)
+      if (out.contains(key) && out[key].is_number() && out[key].template get<double>() < 0)
+        out[key] = out[key].is_number_integer() ? Json(static_cast<int>(value)) : Json(value);
+    return 0;
+  });
+  return out;
+}
+
 #ifdef MPCMPNET_HAVE_NN
 MpnetSettings learned_planner_settings(const std::string& system, const std::string& planner,
                                        const Json& params) {
@@ -397,4 +443,4 @@ PlanResult run_planner(const std::string& name, const PlanQuery& q) {
   fail("--planner", "unknown planner '" + name + "' (known: " + known + ")");
 }
 
-}  // namespace mpcmpnet::cli
+}  // namespace mpcmpnet

@@ -93,6 +93,9 @@ expect 2 '"explore_min_steps": must be a whole number in \[1, 1000000\] (got 0)'
 expect 2 '"goal_connect_radius": must be in \[0, 1e+09\]' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"goal_connect_radius":-1}'
 expect 2 '"polish_nodes": must be a whole number in \[0, 1000000000\] (got -3)' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --params '{"polish_nodes":-3}'
 expect 2 '"improve_ratio": must be in \[0, 1e+09\] (got -1)' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"improve_ratio":-1}'
+# --list-params: every key with its default on the world's system (SST's steps resolved).
+expect 0 "min_steps                5" -- "$bin" plan --world "$W/acrobot/world_00.json" --planner sst --list-params
+expect 0 "stage1_iterations" -- "$bin" plan --world "$W/car/world_00.json" --planner mpnet-tree --list-params
 # One parser for --params (plan, bench's PLANNER=JSON, evaluate): malformed JSON or a non-object
 # is one line, naming bench's planner.
 expect 2 "malformed JSON" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner sst --params '{"goal_bias":'
@@ -102,6 +105,11 @@ expect 2 "sst: must be a JSON object" -- "$bin" bench --worlds "$W/acrobot" --wo
 expect 2 "generator_goals_per_state" -- "$bin" train --system car --data "$tmp/no_data" --out "$tmp/no_model_out" --pairs '{"generator_goals_per_state":-2}'
 mkdir -p "$tmp/fake_model"; echo '{"format":"mpcmpnet-model-v1","system":"car"}' >"$tmp/fake_model/model.json"
 expect 2 "model" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --model "$tmp/fake_model"
+# Export: the shipped model as one TorchScript file, which --model loads and plans with.
+expect 0 "wrote" -- "$bin" export --model "$root/models/acrobot" --out "$tmp/acrobot.pt"
+expect 0 "solved" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --model "$tmp/acrobot.pt" --time-limit 20 --seed 1 --out "$tmp/plan_ts.json"
+expect 0 "valid: ok" -- "$bin" verify --plan "$tmp/plan_ts.json"
+expect 2 "already a TorchScript module" -- "$bin" export --model "$tmp/acrobot.pt" --system acrobot --out "$tmp/again.pt"
 # Model diagnosis on shipped test paths with the shipped model.
 expect 0 "G alone reaches the goal region in" -- "$bin" evaluate --data "$root/data/car" --paths 2
 expect 2 "must be test or train" -- "$bin" evaluate --data "$root/data/car" --role valid
@@ -149,6 +157,27 @@ python3 -c 'import json,sys; p=sys.argv[1]; j=json.load(open(p)); j["skipped"]=[
 (cd "$root" && "$bin" bench --suite quick --systems acrobot --planners sst --time-limit 2 --jobs 1 --out "$tmp/suite_q" --quiet >/dev/null 2>&1) \
   && python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if j["skipped"] == ["car: no expert test set in y"] else 1)' "$tmp/suite_q/suite.json" \
   && ok || bad "quick suite: a stale skip of a system that ran was kept, or another skip was lost"
+
+# Sharded bench: two shards merge into exactly the rows of the unsharded run (same keys), with
+# one config; overlapping or mismatched folders are refused.
+B=(bench --worlds "$W/acrobot" --world-ids 0,1 --problems-per-world 2 --planners sst --seeds 2 --time-limit 2 --quiet)
+"$bin" "${B[@]}" --out "$tmp/b_all" >/dev/null 2>&1 && ok || bad "bench (unsharded) failed"
+"$bin" "${B[@]}" --shard 0/2 --out "$tmp/b_s0" >/dev/null 2>&1 && "$bin" "${B[@]}" --shard 1/2 --out "$tmp/b_s1" >/dev/null 2>&1 && ok || bad "bench shards failed"
+[ "$(wc -l <"$tmp/b_s0/rows.jsonl")" = 4 ] && [ "$(wc -l <"$tmp/b_s1/rows.jsonl")" = 4 ] && ok || bad "bench shards: not 4 runs each"
+expect 0 "8 rows" -- "$bin" bench merge --inputs "$tmp/b_s0" "$tmp/b_s1" --out "$tmp/b_merged"
+keys() { python3 -c 'import json,sys; print(sorted((r["planner"],r["world"],r["problem"],r["seed"]) for r in map(json.loads, open(sys.argv[1]))))' "$1"; }
+[ "$(keys "$tmp/b_all/rows.jsonl")" = "$(keys "$tmp/b_merged/rows.jsonl")" ] && ok || bad "bench merge: the merged runs differ from the unsharded bench's"
+grep -q "^Experiment mpcmpnet_bench" "$tmp/b_merged/ompl.log" && [ -s "$tmp/b_merged/summary.txt" ] && ok || bad "bench merge: no ompl.log or summary"
+expect 2 "already holds results" -- "$bin" bench merge --inputs "$tmp/b_s0" --out "$tmp/b_merged"
+"$bin" bench --worlds "$W/acrobot" --world-ids 0 --problems-per-world 1 --planners sst --time-limit 3 --quiet --out "$tmp/b_other" >/dev/null 2>&1
+expect 2 "this results folder was made with" -- "$bin" bench merge --inputs "$tmp/b_s0" "$tmp/b_other" --out "$tmp/b_bad"
+expect 2 "--shard: expected k/K" -- "$bin" "${B[@]}" --shard 2/2 --out "$tmp/b_x"
+
+# Demo on every system: the first test problem of world 0 the expert solved, verified, drawn.
+for s in acrobot cartpole car quadrotor; do
+  expect 0 "the expert's cost on this problem" -- env -C "$root" "$bin" demo --system "$s" --out "$tmp/demo_$s"
+  [ -s "$tmp/demo_$s/plan.png" ] && ok || bad "demo $s: no picture"
+done
 
 # Steering.
 expect 0 '"valid"' -- "$bin" steer --world "$W/acrobot/world_00.json" --start 0,0,0,0 --target 0.5,0.3,2,1 --seed 3

@@ -147,6 +147,20 @@ struct BenchOutcome {
 // Runs every task of `tasks` not already in out_dir/rows.jsonl, appending rows as they finish,
 // then writes out_dir/ompl.log and out_dir/summary.txt. `config` is checked against (and merged
 // into) out_dir/config.json first.
+// ompl.log and summary.txt of a results folder, from its configuration and rows.
+void write_derived_files(const std::string& out_dir, const Json& config,
+                         const std::vector<BenchRow>& rows);
+
+// `bench merge`: results folders of the same configuration (shards of one bench or suite, run
+// on other machines) into one new folder, as if one invocation had run them all. Each folder
+// with a config.json (a suite has one per part) is merged with its namesakes; rows that ended
+// in an error are left out (a resume reruns them); a run in two inputs with different results
+// is an error. Returns folders and rows written.
+struct MergeSummary {
+  std::size_t folders = 0, rows = 0;
+};
+MergeSummary merge_results(const std::vector<std::string>& inputs, const std::string& out);
+
 BenchOutcome run_bench(const Json& config, const std::vector<BenchTask>& tasks, const RunFn& fn,
                        const RunOptions& options);
 

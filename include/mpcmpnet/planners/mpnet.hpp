@@ -447,7 +447,8 @@ struct Search {
   bool out_of_budget(std::int64_t it) const {
     const double now = clock.seconds();
     return (term.max_iterations > 0 && it >= term.max_iterations) || now >= term.time_limit_s ||
-           (improve_until_ >= 0 && it >= improve_until_);
+           (improve_until_ >= 0 && it >= improve_until_) ||
+           (term.stop_requested && term.stop_requested());
   }
 
   // improve_ratio's bound, from the discriminator's estimate of the optimal cost (one call).

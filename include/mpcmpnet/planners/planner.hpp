@@ -2,6 +2,7 @@
 // What every planner takes and returns: plain structs, shared by our planners, the OMPL
 // baselines, the CLI and the benchmark.
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -19,6 +20,9 @@ struct Termination {
   double cost_bound = 0.0;             // stop once cost ≤ bound (0 = none)
   // Also record when the cost first drops to ≤ this (e.g. 1.2 × a reference cost; 0 = none).
   double record_cost_threshold = 0.0;
+  // Asked with the clock; true stops the query as the time limit would (e.g. an OMPL
+  // PlannerTerminationCondition). Empty = never.
+  std::function<bool()> stop_requested;
 };
 
 struct CostSample {

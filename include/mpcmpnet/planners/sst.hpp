@@ -110,7 +110,9 @@ PlanResult solve_sst(const World& world, const typename S::State& start,
   EdgeSegment<S> edge;
   for (;; ++it) {
     if (term.max_iterations > 0 && it >= term.max_iterations) break;
-    if ((it & 15) == 0 && clock.seconds() >= term.time_limit_s) break;
+    if ((it & 15) == 0 &&
+        (clock.seconds() >= term.time_limit_s || (term.stop_requested && term.stop_requested())))
+      break;
     const State target = sample_sst_target<S>(rng, goal, settings.goal_bias);
     const int parent = tree.best_near(target);
     edge.control = sample_control<S>(rng);

@@ -1,5 +1,8 @@
 #pragma once
-// Planner names → implementations, shared by `plan`, `bench`, `data` and `demo`.
+// Planner names → implementations: the one place that knows every planner, used by the CLI
+// (`plan`, `bench`, `demo`, `evaluate`), the Python module and library users
+// (mpcmpnet::mpcmpnet). Which planners exist depends on the build: MPCMPNET_HAVE_NN (the learned
+// ones) and MPCMPNET_HAVE_OMPL (OMPL's), set by this library's CMake target.
 #include <functional>
 #include <string>
 #include <vector>
@@ -12,7 +15,7 @@ namespace mpcmpnet {
 struct MpnetSettings;  // planners/mpnet.hpp (learned_planner_settings' result)
 }
 
-namespace mpcmpnet::cli {
+namespace mpcmpnet {
 
 struct PlanQuery {
   const World* world = nullptr;
@@ -45,6 +48,11 @@ Json parse_planner_params(const std::string& text, const std::string& what = "")
 // ignored silently. Fails naming the key and listing the known ones.
 void check_planner_params(const std::string& planner, const Json& params);
 
+// Every --params key of `planner` with the value it takes on `system` when not given (the
+// shipped defaults), e.g. {"goal_bias": 0.05, "min_steps": 5, …}. Backs OMPL's ParamSet view
+// of our planners (ompl/mpnet_planner.hpp) and `plan --list-params`.
+Json planner_parameter_defaults(const std::string& planner, const std::string& system);
+
 #ifdef MPCMPNET_HAVE_NN
 // The settings `planner` (mpnet-path, mpnet-path-nod or mpnet-tree) plans with on `system`:
 // the system's defaults with `params` (the keys of --params) on top; bad keys fail as in plan.
@@ -56,4 +64,4 @@ MpnetSettings learned_planner_settings(const std::string& system, const std::str
 // `what` is "start" or "goal"; errors name it and say what is wrong.
 void check_query_state(const World& w, const std::vector<double>& x, const std::string& what);
 
-}  // namespace mpcmpnet::cli
+}  // namespace mpcmpnet

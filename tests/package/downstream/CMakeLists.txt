@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.25)
+project(plan_one CXX)
+find_package(mpcmpnet 0.1 REQUIRED)
+add_executable(plan_one main.cpp)
+target_link_libraries(plan_one PRIVATE mpcmpnet::mpcmpnet)
