@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -261,6 +262,8 @@ void run_suite(BenchCli& o, CLI::App* c) {
   write_file_atomic(suite_json.string(), info.dump(1) + "\n");
 
   std::vector<bench::BenchRow> all;
+  std::map<std::string, std::vector<bench::BenchRow>> by_system;
+  std::map<std::string, double> time_limits;
   double seconds = 0;
   for (std::size_t i = 0; i < parts.size(); ++i) {
     const auto& p = parts[i];
@@ -272,6 +275,22 @@ void run_suite(BenchCli& o, CLI::App* c) {
     const auto outcome = run_spec(p.spec, (fs::path(o.out) / p.subdir).string(), o, p.jobs);
     seconds += outcome.seconds;
     all.insert(all.end(), outcome.rows.begin(), outcome.rows.end());
+    // For the system's combined log: the planner named by its folder (mpnet-tree@1 apart).
+    for (bench::BenchRow r : outcome.rows) {
+      r.planner = fs::path(p.subdir).filename().string();
+      by_system[p.system].push_back(std::move(r));
+      time_limits[p.system] = std::max(time_limits[p.system], p.spec.time_limit_s);
+    }
+  }
+  // One OMPL log per system with every planner of the suite in one experiment, so that
+  // ompl_benchmark_statistics.py puts them in one database (Planner Arena compares them there).
+  for (const auto& [system, rows] : by_system) {
+    bench::OmplLogInfo log;
+    log.experiment = "mpcmpnet_" + o.suite + "_" + system;
+    log.setup = info.dump(1);
+    log.time_limit_s = time_limits[system];
+    log.seed = rows.empty() ? 0 : rows.front().seed;
+    write_file_atomic((fs::path(o.out) / system / "ompl.log").string(), bench::ompl_log(rows, log));
   }
   std::printf("suite %s: %zu runs in %zu folders (%.1f s this invocation)\n", o.suite.c_str(),
               all.size(), parts.size(), seconds);

@@ -236,8 +236,9 @@ Report build_heldout_report(const ReportInput& input, const ReportOptions& optio
   if (!options.title.empty()) md << "# " << options.title << "\n\n";
   md << "## Held-out\n\n";
   md << "Problems no setting was tuned on: the 20 held-out worlds of each system (ids 100–119, "
-        "seed 20261219, data/heldout; docs/DATA.md), every problem the expert solved, seeds "
-        "1–2. Every planner runs under the same rule: anytime until its best cost is within "
+        "seed 20261219, data/heldout; docs/DATA.md), the problems the expert solved (each "
+        "system's count below), seeds 1–2. Every planner runs under the same rule: anytime until "
+        "its best cost is within "
         "1.2 × the expert's (the reference), or 10 s. *Time to ≤ 1.2×* counts a run that never "
         "got there at the limit, so where some did not (reached < 100 %) its mean is a lower "
         "bound. *No networks* is the same planner with the same settings and the networks "
@@ -256,6 +257,22 @@ Report build_heldout_report(const ReportInput& input, const ReportOptions& optio
 
   for (const std::string& system : systems) {
     md << "### " << system << "\n\n";
+    {  // which problems: every planner of a system runs the same ones
+      std::set<std::pair<int, int>> problems;
+      std::set<int> worlds;
+      for (const ResultsFolder& f : input.folders)
+        for (const BenchRow& r : f.rows)
+          if (r.system == system) {
+            problems.insert({r.world, r.problem});
+            worlds.insert(r.world);
+          }
+      std::map<int, int> per_world;
+      for (const auto& [w, p] : problems) ++per_world[w];
+      int most = 0;
+      for (const auto& [w, n] : per_world) most = std::max(most, n);
+      md << problems.size() << " problems in " << worlds.size() << " worlds (at most " << most
+         << " per world).\n\n";
+    }
     const HeldoutLine* sst = find_line(lines, system, "sst");
     std::vector<std::vector<std::string>> rows;
     for (const auto& l : lines) {

@@ -57,13 +57,7 @@ ExpertConfig ExpertConfig::from_json(const Json& j, const std::string& where) {
 }
 
 std::int64_t default_expert_iterations(const std::string& system) {
-  // See docs/DATA.md for the cost-vs-budget measurements behind these numbers.
-  if (system == "acrobot") return 300000;
-  if (system == "cartpole") return 300000;
-  if (system == "car") return 500000;
-  if (system == "quadrotor") return 160000;  // 4-7x cheaper than 640 000 at 1.09x its cost
-  visit_system(system, [](auto) { return 0; });
-  return 0;
+  return visit_system(system, [](auto s) { return decltype(s)::kExpertIterations; });
 }
 
 namespace {

@@ -12,36 +12,6 @@ namespace mpcmpnet {
 
 namespace {
 
-// One candidate (start, goal) drawn by the system's rule (docs/SYSTEMS.md, Planning problems);
-// constraints that only involve the pair itself are checked here, validity in the caller.
-template <System S>
-bool sample_candidate(Rng& r, typename S::State& start, typename S::State& goal) {
-  if constexpr (std::is_same_v<S, Acrobot>) {
-    start = {0, 0, 0, 0};
-    double t1 = r.uniform(-kPi, kPi), t2 = r.uniform(-kPi, kPi);
-    goal = {t1, t2, 0, 0};
-    if (Acrobot::joints(goal).ty < 0) goal = {wrap_angle(kPi - t1), -t2, 0, 0};
-    const auto jg = Acrobot::joints(goal), js = Acrobot::joints(start);
-    return jg.ty > 20.0 && std::hypot(jg.tx - js.tx, jg.ty - js.ty) >= 32.0;
-  } else if constexpr (std::is_same_v<S, CartPole>) {
-    start = {r.uniform(-24.0, 24.0), 0.0, r.uniform(-kPi, kPi), 0.0};
-    goal = {r.uniform(-24.0, 24.0), r.uniform(-40.0, 40.0), r.uniform(-kPi, kPi),
-            r.uniform(-2.0, 2.0)};
-    return std::fabs(start[0] - goal[0]) >= 24.0;
-  } else if constexpr (std::is_same_v<S, Car>) {
-    start = Car::sample_state(r);
-    goal = Car::sample_state(r);
-    return std::hypot(start[0] - goal[0], start[1] - goal[1]) > 27.5;
-  } else {
-    start = {};
-    goal = {};
-    for (int i = 0; i < 3; ++i) start[i] = r.uniform(-5.0, 5.0);
-    for (int i = 0; i < 3; ++i) goal[i] = r.uniform(-5.0, 5.0);
-    start[6] = goal[6] = 1.0;  // identity quaternion, zero velocities
-    return std::hypot(start[0] - goal[0], start[1] - goal[1]) > 3.0;
-  }
-}
-
 template <System S>
 std::vector<Problem> generate_for(const World& w, int count, std::uint64_t seed) {
   Rng r(derive_seed(seed, {static_cast<std::uint64_t>(w.id < 0 ? 0 : w.id)}));
@@ -55,7 +25,7 @@ std::vector<Problem> generate_for(const World& w, int count, std::uint64_t seed)
            "could not find " + std::to_string(count) + " valid start/goal pairs (found " +
                std::to_string(out.size()) + "): is the world too cluttered?");
     typename S::State s, g;
-    if (!sample_candidate<S>(r, s, g)) continue;
+    if (!S::sample_problem(r, s, g)) continue;  // the system's rule (its own file)
     if (!is_valid<S>(s, w) || !is_valid<S>(g, w)) continue;
     bool duplicate = false;
     for (const auto& [ps, pg] : seen)

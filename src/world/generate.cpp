@@ -11,109 +11,22 @@ namespace mpcmpnet {
 
 namespace {
 
-using Center = std::array<double, 3>;
+using Center = ObstacleCenter;
 
-bool near_any(const std::vector<Center>& cs, const Center& c, double min_dist) {
-  for (const Center& o : cs)
-    if (std::hypot(o[0] - c[0], o[1] - c[1], o[2] - c[2]) < min_dist) return true;
-  return false;
-}
-
-constexpr int kMaxTries = 100000;
-
-// Acrobot: one obstacle per quadrant on the annulus of radius 24–30 (docs/SYSTEMS.md, Worlds).
-// One addition of ours (docs/FORMATS.md): an obstacle may not touch the hanging pendulum (x = 0,
-// y ∈ [−40, 0]), since every acrobot problem starts there.
-std::vector<Center> acrobot_obstacles(Rng& r) {
-  const double signs[4][2] = {{1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
-  const double half = 3.0;
-  std::vector<Center> cs;
-  for (int q = 0; q < 4; ++q) {
-    int tries = 0;
-    while (true) {
-      if (++tries > kMaxTries) fail("worlds generate", "acrobot obstacle rule did not converge");
-      const double gx = r.normal(), gy = r.normal();
-      const double n = std::hypot(gx, gy);
-      if (n == 0) continue;
-      const double dx = signs[q][0] * std::fabs(gx) / n, dy = signs[q][1] * std::fabs(gy) / n;
-      double x, y;
-      do {
-        const double radius = 30.0 * r.uniform(0.8, 1.0);
-        x = radius * dx;
-        y = radius * dy;
-      } while (!(std::max(std::fabs(x), std::fabs(y)) > 3.0));
-      if (q == 1 && !(x <= -3.6)) continue;
-      if (q == 2 && !(x >= 3.6)) continue;
-      if (std::fabs(x) <= half && y - half <= 0.0 && y + half >= -40.0) continue;  // start pose
-      const Center c{x, y, 0};
-      if (near_any(cs, c, 24.0)) continue;
-      cs.push_back(c);
-      break;
-    }
-  }
-  return cs;
-}
-
-std::vector<Center> cartpole_obstacles(Rng& r) {
-  std::vector<Center> cs;
-  while (cs.size() < 7) {
-    int tries = 0;
-    while (true) {
-      if (++tries > kMaxTries) fail("worlds generate", "cart-pole obstacle rule did not converge");
-      const double y = r.coin() ? -2.75 : 3.75;
-      const Center c{r.uniform(-17.0, 17.0), y, 0};
-      if (near_any(cs, c, 4.8)) continue;
-      cs.push_back(c);
-      break;
-    }
-  }
-  return cs;
-}
-
-std::vector<Center> car_obstacles(Rng& r) {
-  std::vector<Center> cs;
-  while (cs.size() < 5) {
-    int tries = 0;
-    while (true) {
-      if (++tries > kMaxTries) fail("worlds generate", "car obstacle rule did not converge");
-      const Center c{r.uniform(-21.0, 21.0), r.uniform(-31.0, 31.0), 0};
-      if (near_any(cs, c, 16.0)) continue;
-      cs.push_back(c);
-      break;
-    }
-  }
-  return cs;
-}
-
-// Quadrotor: ten unit cubes, centres ~ U([−5, 5]³), none within 1.5 of an earlier one. The
-// standard set is the original study's (below); the held-out worlds follow this rule.
-std::vector<Center> quadrotor_obstacles(Rng& r) {
-  std::vector<Center> cs;
-  while (cs.size() < 10) {
-    int tries = 0;
-    while (true) {
-      if (++tries > kMaxTries) fail("worlds generate", "quadrotor obstacle rule did not converge");
-      const Center c{r.uniform(-5.0, 5.0), r.uniform(-5.0, 5.0), r.uniform(-5.0, 5.0)};
-      if (near_any(cs, c, 1.5)) continue;
-      cs.push_back(c);
-      break;
-    }
-  }
-  return cs;
-}
-
-World quadrotor_world(int id) {
+// The original study's quadrotor worlds (the standard family of a system whose
+// kStandardWorldsFromOriginalStudy is true).
+World original_study_world(const std::string& system, int id) {
   const Json src = Json::parse(kQuadrotorWorldsJson);
   for (const Json& w : src.at("worlds")) {
     if (w.at("id").get<int>() != id) continue;
     std::vector<Center> cs;
     for (const Json& c : w.at("centers"))
       cs.push_back({c.at(0).get<double>(), c.at(1).get<double>(), c.at(2).get<double>()});
-    World world = make_world("quadrotor", w.at("obstacle_width").get<double>(), cs);
+    World world = make_world(system, w.at("obstacle_width").get<double>(), cs);
     world.generator = "original-study";
     return world;
   }
-  fail("worlds generate", "quadrotor world " + std::to_string(id) + " is not in the original set");
+  fail("worlds generate", system + " world " + std::to_string(id) + " is not in the original set");
 }
 
 }  // namespace
@@ -125,29 +38,23 @@ World generate_world(const std::string& system, int id, std::uint64_t seed) {
                                 std::to_string(kHeldoutFirstWorldId) + "-" +
                                 std::to_string(kHeldoutFirstWorldId + kHeldoutWorlds - 1));
   World w;
-  if (system == "quadrotor" && !heldout) {
-    w = quadrotor_world(id);
-  } else {
+  visit_system(system, [&](auto sys) {  // an unknown system is reported here
+    using S = decltype(sys);
+    if (S::kStandardWorldsFromOriginalStudy && !heldout) {
+      w = original_study_world(S::kName, id);
+      return 0;
+    }
     std::uint64_t system_index = 0;
     for (const char* n : kSystemNames) {
       if (system == n) break;
       ++system_index;
     }
     Rng r(derive_seed(seed, {system_index, static_cast<std::uint64_t>(id)}));
-    if (system == "acrobot") {
-      w = make_world(system, 6.0, acrobot_obstacles(r));
-    } else if (system == "cartpole") {
-      w = make_world(system, 4.0, cartpole_obstacles(r));
-    } else if (system == "car") {
-      w = make_world(system, 8.0, car_obstacles(r));
-    } else if (system == "quadrotor") {
-      w = make_world(system, 1.0, quadrotor_obstacles(r));
-    } else {
-      visit_system(system, [](auto) { return 0; });  // reports the unknown system
-    }
+    w = make_world(S::kName, S::kObstacleWidth, S::sample_obstacles(r));
     w.seed = seed;
     w.generator = kWorldGeneratorVersion;
-  }
+    return 0;
+  });
   w.id = id;
   w.split = heldout ? "heldout" : id < kSeenWorlds ? "seen" : "unseen";
   return w;

@@ -145,6 +145,7 @@ expect 2 "not used with --suite" -- "$bin" bench --suite quick --worlds "$W/acro
 (cd "$root" && "$bin" bench --suite quick --systems acrobot --planners sst --time-limit 2 --out "$tmp/suite_q" --quiet >"$tmp/out" 2>"$tmp/err") \
   && ok || bad "bench --suite quick: $(head -c 300 "$tmp/err")"
 [ -s "$tmp/suite_q/suite.json" ] && [ "$(wc -l <"$tmp/suite_q/acrobot/sst/rows.jsonl")" = 6 ] && ok || bad "quick suite: suite.json or 6 acrobot sst rows missing"
+grep -q "^Experiment mpcmpnet_quick_acrobot" "$tmp/suite_q/acrobot/ompl.log" && grep -q "^1 planners" "$tmp/suite_q/acrobot/ompl.log" && ok || bad "quick suite: no combined OMPL log for the system"
 p=$(ls "$tmp"/suite_q/acrobot/sst/plans/*.json 2>/dev/null | head -1)
 (cd "$root" && [ -n "$p" ] && "$bin" verify --plan "$p" >/dev/null) && ok || bad "quick suite: saved plan missing or not valid"
 # A second invocation resumes (no new rows) and keeps the first one's command in suite.json.

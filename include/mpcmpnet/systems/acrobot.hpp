@@ -2,15 +2,19 @@
 // Acrobot (docs/SYSTEMS.md, Acrobot): two-link underactuated pendulum, torque at the elbow only.
 // Everything about the system lives here: state layout, bounds, dynamics, geometry, metric,
 // normalisation and SST defaults. Algorithms are templates over this struct.
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <span>
+#include <vector>
 
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/core/simd.hpp"
 #include "mpcmpnet/core/trig.hpp"
 #include "mpcmpnet/world/collision.hpp"
+#include "mpcmpnet/world/rules.hpp"
 
 namespace mpcmpnet {
 
@@ -215,6 +219,45 @@ struct Acrobot {
   static State sample_state(Rng& r) {
     return {r.uniform(-kPi, kPi), r.uniform(-kPi, kPi), r.uniform(-6.0, 6.0), r.uniform(-6.0, 6.0)};
   }
+
+  // ---- World, problem and expert rules (docs/SYSTEMS.md, Worlds and Planning problems) ----
+  // One obstacle per quadrant on the annulus of radius 24–30, at least 24 apart; ours: none may
+  // touch the hanging pendulum (x = 0, y ∈ [−40, 0]), where every problem starts.
+  static constexpr double kObstacleWidth = 6.0;
+  static constexpr bool kStandardWorldsFromOriginalStudy = false;
+  static std::vector<ObstacleCenter> sample_obstacles(Rng& r) {
+    constexpr double signs[4][2] = {{1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
+    constexpr double half = kObstacleWidth / 2;
+    return draw_spaced_obstacles(4, 24.0, kName, [&](int q, ObstacleCenter& c) {
+      const double gx = r.normal(), gy = r.normal();
+      const double n = std::hypot(gx, gy);
+      if (n == 0) return false;
+      const double dx = signs[q][0] * std::fabs(gx) / n, dy = signs[q][1] * std::fabs(gy) / n;
+      double x, y;
+      do {
+        const double radius = 30.0 * r.uniform(0.8, 1.0);
+        x = radius * dx;
+        y = radius * dy;
+      } while (!(std::max(std::fabs(x), std::fabs(y)) > 3.0));
+      if (q == 1 && !(x <= -3.6)) return false;
+      if (q == 2 && !(x >= 3.6)) return false;
+      if (std::fabs(x) <= half && y - half <= 0.0 && y + half >= -40.0) return false;
+      c = {x, y, 0};
+      return true;
+    });
+  }
+  // Start hanging at rest; goal at rest with the tip above y = 20 (mirrored if below) and at
+  // least 32 from the start's tip.
+  static bool sample_problem(Rng& r, State& start, State& goal) {
+    start = {0, 0, 0, 0};
+    const double t1 = r.uniform(-kPi, kPi), t2 = r.uniform(-kPi, kPi);
+    goal = {t1, t2, 0, 0};
+    if (joints(goal).ty < 0) goal = {wrap_angle(kPi - t1), -t2, 0, 0};
+    const auto jg = joints(goal), js = joints(start);
+    return jg.ty > 20.0 && std::hypot(jg.tx - js.tx, jg.ty - js.ty) >= 32.0;
+  }
+  // The expert: SST iterations per problem (docs/DATA.md, cost versus budget).
+  static constexpr std::int64_t kExpertIterations = 300000;
 };
 
 }  // namespace mpcmpnet

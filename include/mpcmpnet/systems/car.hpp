@@ -3,13 +3,16 @@
 // (ẏ = −v·sin θ).
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <span>
+#include <vector>
 
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/core/simd.hpp"
 #include "mpcmpnet/core/trig.hpp"
 #include "mpcmpnet/world/collision.hpp"
+#include "mpcmpnet/world/rules.hpp"
 
 namespace mpcmpnet {
 
@@ -165,6 +168,24 @@ struct Car {
   static State sample_state(Rng& r) {
     return {r.uniform(-25.0, 25.0), r.uniform(-35.0, 35.0), r.uniform(-kPi, kPi)};
   }
+
+  // ---- World, problem and expert rules (docs/SYSTEMS.md, Worlds and Planning problems) ----
+  // Five 8 × 8 obstacles in x ∈ [−21, 21], y ∈ [−31, 31], at least 16 apart.
+  static constexpr double kObstacleWidth = 8.0;
+  static constexpr bool kStandardWorldsFromOriginalStudy = false;
+  static std::vector<ObstacleCenter> sample_obstacles(Rng& r) {
+    return draw_spaced_obstacles(5, 16.0, kName, [&](int, ObstacleCenter& c) {
+      c = {r.uniform(-21.0, 21.0), r.uniform(-31.0, 31.0), 0};
+      return true;
+    });
+  }
+  // Start and goal uniform states more than 27.5 apart.
+  static bool sample_problem(Rng& r, State& start, State& goal) {
+    start = sample_state(r);
+    goal = sample_state(r);
+    return std::hypot(start[0] - goal[0], start[1] - goal[1]) > 27.5;
+  }
+  static constexpr std::int64_t kExpertIterations = 500000;
 };
 
 }  // namespace mpcmpnet

@@ -3,13 +3,16 @@
 // the cart.
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <span>
+#include <vector>
 
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/core/simd.hpp"
 #include "mpcmpnet/core/trig.hpp"
 #include "mpcmpnet/world/collision.hpp"
+#include "mpcmpnet/world/rules.hpp"
 
 namespace mpcmpnet {
 
@@ -168,6 +171,26 @@ struct CartPole {
     return {r.uniform(-30.0, 30.0), r.uniform(-40.0, 40.0), r.uniform(-kPi, kPi),
             r.uniform(-2.0, 2.0)};
   }
+
+  // ---- World, problem and expert rules (docs/SYSTEMS.md, Worlds and Planning problems) ----
+  // Seven obstacles above or below the track at x ∈ [−17, 17], at least 4.8 apart.
+  static constexpr double kObstacleWidth = 4.0;
+  static constexpr bool kStandardWorldsFromOriginalStudy = false;
+  static std::vector<ObstacleCenter> sample_obstacles(Rng& r) {
+    return draw_spaced_obstacles(7, 4.8, kName, [&](int, ObstacleCenter& c) {
+      const double y = r.coin() ? -2.75 : 3.75;
+      c = {r.uniform(-17.0, 17.0), y, 0};
+      return true;
+    });
+  }
+  // Start at rest with the pole at any angle; goal anywhere on the track, at least 24 away.
+  static bool sample_problem(Rng& r, State& start, State& goal) {
+    start = {r.uniform(-24.0, 24.0), 0.0, r.uniform(-kPi, kPi), 0.0};
+    goal = {r.uniform(-24.0, 24.0), r.uniform(-40.0, 40.0), r.uniform(-kPi, kPi),
+            r.uniform(-2.0, 2.0)};
+    return std::fabs(start[0] - goal[0]) >= 24.0;
+  }
+  static constexpr std::int64_t kExpertIterations = 300000;
 };
 
 }  // namespace mpcmpnet

@@ -3,12 +3,15 @@
 // (x, y, z, qx, qy, qz, qw, vx, vy, vz, wx, wy, wz); control (u0 thrust, u1..u3 angular accel).
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <span>
+#include <vector>
 
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/core/simd.hpp"
 #include "mpcmpnet/world/collision.hpp"
+#include "mpcmpnet/world/rules.hpp"
 
 namespace mpcmpnet {
 
@@ -246,6 +249,31 @@ struct Quadrotor {
     for (int i = 7; i < 13; ++i) x[i] = r.uniform(-1.0, 1.0);
     return x;
   }
+
+  // ---- World, problem and expert rules (docs/SYSTEMS.md, Worlds and Planning problems) ----
+  // Ten unit cubes, centres ~ U([−5, 5]³), at least 1.5 apart. The standard worlds are the
+  // original study's (embedded from data/worlds/quadrotor_source.json); the held-out ones follow
+  // this rule.
+  static constexpr double kObstacleWidth = 1.0;
+  static constexpr bool kStandardWorldsFromOriginalStudy = true;
+  static std::vector<ObstacleCenter> sample_obstacles(Rng& r) {
+    return draw_spaced_obstacles(10, 1.5, kName, [&](int, ObstacleCenter& c) {
+      c = {r.uniform(-5.0, 5.0), r.uniform(-5.0, 5.0), r.uniform(-5.0, 5.0)};
+      return true;
+    });
+  }
+  // Start and goal at rest and level (identity attitude), positions ~ U([−5, 5]³), more than 3
+  // apart in the horizontal plane.
+  static bool sample_problem(Rng& r, State& start, State& goal) {
+    start = {};
+    goal = {};
+    for (int i = 0; i < 3; ++i) start[i] = r.uniform(-5.0, 5.0);
+    for (int i = 0; i < 3; ++i) goal[i] = r.uniform(-5.0, 5.0);
+    start[6] = goal[6] = 1.0;  // identity quaternion, zero velocities
+    return std::hypot(start[0] - goal[0], start[1] - goal[1]) > 3.0;
+  }
+  // 160 000: 4–7× cheaper than 640 000 at 1.09× its cost (docs/DATA.md).
+  static constexpr std::int64_t kExpertIterations = 160000;
 };
 
 }  // namespace mpcmpnet

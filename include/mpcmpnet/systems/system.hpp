@@ -12,6 +12,7 @@
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/core/simd.hpp"
+#include "mpcmpnet/world/rules.hpp"
 #include "mpcmpnet/world/world.hpp"
 
 namespace mpcmpnet {
@@ -30,6 +31,12 @@ concept System = requires(typename S::State x, typename S::Control u, const Worl
   { S::collides(x, w) } -> std::same_as<bool>;
   { S::distance(x, x) } -> std::same_as<double>;
   { S::sample_state(r) } -> std::same_as<typename S::State>;
+  // Its worlds, problems and expert (docs/SYSTEMS.md): the rules live in the system's file.
+  { S::kObstacleWidth } -> std::convertible_to<double>;
+  { S::kStandardWorldsFromOriginalStudy } -> std::convertible_to<bool>;
+  { S::sample_obstacles(r) } -> std::same_as<std::vector<ObstacleCenter>>;
+  { S::sample_problem(r, x, x) } -> std::same_as<bool>;
+  { S::kExpertIterations } -> std::convertible_to<std::int64_t>;
 };
 
 // Valid = inside the state bounds and collision-free.
