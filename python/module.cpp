@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -29,6 +30,12 @@ using namespace mpcmpnet;
 namespace {
 
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+std::string fixed3(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", v);
+  return buf;
+}
 
 Array to_array(const std::vector<double>& v) {
   Array a(static_cast<py::ssize_t>(v.size()));
@@ -322,7 +329,7 @@ PYBIND11_MODULE(mpcmpnet, m) {
           "Replays the plan with the system's own dynamics: (valid, message).")
       .def("__repr__", [](const PyPlan& p) {
         return "<mpcmpnet.Plan " + p.plan.stats.planner + " " +
-               (p.plan.solved ? "solved, cost " + format_number(p.plan.cost) : "unsolved") + ">";
+               (p.plan.solved ? "solved, cost " + fixed3(p.plan.cost) + " s" : "unsolved") + ">";
       });
 
   m.def("plan", &plan, py::arg("world"), py::arg("start"), py::arg("goal"),
