@@ -315,7 +315,7 @@ Report build_heldout_report(const ReportInput& input, const ReportOptions& optio
       md << "**Do the networks pay?** MP-Tree reaches 1.2 × the reference in "
          << num(t->mean_to_cost) << " s on average against " << num(tn->mean_to_cost)
          << " s with its networks off (" << num(gain, 1) << "×): "
-         << (gain >= 3    ? "they pay (at least the 3× the networks issue asks)."
+         << (gain >= 3    ? "they pay (at least 3×)."
              : gain > 1.1 ? "they help, but less than 3×."
                           : "they do not pay here.")
          << "\n\n";

@@ -537,8 +537,8 @@ std::string table_one_section(const Data& d, const std::vector<Method>& methods,
        "with an "
        "expert cost.\n\n";
   std::vector<std::vector<std::string>> means, medians, success, within;
-  // Solved by this time: the protocol's success bar for the learned planners (issue 7: ≥ 95 %
-  // within 10 s), whatever a part's own time limit was.
+  // Solved by this time: the success bar the learned planners are held to (≥ 95 % within 10 s),
+  // whatever a part's own time limit was.
   constexpr double kWithinS = 10.0;
   auto within_fraction = [&](const TimeSample& t) {
     const auto k =

@@ -23,7 +23,7 @@ struct SstSettings {
   // true (the paper): a representative displaced from its witness becomes inactive and
   // is pruned once it is a leaf. false: it stays selectable and in the tree, which is what OMPL
   // 1.5's control::SST does (its pruning loop tests `inactive_` before anything sets it; see
-  // docs/BENCHMARKS.md, run G). The witness competition itself is the same in both.
+  // docs/BENCHMARKS.md, "Our SST against OMPL's SST"). The witness competition is the same.
   bool prune_displaced = true;
   // true: test the goal after every integration step, and end an edge at the first state in
   // the goal region. false (the paper; OMPL): only the end state of each edge.
