@@ -24,7 +24,7 @@ void register_export(CLI::App& app) {
     if (s.empty() && std::filesystem::is_directory(model))
       s = read_json_file(model + "/model.json").value("system", std::string());
     if (s.empty()) fail("--system", "required: " + model + " names no system");
-    NeuralModels::load(resolve_model_path(s, model), s).export_torchscript(out);
+    NeuralModels::load(resolve_model_path(s, model), s).export_torchscript(out, -1, true);
     std::printf("wrote %s (TorchScript: encode, generate, score); plan with --model %s\n",
                 out.c_str(), out.c_str());
   });

@@ -203,6 +203,9 @@ void load_net_checked(Net& net, const std::string& path) {
 
 // ---------------------------------------------------------------- NeuralModels
 
+// The extra file of an exported TorchScript module that describes the native model.
+constexpr const char* kNativeModelFile = "mpcmpnet_model.json";
+
 struct NeuralModels::Impl {
   SystemInfo sys;
   Json meta, arch;
@@ -400,8 +403,9 @@ NeuralModels NeuralModels::load(const std::string& path, const std::string& syst
   }
   if (!jit_file.empty()) {
     impl->jit = true;
+    torch::jit::ExtraFilesMap extra{{kNativeModelFile, ""}};
     try {
-      impl->jmod = torch::jit::load(jit_file);
+      impl->jmod = torch::jit::load(jit_file, c10::nullopt, extra);
     } catch (const std::exception& e) {
       std::string what = e.what();
       if (what.size() > 300) what = what.substr(0, 300) + "…";
@@ -412,6 +416,38 @@ NeuralModels NeuralModels::load(const std::string& path, const std::string& syst
         fail(jit_file, std::string("TorchScript module has no method '") + meth +
                            "' (needs encode(voxels), generate(z, x, goal), score(z, x, goal))");
     impl->jmod.eval();
+    if (!extra[kNativeModelFile].empty()) {
+      // Written by export_torchscript: back to the native model, parameters from the module.
+      Json native;
+      try {
+        native = Json::parse(extra[kNativeModelFile]);
+      } catch (const Json::exception& e) {
+        fail(jit_file, std::string("malformed ") + kNativeModelFile + ": " + e.what());
+      }
+      if (native.value("system", std::string()) != system)
+        fail(jit_file, "model is for system '" + native.value("system", std::string("?")) +
+                           "', asked for '" + system + "'");
+      impl->arch = require_key(native, "architecture", jit_file);
+      impl->time_scale = native.value("time_scale", 1.0);
+      impl->net = make_net(impl->sys, impl->arch);
+      torch::NoGradGuard no_grad;
+      for (auto& p : impl->net->named_parameters(true)) {
+        const std::string name = ts_name(p.key());
+        if (!impl->jmod.hasattr(name))
+          fail(jit_file, "TorchScript module has no parameter '" + name + "' of its model");
+        const torch::Tensor t = impl->jmod.attr(name).toTensor();
+        if (t.sizes() != p.value().sizes())
+          fail(jit_file, "parameter '" + name + "' has the wrong shape");
+        p.value().copy_(t);
+      }
+      impl->net->eval();
+      impl->meta = native;
+      impl->meta["module"] = fs::path(jit_file).filename().string();
+      impl->jit = false;
+      impl->jmod = torch::jit::Module();
+      impl->build_fast();
+      jit_file.clear();
+    }
   }
   NeuralModels m(std::move(impl));
   probe(m, jit_file.empty() ? path : jit_file);
@@ -547,9 +583,12 @@ void NeuralModels::save(const std::string& dir, const Json& extra) const {
   write_file_atomic((fs::path(dir) / "model.json").string(), m.dump(1) + "\n");
 }
 
-void NeuralModels::export_torchscript(const std::string& file, double dropout_p) const {
+void NeuralModels::export_torchscript(const std::string& file, double dropout_p,
+                                      bool carry_native) const {
   const Impl& I = *impl_;
   if (I.jit) fail(file, "the model is already a TorchScript module");
+  if (carry_native && dropout_p >= 0)
+    fail(file, "a module that carries the native model keeps the model's own dropout");
   torch::jit::Module m("__torch__.mpcmpnet.Model");
   for (const auto& p : I.net->named_parameters(true))
     m.register_parameter(ts_name(p.key()), p.value().detach().clone(), false);
@@ -584,8 +623,19 @@ void NeuralModels::export_torchscript(const std::string& file, double dropout_p)
   src += "    return y.reshape([-1]) * " + ts.str() + "\n";
   try {
     m.define(src);
+    // The native model's description travels with the module: `--model FILE` rebuilds the
+    // native model from it and the module's parameters, so it plans exactly as the folder did.
+    torch::jit::ExtraFilesMap extra;
+    if (carry_native) {
+      Json native = I.meta;
+      native["architecture"] = I.arch;
+      native["time_scale"] = I.time_scale;
+      native.erase("backend");
+      native.erase("module");
+      extra[kNativeModelFile] = native.dump();
+    }
     const std::string tmp = file + ".tmp." + std::to_string(::getpid());
-    m.save(tmp);
+    m.save(tmp, extra);
     fs::rename(tmp, file);
   } catch (const c10::Error& e) {
     fail(file,

@@ -109,7 +109,9 @@ expect 2 "model" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$
 expect 0 "wrote" -- "$bin" export --model "$root/models/acrobot" --out "$tmp/acrobot.pt"
 expect 0 "solved" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --model "$tmp/acrobot.pt" --time-limit 20 --seed 1 --out "$tmp/plan_ts.json"
 expect 0 "valid: ok" -- "$bin" verify --plan "$tmp/plan_ts.json"
-expect 2 "already a TorchScript module" -- "$bin" export --model "$tmp/acrobot.pt" --system acrobot --out "$tmp/again.pt"
+"$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --model "$root/models/acrobot" --time-limit 20 --seed 1 --out "$tmp/plan_folder.json" >/dev/null 2>&1
+python3 -c 'import json,sys; a,b=(json.load(open(f)) for f in sys.argv[1:]); sys.exit(0 if a["segments"]==b["segments"] and a["stats"]["iterations"]==b["stats"]["iterations"] else 1)' "$tmp/plan_folder.json" "$tmp/plan_ts.json" \
+  && ok || bad "export: the TorchScript file does not plan as the model folder does"
 # Model diagnosis on shipped test paths with the shipped model.
 expect 0 "G alone reaches the goal region in" -- "$bin" evaluate --data "$root/data/car" --paths 2
 expect 2 "must be test or train" -- "$bin" evaluate --data "$root/data/car" --role valid

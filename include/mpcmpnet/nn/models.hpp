@@ -70,7 +70,11 @@ class NeuralModels {
   void save(const std::string& dir, const Json& extra_metadata = {}) const;
   // libtorch backend only: a TorchScript module with the same inputs/outputs, made in C++
   // (methods encode, generate, score; see docs/NETWORKS.md). dropout_p < 0: the model's own.
-  void export_torchscript(const std::string& file, double dropout_p = -1) const;
+  // carry_native: the file also describes this model (an extra file), and load() then rebuilds
+  // the native model from it, which plans exactly as this one (`mpcmpnet export`); without it
+  // the file loads as a TorchScript module, as one trained in Python would.
+  void export_torchscript(const std::string& file, double dropout_p = -1,
+                          bool carry_native = false) const;
 
   struct Impl;
 
