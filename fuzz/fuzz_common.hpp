@@ -31,11 +31,7 @@ inline std::string text(const std::uint8_t* data, std::size_t size) {
 
 // JSON as a file reader sees it (read_json_file's parse, its errors as mpcmpnet::Error).
 inline Json parse_json(const std::string& s) {
-  try {
-    return Json::parse(s);
-  } catch (const Json::exception& e) {
-    fail("fuzz input", std::string("malformed JSON: ") + e.what());
-  }
+  return mpcmpnet::parse_json(s, "fuzz input");
 }
 
 }  // namespace mpcmpnet::fuzz

@@ -113,6 +113,19 @@ py::tuple simulate(const World& w, const Array& start, const Array& control, int
   });
 }
 
+// Problems as Python sees them: a list of {"id", "start", "goal"}.
+py::list problem_list(const std::vector<Problem>& problems) {
+  py::list out;
+  for (const Problem& p : problems) {
+    py::dict d;
+    d["id"] = p.id;
+    d["start"] = to_array(p.start);
+    d["goal"] = to_array(p.goal);
+    out.append(d);
+  }
+  return out;
+}
+
 struct PyPlan {
   Plan plan;
   std::vector<CostSample> cost_history;
@@ -140,8 +153,7 @@ PyPlan plan(const World& w, const Array& start, const Array& goal, const std::st
   q.seed = seed;
   q.model = model;
   q.threads = static_cast<int>(check_integer(threads, "threads", 0, 1024));
-  q.params = params.is_none() ? Json::object() : to_json(params);
-  check_planner_params(planner, q.params);
+  q.params = params.is_none() ? Json::object() : to_json(params);  // run_planner checks them
   PlanResult r;
   {
     py::gil_scoped_release release;  // other Python threads run while we plan
@@ -250,30 +262,14 @@ PYBIND11_MODULE(mpcmpnet, m) {
       "generate_problems",
       [](const World& w, int count, std::uint64_t seed) {
         check_integer(count, "count", 0, 10000);
-        py::list out;
-        for (const Problem& p : generate_problems(w, count, seed)) {
-          py::dict d;
-          d["id"] = p.id;
-          d["start"] = to_array(p.start);
-          d["goal"] = to_array(p.goal);
-          out.append(d);
-        }
-        return out;
+        return problem_list(generate_problems(w, count, seed));
       },
       py::arg("world"), py::arg("count"), py::arg("seed") = kDefaultProblemSeed,
       "Valid, distinct start/goal pairs: a list of {id, start, goal}.");
   m.def(
       "load_problems",
       [](const std::string& path, const std::string& system) {
-        py::list out;
-        for (const Problem& p : load_problems(path, system)) {
-          py::dict d;
-          d["id"] = p.id;
-          d["start"] = to_array(p.start);
-          d["goal"] = to_array(p.goal);
-          out.append(d);
-        }
-        return out;
+        return problem_list(load_problems(path, system));
       },
       py::arg("path"), py::arg("system"));
 

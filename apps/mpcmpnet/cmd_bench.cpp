@@ -376,20 +376,7 @@ void register_bench(CLI::App& app) {
   });
   c->callback([c, merge] {
     if (merge->parsed()) return;  // `bench merge` did its work
-    if (!o.shard.empty()) {
-      const auto slash = o.shard.find('/');
-      try {
-        if (slash == std::string::npos) throw std::invalid_argument("no slash");
-        o.shard_index =
-            static_cast<int>(parse_integer(o.shard.substr(0, slash), "--shard", 0, 9999));
-        o.shard_count =
-            static_cast<int>(parse_integer(o.shard.substr(slash + 1), "--shard", 1, 10000));
-      } catch (const std::exception&) {
-        fail("--shard", "expected k/K with 0 <= k < K, e.g. 0/4 (got '" + o.shard + "')");
-      }
-      if (o.shard_index >= o.shard_count)
-        fail("--shard", "expected k/K with 0 <= k < K, e.g. 0/4 (got '" + o.shard + "')");
-    }
+    parse_shard(o.shard, o.shard_index, o.shard_count);
     if (o.jobs < 1) fail("--jobs", "must be at least 1");
     if (!(o.time_limit > 0)) fail("--time-limit", "must be positive");
     if (o.save_plans < 0) fail("--save-plans", "must not be negative");

@@ -19,18 +19,6 @@ namespace mpcmpnet::cli {
 
 namespace {
 
-void parse_shard(const std::string& text, int& k, int& n) {
-  if (text.empty()) return;
-  const auto slash = text.find('/');
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument("no slash");
-    k = std::stoi(text.substr(0, slash));
-    n = std::stoi(text.substr(slash + 1));
-  } catch (const std::exception&) {
-    fail("--shard", "expected k/K, e.g. 0/4 (got '" + text + "')");
-  }
-}
-
 // Cost reached at budget checkpoints, from one anytime SST run per sample problem.
 void budget_study(const std::string& worlds_dir, const std::string& system, int samples,
                   std::int64_t max_iterations, std::uint64_t seed, int threads) {

@@ -51,6 +51,9 @@ CLI::Option* add_number(CLI::App* c, const std::string& name, T& var, const std:
   return c->add_option(name, var, desc)->check(check);
 }
 
+// "k/K" of a --shard flag (this job's share: every K-th item from the k-th); "" leaves k and n.
+void parse_shard(const std::string& text, int& k, int& n);
+
 // "1,2,3" or "1 2 3" → numbers; `what` names the flag in errors.
 std::vector<double> parse_numbers(const std::string& text, const std::string& what);
 

@@ -30,6 +30,22 @@ void register_all(CLI::App& app) {
   for (const auto& [order, fn] : r) fn(app);
 }
 
+void parse_shard(const std::string& text, int& k, int& n) {
+  if (text.empty()) return;
+  const auto slash = text.find('/');
+  const auto bad = [&] {
+    fail("--shard", "expected k/K with 0 <= k < K, e.g. 0/4 (got '" + text + "')");
+  };
+  if (slash == std::string::npos) bad();
+  try {
+    k = static_cast<int>(parse_integer(text.substr(0, slash), "--shard", 0, 9999));
+    n = static_cast<int>(parse_integer(text.substr(slash + 1), "--shard", 1, 10000));
+  } catch (const Error&) {
+    bad();
+  }
+  if (k >= n) bad();
+}
+
 std::vector<double> parse_numbers(const std::string& text, const std::string& what) {
   std::string s = text;
   for (char& c : s)

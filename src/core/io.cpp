@@ -50,11 +50,14 @@ void write_file_atomic(const std::string& path, const std::string& contents) {
 }
 
 Json read_json_file(const std::string& path) {
-  const std::string text = read_text_file(path);
+  return parse_json(read_text_file(path), path);
+}
+
+Json parse_json(const std::string& text, const std::string& where) {
   try {
     return Json::parse(text);
   } catch (const Json::exception& e) {  // parse errors, and numbers too large (out_of_range)
-    fail(path, std::string("malformed JSON: ") + e.what());
+    fail(where, std::string("malformed JSON: ") + e.what());
   }
 }
 

@@ -309,6 +309,27 @@ class SeededRRT : public oc::RRT {
   std::int64_t tree_size() const { return nn_ ? static_cast<std::int64_t>(nn_->size()) : 0; }
 };
 
+// The system's state space and control space, their samplers seeded from `seed` (one stream
+// each), as ompl-sst and make_simple_setup plan in them.
+template <System S>
+std::shared_ptr<oc::RealVectorControlSpace> make_control_space(std::uint64_t seed) {
+  auto space = std::make_shared<SystemStateSpace<S>>();
+  space->set_sampler_seed(derive_seed(seed, {kStreamStates}));
+  auto cspace = std::make_shared<oc::RealVectorControlSpace>(space, S::kControlDim);
+  ob::RealVectorBounds cb(S::kControlDim);
+  for (int i = 0; i < S::kControlDim; ++i) {
+    cb.setLow(i, S::kControlLo[i]);
+    cb.setHigh(i, S::kControlHi[i]);
+  }
+  cspace->setBounds(cb);
+  const std::uint64_t control_seed = derive_seed(seed, {kStreamControls});
+  auto control_count = std::make_shared<std::uint64_t>(0);
+  cspace->setControlSamplerAllocator([control_seed, control_count](const oc::ControlSpace* cs) {
+    return std::make_shared<SystemControlSampler<S>>(cs, control_seed + (*control_count)++);
+  });
+  return cspace;
+}
+
 template <System S>
 typename S::State state_from_vector(const std::vector<double>& v, const char* what) {
   if (static_cast<int>(v.size()) != S::kStateDim)
@@ -359,21 +380,8 @@ PlanResult solve_for(bool use_sst, const World& world, const std::vector<double>
   };
   if (!is_valid<S>(start, world)) return finish(result);  // nothing to plan from
 
-  // Spaces.
-  auto space = std::make_shared<SystemStateSpace<S>>();
-  space->set_sampler_seed(derive_seed(seed, {kStreamStates}));
-  auto cspace = std::make_shared<oc::RealVectorControlSpace>(space, S::kControlDim);
-  ob::RealVectorBounds cb(S::kControlDim);
-  for (int i = 0; i < S::kControlDim; ++i) {
-    cb.setLow(i, S::kControlLo[i]);
-    cb.setHigh(i, S::kControlHi[i]);
-  }
-  cspace->setBounds(cb);
-  const std::uint64_t control_seed = derive_seed(seed, {kStreamControls});
-  auto control_count = std::make_shared<std::uint64_t>(0);
-  cspace->setControlSamplerAllocator([control_seed, control_count](const oc::ControlSpace* cs) {
-    return std::make_shared<SystemControlSampler<S>>(cs, control_seed + (*control_count)++);
-  });
+  auto cspace = make_control_space<S>(seed);
+  auto space = cspace->getStateSpace();
 
   auto si = std::make_shared<oc::SpaceInformation>(space, cspace);
   si->setStateValidityChecker(std::make_shared<SystemValidityChecker<S>>(si, world));
@@ -480,20 +488,7 @@ oc::SimpleSetupPtr simple_setup_for(const World& world, const std::vector<double
                                     const std::vector<double>& goal_v, std::uint64_t seed) {
   const auto start = state_from_vector<S>(start_v, "start");
   const auto goal = state_from_vector<S>(goal_v, "goal");
-  auto space = std::make_shared<SystemStateSpace<S>>();
-  space->set_sampler_seed(derive_seed(seed, {kStreamStates}));
-  auto cspace = std::make_shared<oc::RealVectorControlSpace>(space, S::kControlDim);
-  ob::RealVectorBounds cb(S::kControlDim);
-  for (int i = 0; i < S::kControlDim; ++i) {
-    cb.setLow(i, S::kControlLo[i]);
-    cb.setHigh(i, S::kControlHi[i]);
-  }
-  cspace->setBounds(cb);
-  const std::uint64_t control_seed = derive_seed(seed, {kStreamControls});
-  auto control_count = std::make_shared<std::uint64_t>(0);
-  cspace->setControlSamplerAllocator([control_seed, control_count](const oc::ControlSpace* cs) {
-    return std::make_shared<SystemControlSampler<S>>(cs, control_seed + (*control_count)++);
-  });
+  auto cspace = make_control_space<S>(seed);
   auto ss = std::make_shared<oc::SimpleSetup>(cspace);
   const oc::SpaceInformationPtr& si = ss->getSpaceInformation();
   si->setStateValidityChecker(
@@ -502,7 +497,7 @@ oc::SimpleSetupPtr simple_setup_for(const World& world, const std::vector<double
   si->setPropagationStepSize(S::kDt);
   si->setMinMaxControlDuration(static_cast<unsigned>(S::kSstMinSteps),
                                static_cast<unsigned>(S::kSstMaxSteps));
-  ob::ScopedState<> s(space);
+  ob::ScopedState<> s(cspace->getStateSpace());
   write_state<S>(s.get(), start, 0.0);
   ss->setStartState(s);
   auto ctx = std::make_shared<Context>();

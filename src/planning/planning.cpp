@@ -33,14 +33,17 @@ namespace {
 // list of known keys is the builders' own, not a copy of it.
 class ParamReader {
  public:
-  explicit ParamReader(const Json& params) : params_(params) {}
+  // record_defaults: also keep each key's default (planner_parameter_defaults); off for the
+  // readers that build a query's settings.
+  explicit ParamReader(const Json& params, bool record_defaults = false)
+      : params_(params), record_defaults_(record_defaults) {}
 
   // Numbers are checked by the shared validation layer (core/checked.hpp): type, whole-ness and
   // [lo, hi]; counts default to [0, 10^9] and reals to [0, 10^9] unless a key says otherwise.
   template <class T>
   void read(const char* key, T& field, double lo = 0, double hi = 1e9) {
     keys_.push_back(key);
-    defaults_.emplace_back(key, Json(field));
+    if (record_defaults_) defaults_.emplace_back(key, Json(field));
     if (!params_.is_object()) return;
     auto it = params_.find(key);
     if (it == params_.end()) return;
@@ -73,6 +76,7 @@ class ParamReader {
  private:
   const Json& params_;
   std::vector<std::string> keys_;
+  bool record_defaults_;
   std::vector<std::pair<std::string, Json>> defaults_;
 };
 
@@ -335,7 +339,7 @@ void check_planner_params(const std::string& planner, const Json& params) {
 Json planner_parameter_defaults(const std::string& planner, const std::string& system) {
   if (!is_known_planner(planner)) fail("planner", "unknown planner '" + planner + "'");
   const Json none = Json::object();
-  ParamReader r(none);
+  ParamReader r(none, true);
   visit_system(system, [&](auto sys) {
     using S = decltype(sys);
     if (planner == "sst") {

@@ -13,6 +13,8 @@ std::string read_text_file(const std::string& path);
 // Writes to "<path>.tmp.<pid>" then renames over path, so readers never see a partial file.
 void write_file_atomic(const std::string& path, const std::string& contents);
 Json read_json_file(const std::string& path);
+// JSON text; errors (malformed, numbers out of range) are one line naming `where`.
+Json parse_json(const std::string& text, const std::string& where);
 // One JSON value per non-empty line; errors name the file and line.
 std::vector<Json> read_jsonl_file(const std::string& path);
 // The same from text; `path` names it in errors.
