@@ -480,6 +480,27 @@ TEST(Bench, CsvAndJsonRowsAgree) {
   EXPECT_NE(line.find(",6.25,"), std::string::npos) << line;
   EXPECT_NE(line.find("\"a, \"\"quoted\"\" message\""), std::string::npos) << line;
   EXPECT_NE(line.find(",1.5,,6.25,"), std::string::npos) << line;  // empty time_to_reference
+  EXPECT_EQ(line.back(), ',');  // no stages recorded: learned_share empty
+  EXPECT_TRUE(row_to_json(r)["first_solution_stage_time"].is_null());
+  EXPECT_EQ(csv_header().substr(csv_header().rfind(',') + 1), "learned_share");
+}
+
+// Where the first solution came from (PlanResult::first_solution_stage_time) survives the row
+// formats; the CSV carries the learned share.
+TEST(Bench, RowsCarryTheFirstSolutionsStages) {
+  BenchRow r = hand_row("mpnet-tree", true, 0.5, kMissing, 6.0, 100, 0.5);
+  r.first_solution_stage_time = {0.0, 3.0, 1.0, 2.0};
+  const BenchRow back = row_from_json(row_to_json(r), "test");
+  EXPECT_EQ(back.first_solution_stage_time, r.first_solution_stage_time);
+  const std::string line = to_csv_line(r);
+  EXPECT_EQ(line.substr(line.rfind(',') + 1), "0.666666667") << line;
+  Json bad = row_to_json(r);
+  bad["first_solution_stage_time"] = Json::array({1.0, -2.0, 0.0});
+  EXPECT_THROW(row_from_json(bad, "test"), Error);
+  bad["first_solution_stage_time"] = Json::array({1.0, 2.0});
+  EXPECT_THROW(row_from_json(bad, "test"), Error);
+  EXPECT_NEAR(learned_share({0.0, 1.0, 1.0, 2.0}), 0.5, 1e-12);
+  EXPECT_TRUE(std::isnan(learned_share({0.0, 0.0, 0.0, 0.0})));
 }
 
 }  // namespace

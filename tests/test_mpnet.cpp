@@ -4,6 +4,7 @@
 
 #include "mpcmpnet/plan/verify.hpp"
 #include "mpcmpnet/planners/mpnet.hpp"
+#include "mpcmpnet/planners/sst.hpp"
 #include "mpcmpnet/planners/uninformed_sampler.hpp"
 #include "mpcmpnet/world/generate.hpp"
 #include "planning_fixture.hpp"
@@ -105,6 +106,41 @@ struct AfterFirstSolution {
 template <class S>
 class MpnetTest : public ::testing::Test {};
 TYPED_TEST_SUITE(MpnetTest, AllSystems, SystemNames);
+
+// Every edge of a learned planner's plan says which stage made it, and the first solution's
+// duration per stage adds up to its cost; a plan file keeps both. SST's edges are all search.
+TYPED_TEST(MpnetTest, PlansRecordTheStageOfEveryEdge) {
+  using S = TypeParam;
+  AfterFirstSolution<S> q;
+  for (const SteerMode mode : {SteerMode::Tree, SteerMode::Path}) {
+    const PlanResult r = q.solve(mode, AfterFirstSolution<S>::settings(mode));
+    ASSERT_TRUE(r.solved) << S::kName;
+    ASSERT_FALSE(r.cost_history.empty());
+    const auto& t = r.first_solution_stage_time;
+    EXPECT_EQ(t[0], 0.0);
+    EXPECT_NEAR(t[1] + t[2] + t[3], r.cost_history.front().cost, 1e-6) << S::kName;
+    for (const PlanSegment& seg : r.segments)
+      EXPECT_NE(seg.stage, SegmentStage::kUnknown) << S::kName;
+    const Plan plan =
+        make_plan(S::kName, q.w, "", std::vector<double>(q.ab.first.begin(), q.ab.first.end()),
+                  std::vector<double>(q.ab.second.begin(), q.ab.second.end()), r, "mpnet", 1);
+    const Plan back = plan_from_json(plan_to_json(plan, true), "test");
+    ASSERT_EQ(back.segments.size(), r.segments.size());
+    for (std::size_t k = 0; k < r.segments.size(); ++k)
+      EXPECT_EQ(back.segments[k].stage, r.segments[k].stage);
+    for (int k = 1; k < kSegmentStages; ++k)
+      EXPECT_NEAR(back.stats.first_solution_stage_time[k], t[k], 1e-9);
+  }
+  Termination t;
+  t.time_limit_s = 60;
+  SstSettings goal_biased;
+  goal_biased.goal_bias = 0.1;
+  const PlanResult sst = solve_sst<S>(q.w, q.ab.first, q.ab.second, t, 1, goal_biased);
+  ASSERT_TRUE(sst.solved);
+  for (const PlanSegment& seg : sst.segments) EXPECT_EQ(seg.stage, SegmentStage::kSearch);
+  EXPECT_NEAR(sst.first_solution_stage_time[3], sst.cost, 1e-6);
+  EXPECT_EQ(learned_share(sst.first_solution_stage_time), 0.0);
+}
 
 // The -nolearn ablations: the same planners with UninformedSampler solve, verified, and its D
 // is an estimate from the metric that no propagation beats (distance covered per second along

@@ -97,6 +97,32 @@ TEST(Pairs, GeneratorIntervalAndRawNodes) {
   EXPECT_EQ(r.g_target[3], p.states[6]);
 }
 
+// The generator's track (what dagger labels with): its waypoints are the G pairs' states, the
+// dense path runs at every integration step from the start to the goal.
+TEST(Pairs, GeneratorTrackMatchesTheGeneratorPairs) {
+  const World w = car_world();
+  const ExpertPath p = straight_car_path(w);
+  for (double interval : {0.4, 0.0}) {
+    PairOptions o = exact_options();
+    o.generator_interval = interval;
+    const PairOptions r = resolve_pair_options("car", o);
+    PairSet s;
+    append_path_pairs("car", p, w, r, 1, s);
+    const GeneratorTrack t = generator_track("car", p, w, r);
+    ASSERT_EQ(t.state_dim, 3);
+    const std::size_t n = t.dense.size() / 3;
+    EXPECT_EQ(n, static_cast<std::size_t>(std::lround(1.5 / Car::kDt)) + 1);
+    ASSERT_EQ(t.waypoints.size(), s.generator_size() + 1) << interval;
+    EXPECT_EQ(t.waypoints.front(), 0u);
+    EXPECT_EQ(t.waypoints.back(), n - 1);
+    for (std::size_t k = 0; k < s.generator_size(); ++k)
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_EQ(t.dense[t.waypoints[k] * 3 + i], s.g_state[k * 3 + i]);
+        EXPECT_EQ(t.dense[t.waypoints[k + 1] * 3 + i], s.g_target[k * 3 + i]);
+      }
+  }
+}
+
 // G's goal augmentation: each state's pair again with later waypoints (not the path's end) as
 // goals, the target unchanged; the D pairs do not move.
 TEST(Pairs, GeneratorGoalAugmentation) {

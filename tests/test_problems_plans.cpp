@@ -242,4 +242,15 @@ TEST(Plans, BadInputIsAClearError) {
   j = base();
   j["world"] = test_temp_path("missing_world.json");
   expect_error(j, "cannot open");
+  // A segment's stage is 1, 2 or 3; the first solution's stage times are 3 durations.
+  const Json seg{{"control", {1.0, 0.0}}, {"duration", 0.1}, {"state", {0, 0, 0}}};
+  j = base();
+  j["segments"] = Json::array({seg});
+  j["segments"][0]["stage"] = 2;
+  EXPECT_EQ(plan_from_json(j, "p.json").segments[0].stage, SegmentStage::kShooting);
+  j["segments"][0]["stage"] = 4;
+  expect_error(j, "\"stage\"");
+  j = base();
+  j["stats"] = Json{{"first_solution_stage_time_s", {1.0, 2.0}}};
+  expect_error(j, "first_solution_stage_time_s");
 }

@@ -17,6 +17,7 @@
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/timer.hpp"
 #include "mpcmpnet/data/pairs.hpp"
+#include "mpcmpnet/nn/dagger.hpp"
 #include "mpcmpnet/nn/models.hpp"
 #include "mpcmpnet/planners/mpnet.hpp"
 #include "mpcmpnet/planning/planning.hpp"
@@ -28,6 +29,7 @@ namespace {
 
 struct EvaluateOptions {
   std::string data_dir, model_dir, role = "test", mode = "tree";
+  std::string split = "all";  // train role: all, or the validation split's paths only
   int paths = 50;
   int chain_factor = 3;  // a chain may take chain_factor × the expert's segment count
   std::uint64_t seed = 1;
@@ -63,17 +65,9 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const EvaluateOption
   int stuck_no_motion = 0, stuck_no_progress = 0;
   int last_world = -1;
   const Stopwatch clock;
-  // The pair options the model was trained with (model.json), else the system's defaults.
-  PairOptions pair_options;
-  if (models.metadata().contains("pairs") && models.metadata()["pairs"].contains("options"))
-    pair_options = PairOptions::from_json(models.metadata()["pairs"]["options"], o.model_dir);
-  pair_options = resolve_pair_options(d.system, pair_options);
-  // Only the generator pairs are used: no penalty samples (they do not change the G pairs).
-  pair_options.collision_samples_per_path = 0;
-  pair_options.unreachable_samples_per_path = 0;
-  // The expert's next state towards the path's own goal only, as the planners ask it.
-  pair_options.generator_goals_per_state = 0;
-  if (pair_options.penalty_time < 0) pair_options.penalty_time = 1;  // resolve needs a value
+  // The pairs as the model was trained on them (its re-sampling interval), towards the path's
+  // own goal only, as the planners ask G.
+  const PairOptions pair_options = trained_generator_pair_options(models, d.system, o.model_dir);
   // G's sample for (x, goal), projected into the state bounds as the planners do.
   auto propose = [&](const State& x, const State& goal) {
     State g;
@@ -84,6 +78,7 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const EvaluateOption
   for (const ExpertPath& p : d.paths) {
     if (evaluated >= o.paths) break;
     if (p.test != (o.role == "test") || p.segments() < 1) continue;
+    if (o.split == "validation" && !is_validation_path(p.world, p.problem, pair_options)) continue;
     ++evaluated;
     const World& w = d.worlds.at(p.world);
     if (p.world != last_world) models.set_world(d.voxels.at(p.world)), last_world = p.world;
@@ -147,11 +142,14 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const EvaluateOption
     chain_cem_closest.push_back(closest);
     if (ok) chain_cem_cost_ratio.push_back(cost / p.cost);
   }
-  if (evaluated == 0) fail("--data", d.dir + " has no solved " + o.role + " paths");
+  if (evaluated == 0)
+    fail("--data", d.dir + " has no solved " + o.role + " paths" +
+                       (o.split == "validation" ? " in the validation split" : ""));
   std::printf(
-      "%s, model %s, %d %s paths (%d generator pairs, interval %g s), CEM settings of "
+      "%s, model %s, %d %s%s paths (%d generator pairs, interval %g s), CEM settings of "
       "mpnet-%s%s%s, seed %llu, %.1f s\n",
-      S::kName, o.model_dir.c_str(), evaluated, o.role.c_str(), g_total,
+      S::kName, o.model_dir.c_str(), evaluated, o.role.c_str(),
+      o.split == "validation" ? " (validation split)" : "", g_total,
       pair_options.generator_interval, o.mode.c_str(), o.params.empty() ? "" : " with ",
       o.params.c_str(), static_cast<unsigned long long>(o.seed), clock.seconds());
   std::printf(
@@ -190,6 +188,10 @@ void register_evaluate(CLI::App& app) {
   c->add_option("--model", o.model_dir, "model folder (default: the shipped models/<system>)");
   c->add_option("--role", o.role, "test or train paths")->capture_default_str();
   add_number(c, "--paths", o.paths, "at most this many paths", 1, 1e6)->capture_default_str();
+  c->add_option("--split", o.split,
+                "all, or validation: with --role train, only the paths training held out "
+                "(what `mpcmpnet dagger` and training never use)")
+      ->capture_default_str();
   c->add_option("--mode", o.mode, "CEM settings of mpnet-tree (tree) or mpnet-path (path)")
       ->capture_default_str();
   add_number(c, "--chain-factor", o.chain_factor, "chain length limit per expert segment", 1, 1000)
@@ -199,6 +201,9 @@ void register_evaluate(CLI::App& app) {
                 "the planner's parameters as JSON (as plan --params), e.g. '{\"n_t\":2}'");
   c->callback([] {
     if (o.role != "test" && o.role != "train") fail("--role", "must be test or train");
+    if (o.split != "all" && o.split != "validation") fail("--split", "must be all or validation");
+    if (o.split == "validation" && o.role != "train")
+      fail("--split", "validation selects training-role paths: use it with --role train");
     if (o.paths < 1) fail("--paths", "must be at least 1");
     if (o.chain_factor < 1) fail("--chain-factor", "must be at least 1");
     const ExpertDataset d = load_expert_dataset(o.data_dir);

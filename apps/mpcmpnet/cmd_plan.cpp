@@ -1,4 +1,5 @@
 // mpcmpnet plan: one query, one plan file.
+#include <cmath>
 #include <cstdio>
 
 #include "commands.hpp"
@@ -87,6 +88,13 @@ void register_plan(CLI::App& app) {
           "iterations=%lld  tree=%lld\n",
           planner.c_str(), r.time_s, r.first_solution_time_s, r.cost, r.segments.size(),
           static_cast<long long>(r.iterations), static_cast<long long>(r.tree_size));
+      // Where the first solution came from, for the planners that record stages.
+      const auto& t = r.first_solution_stage_time;
+      if (const double share = learned_share(t); std::isfinite(share))
+        std::printf(
+            "first solution by stage: %.3f s CEM, %.3f s shooting, %.3f s search "
+            "(learned share %.2f)\n",
+            t[1], t[2], t[3], share);
       const VerifyResult v = verify_plan(plan);
       if (!v.valid) {
         std::fprintf(stderr, "mpcmpnet: internal error: the plan does not verify: %s\n",

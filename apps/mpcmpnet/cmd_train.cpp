@@ -52,6 +52,8 @@ void register_train(CLI::App& app) {
   c->add_option("--pairs", pairs_text, "pair options: JSON text or file (docs/NETWORKS.md)");
   add_number(c, "--max-d-steps", o.max_d_steps_per_epoch,
              "cap on discriminator steps per epoch (0 = all)", 0, 1e9);
+  c->add_option("--extra-pairs", o.extra_pairs,
+                "folder of extra generator pairs from `mpcmpnet dagger` (repeatable)");
   c->add_flag("--fresh", o.fresh, "ignore an existing checkpoint in --out and start over");
   c->add_flag("--quiet", quiet, "no progress bar (one line per epoch)");
   c->callback([] {

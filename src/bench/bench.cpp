@@ -25,6 +25,7 @@
 #include <sstream>
 #include <thread>
 
+#include "mpcmpnet/core/checked.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/progress.hpp"
 #include "mpcmpnet/core/timer.hpp"
@@ -69,6 +70,7 @@ BenchRow make_row(const BenchTask& t, const PlanResult& r, double wall_time_s,
   row.peak_memory_mb = peak_memory_mb;
   row.wall_time = wall_time_s;
   if (r.solved) row.cost_history = r.cost_history;
+  if (r.solved) row.first_solution_stage_time = r.first_solution_stage_time;
   return row;
 }
 
@@ -89,7 +91,8 @@ const char* const kColumns[] = {"planner",
                                 "tree_nodes",
                                 "peak_memory_mb",
                                 "wall_time",
-                                "error"};
+                                "error",
+                                "learned_share"};
 
 std::string csv_num(double x) {
   if (!std::isfinite(x)) return "";
@@ -110,6 +113,23 @@ std::string csv_text(const std::string& s) {
 
 Json json_num(double x) {
   return std::isfinite(x) ? Json(x) : Json(nullptr);
+}
+
+// [stage 1, stage 2, stage 3] seconds, or null when no stage was recorded.
+Json stage_time_to_json(const std::array<double, kSegmentStages>& t) {
+  if (!(t[1] > 0 || t[2] > 0 || t[3] > 0)) return Json(nullptr);
+  return Json::array({t[1], t[2], t[3]});
+}
+
+std::array<double, kSegmentStages> stage_time_from_json(const Json& j, const char* key,
+                                                        const std::string& where) {
+  std::array<double, kSegmentStages> t{};
+  auto it = j.find(key);
+  if (it == j.end() || it->is_null()) return t;
+  if (!it->is_array() || it->size() != 3)
+    fail(where, std::string(key) + " must be [stage 1, stage 2, stage 3] seconds");
+  for (int k = 0; k < 3; ++k) t[k + 1] = json_real((*it)[k], where + ": " + key, 0);
+  return t;
 }
 
 Json cost_history_to_json(const std::vector<CostSample>& h) {
@@ -145,7 +165,10 @@ double num_or_missing(const Json& j, const char* key, const std::string& where) 
 
 std::string csv_header() {
   std::string s;
-  for (const char* c : kColumns) s += (s.empty() ? "" : ",") + std::string(c);
+  for (const char* c : kColumns) {
+    if (!s.empty()) s += ',';
+    s += c;
+  }
   return s;
 }
 
@@ -155,7 +178,8 @@ std::string to_csv_line(const BenchRow& r) {
     << r.seed << ',' << (r.success ? 1 : 0) << ',' << csv_num(r.time_to_first_solution) << ','
     << csv_num(r.time_to_reference) << ',' << csv_num(r.final_cost) << ','
     << csv_num(r.reference_cost) << ',' << r.iterations << ',' << r.tree_nodes << ','
-    << csv_num(r.peak_memory_mb) << ',' << csv_num(r.wall_time) << ',' << csv_text(r.error);
+    << csv_num(r.peak_memory_mb) << ',' << csv_num(r.wall_time) << ',' << csv_text(r.error) << ','
+    << csv_num(learned_share(r.first_solution_stage_time));
   return o.str();
 }
 
@@ -177,6 +201,7 @@ Json row_to_json(const BenchRow& r) {
   j["wall_time"] = r.wall_time;
   j["error"] = r.error;
   j["cost_history"] = cost_history_to_json(r.cost_history);
+  j["first_solution_stage_time"] = stage_time_to_json(r.first_solution_stage_time);
   return j;
 }
 
@@ -206,6 +231,7 @@ BenchRow row_from_json(const Json& j, const std::string& where) {
   const double wt = num_or_missing(j, "wall_time", where);
   r.wall_time = std::isfinite(wt) ? wt : 0.0;
   r.cost_history = cost_history_from_json(j, "cost_history", where);
+  r.first_solution_stage_time = stage_time_from_json(j, "first_solution_stage_time", where);
   return r;
 }
 
@@ -545,7 +571,8 @@ Json result_to_json(const PlanResult& r) {
               {"threshold_time_s", r.threshold_time_s},
               {"iterations", r.iterations},
               {"tree_size", r.tree_size},
-              {"cost_history", cost_history_to_json(r.cost_history)}};
+              {"cost_history", cost_history_to_json(r.cost_history)},
+              {"first_solution_stage_time", stage_time_to_json(r.first_solution_stage_time)}};
 }
 
 PlanResult result_from_json(const Json& j) {
@@ -559,6 +586,8 @@ PlanResult result_from_json(const Json& j) {
   r.iterations = j.at("iterations").get<std::int64_t>();
   r.tree_size = j.at("tree_size").get<std::int64_t>();
   r.cost_history = cost_history_from_json(j, "cost_history", "a run's result");
+  r.first_solution_stage_time =
+      stage_time_from_json(j, "first_solution_stage_time", "a run's result");
   return r;
 }
 

@@ -208,6 +208,11 @@ std::vector<HeldoutLine> heldout_lines(const ReportInput& input) {
           first_cost.push_back(r.cost_history.front().cost / r.reference_cost);
         if (std::isfinite(r.final_cost) && r.reference_cost > 0)
           final_cost.push_back(r.final_cost / r.reference_cost);
+        const double share = learned_share(r.first_solution_stage_time);
+        if (std::isfinite(share)) {
+          ++l.staged;
+          l.learned_half += share >= 0.5;
+        }
       }
       if (reached) ++l.reached;
       to_cost.push_back(reached ? r.time_to_reference
@@ -283,10 +288,12 @@ Report build_heldout_report(const ReportInput& input, const ReportOptions& optio
                       num(100.0 * l.reached / std::max(1, l.runs), 1) + " %",
                       num(l.mean_to_cost) + " s (median " + num(l.median_to_cost) + ")",
                       num(l.final_cost, 2) + "×",
-                      sst ? ratio(sst->mean_to_cost, l.mean_to_cost) : "–"});
+                      sst ? ratio(sst->mean_to_cost, l.mean_to_cost) : "–",
+                      l.staged > 0 ? num(100.0 * l.learned_half / l.staged, 1) + " %" : "–"});
     }
     md << table({"planner", "runs", "solved", "first solution (mean, cost / ref)", "reached ≤ 1.2×",
-                 "time to ≤ 1.2× (mean)", "final cost / ref", "SST's time / this"},
+                 "time to ≤ 1.2× (mean)", "final cost / ref", "SST's time / this",
+                 "first solution ≥ ½ from stages 1–2"},
                 rows)
        << "\n";
     // What the networks contribute.

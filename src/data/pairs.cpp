@@ -260,14 +260,16 @@ void pick_later(Rng& rng, std::size_t first, std::size_t end, int n, Use&& use) 
   }
 }
 
-struct Waypoint {
-  std::size_t state;  // index into the dense list
-  double time;
+// The path at every integration step, from the stored start of each segment, and the dense
+// indices of the stored nodes.
+template <System S>
+struct Dense {
+  std::vector<typename S::State> states;
+  std::vector<int> node_index;
 };
 
 template <System S>
-void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::uint64_t rng_seed,
-                PairSet& out) {
+Dense<S> densify(const ExpertPath& p, const World& w) {
   using State = typename S::State;
   using Control = typename S::Control;
   const int nx = S::kStateDim, nu = S::kControlDim;
@@ -276,49 +278,60 @@ void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::
       static_cast<int>(p.controls.size()) != nseg * nu)
     fail("path w" + std::to_string(p.world) + " p" + std::to_string(p.problem),
          "inconsistent lengths");
+  Dense<S> d;
+  d.states.push_back(row<S>(p.states, 0));
+  d.node_index.push_back(0);
+  for (int k = 0; k < nseg; ++k) {
+    State x = row<S>(p.states, static_cast<std::size_t>(k));
+    Control u;
+    for (int i = 0; i < nu; ++i) u[i] = p.controls[static_cast<std::size_t>(k * nu + i)];
+    const int steps =
+        static_cast<int>(std::lround(p.durations[static_cast<std::size_t>(k)] / S::kDt));
+    const int done =
+        propagate_visit<S>(x, u, steps, w, [&](const State& s) { d.states.push_back(s); });
+    if (done != steps)
+      fail("path w" + std::to_string(p.world) + " p" + std::to_string(p.problem),
+           "segment " + std::to_string(k) + " does not replay (invalid after " +
+               std::to_string(done) + " steps)");
+    // Keep the stored node (bit-identical replay expected; the stored value is authoritative).
+    d.states.back() = row<S>(p.states, static_cast<std::size_t>(k + 1));
+    d.node_index.push_back(static_cast<int>(d.states.size()) - 1);
+  }
+  return d;
+}
+
+// Dense indices of the states kept every `interval` seconds, plus the last.
+inline std::vector<std::size_t> keep_every(std::size_t last, double interval, double dt) {
+  std::vector<std::size_t> idx;
+  const auto every = static_cast<std::size_t>(std::max(1L, std::lround(interval / dt)));
+  for (std::size_t i = 0; i < last; i += every) idx.push_back(i);
+  idx.push_back(last);
+  return idx;
+}
+
+// The generator's waypoints (dense indices): every generator_interval, or the stored nodes.
+template <System S>
+std::vector<std::size_t> generator_waypoints(const Dense<S>& d, const PairOptions& o) {
+  if (o.generator_interval > 0)
+    return keep_every(d.states.size() - 1, o.generator_interval, S::kDt);
+  return {d.node_index.begin(), d.node_index.end()};
+}
+
+template <System S>
+void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::uint64_t rng_seed,
+                PairSet& out) {
+  using State = typename S::State;
+  const int nseg = p.segments();
+  const Dense<S> dn = densify<S>(p, w);
   if (nseg < 1) return;
   const State goal = row<S>(p.states, static_cast<std::size_t>(nseg));
-
-  // Dense re-propagation: states at every step, from the stored start of each segment.
-  std::vector<State> dense;
-  std::vector<int> node_index;  // dense index of each stored node
-  {
-    dense.push_back(row<S>(p.states, 0));
-    node_index.push_back(0);
-    for (int k = 0; k < nseg; ++k) {
-      State x = row<S>(p.states, static_cast<std::size_t>(k));
-      Control u;
-      for (int i = 0; i < nu; ++i) u[i] = p.controls[static_cast<std::size_t>(k * nu + i)];
-      const int steps =
-          static_cast<int>(std::lround(p.durations[static_cast<std::size_t>(k)] / S::kDt));
-      const int done =
-          propagate_visit<S>(x, u, steps, w, [&](const State& s) { dense.push_back(s); });
-      if (done != steps)
-        fail("path w" + std::to_string(p.world) + " p" + std::to_string(p.problem),
-             "segment " + std::to_string(k) + " does not replay (invalid after " +
-                 std::to_string(done) + " steps)");
-      // Keep the stored node (bit-identical replay expected; the stored value is authoritative).
-      dense.back() = row<S>(p.states, static_cast<std::size_t>(k + 1));
-      node_index.push_back(static_cast<int>(dense.size()) - 1);
-    }
-  }
+  const std::vector<State>& dense = dn.states;
   const std::size_t last = dense.size() - 1;
   const double total = static_cast<double>(last) * S::kDt;
-  auto keep_every = [&](double interval) {
-    std::vector<std::size_t> idx;
-    const auto every = static_cast<std::size_t>(std::max(1L, std::lround(interval / S::kDt)));
-    for (std::size_t i = 0; i < last; i += every) idx.push_back(i);
-    idx.push_back(last);
-    return idx;
-  };
+  auto keep_every_d = [&](double interval) { return keep_every(last, interval, S::kDt); };
 
   // Generator pairs.
-  std::vector<std::size_t> gi;
-  if (o.generator_interval > 0) {
-    gi = keep_every(o.generator_interval);
-  } else {
-    for (int n : node_index) gi.push_back(static_cast<std::size_t>(n));
-  }
+  const std::vector<std::size_t> gi = generator_waypoints<S>(dn, o);
   for (std::size_t k = 0; k + 1 < gi.size(); ++k) {
     push<S>(out.g_state, dense[gi[k]]);
     push<S>(out.g_goal, goal);
@@ -341,7 +354,7 @@ void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::
 
   // Discriminator pairs with goal augmentation.
   Rng rng(rng_seed);
-  const std::vector<std::size_t> di = keep_every(o.discriminator_interval);
+  const std::vector<std::size_t> di = keep_every_d(o.discriminator_interval);
   auto add_d = [&](const State& x, const State& g, double label, PairKind kind) {
     push<S>(out.d_state, x);
     push<S>(out.d_goal, g);
@@ -391,6 +404,19 @@ void append_path_pairs(const std::string& system, const ExpertPath& p, const Wor
     out.state_dim = S::kStateDim;
     path_pairs<S>(p, world, o, rng_seed, out);
   });
+}
+
+GeneratorTrack generator_track(const std::string& system, const ExpertPath& p, const World& world,
+                               const PairOptions& o) {
+  GeneratorTrack t;
+  visit_system(system, [&](auto s) {
+    using S = decltype(s);
+    const Dense<S> d = densify<S>(p, world);
+    t.state_dim = S::kStateDim;
+    for (auto x : d.states) push<S>(t.dense, x);
+    t.waypoints = generator_waypoints<S>(d, o);
+  });
+  return t;
 }
 
 Json TrainingPairs::summary() const {

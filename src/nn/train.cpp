@@ -6,11 +6,14 @@
 #include <filesystem>
 #include <limits>
 
+#include "mpcmpnet/core/checked.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/progress.hpp"
 #include "mpcmpnet/core/timer.hpp"
 #include "mpcmpnet/nn/models.hpp"
 #include "mpcmpnet/nn/train.hpp"
+
+#include "mpcmpnet/nn/dagger.hpp"
 #include "networks.hpp"
 
 namespace mpcmpnet {
@@ -133,12 +136,46 @@ TrainSummary train_models(const TrainOptions& o) {
   if (o.batch < 1) fail("--batch", "must be >= 1");
   if (!(o.lr > 0)) fail("--lr", "must be positive");
   set_torch_threads(o.threads);
+  // The extra pairs first: a wrong folder fails before the dataset loads.
+  std::vector<PairSet> extra_sets;
+  std::vector<Json> extra_meta(o.extra_pairs.size());
+  for (std::size_t k = 0; k < o.extra_pairs.size(); ++k)
+    extra_sets.push_back(read_generator_pairs(o.extra_pairs[k], o.system, &extra_meta[k]));
   const ExpertDataset ds = load_expert_dataset(o.data_dir);
   if (ds.system != o.system)
     fail(o.data_dir, "dataset is for '" + ds.system + "', --system is '" + o.system + "'");
   const SystemInfo si = system_info(o.system);
   const Json arch = resolve_architecture(o.system, o.architecture);
-  const TrainingPairs pairs = make_training_pairs(ds, o.pairs);
+  TrainingPairs pairs = make_training_pairs(ds, o.pairs);
+  Json extra = Json::array();  // the extra pairs' folders, hashes and counts
+  for (std::size_t k = 0; k < extra_sets.size(); ++k) {
+    const PairSet& e = extra_sets[k];
+    const std::string& dir = o.extra_pairs[k];
+    // Chains ran from training paths only: the validation paths must be the same ones.
+    const Json split = extra_meta[k].value("split", Json());
+    if (!split.is_object() || split.value("val_fraction", -1.0) != pairs.options.val_fraction ||
+        split.value("seed", std::uint64_t{0}) != pairs.options.seed)
+      fail(dir, "made with another validation split (" + split.dump() +
+                    ") than this training's (val_fraction " +
+                    format_number(pairs.options.val_fraction) + ", seed " +
+                    std::to_string(pairs.options.seed) + ")");
+    for (int w : e.g_world)
+      if (!ds.voxels.count(w))
+        fail(dir,
+             "pairs in world " + std::to_string(w) + ", which " + o.data_dir + " does not have");
+    PairSet& t = pairs.train;
+    t.g_state.insert(t.g_state.end(), e.g_state.begin(), e.g_state.end());
+    t.g_goal.insert(t.g_goal.end(), e.g_goal.begin(), e.g_goal.end());
+    t.g_target.insert(t.g_target.end(), e.g_target.begin(), e.g_target.end());
+    t.g_world.insert(t.g_world.end(), e.g_world.begin(), e.g_world.end());
+    std::vector<std::string> files;
+    for (const char* f : {"g_state", "g_goal", "g_target", "g_world"})
+      files.push_back(dir + "/" + f + ".npy");
+    char hex[24];
+    std::snprintf(hex, sizeof hex, "%016llx",
+                  static_cast<unsigned long long>(fnv1a64_files(files)));
+    extra.push_back({{"dir", dir}, {"hash", hex}, {"pairs", e.generator_size()}});
+  }
   if (pairs.train.generator_size() == 0) fail(o.data_dir, "no training paths (role train, solved)");
   if (pairs.val.generator_size() == 0)
     fail(o.data_dir, "no validation paths: the dataset is too small for val_fraction " +
@@ -192,15 +229,16 @@ TrainSummary train_models(const TrainOptions& o) {
   torch::optim::Adam opt_g(params_with_prefix(net, gparts), torch::optim::AdamOptions(o.lr));
   torch::optim::Adam opt_d(params_with_prefix(net, dparts), torch::optim::AdamOptions(o.lr));
 
-  const Json fingerprint = {{"system", o.system},
-                            {"dataset_hash", ds.hash_hex()},
-                            {"architecture", arch},
-                            {"pairs", pairs.options.to_json()},
-                            {"batch", o.batch},
-                            {"lr", o.lr},
-                            {"lr_step_epochs", o.lr_step_epochs},
-                            {"seed", o.seed},
-                            {"max_d_steps_per_epoch", o.max_d_steps_per_epoch}};
+  Json fingerprint = {{"system", o.system},
+                      {"dataset_hash", ds.hash_hex()},
+                      {"architecture", arch},
+                      {"pairs", pairs.options.to_json()},
+                      {"batch", o.batch},
+                      {"lr", o.lr},
+                      {"lr_step_epochs", o.lr_step_epochs},
+                      {"seed", o.seed},
+                      {"max_d_steps_per_epoch", o.max_d_steps_per_epoch}};
+  if (!extra.empty()) fingerprint["extra_pairs"] = extra;
   fs::create_directories(o.out_dir);
   const std::string ckpt = (fs::path(o.out_dir) / "checkpoint.pt").string();
   const std::string weights = (fs::path(o.out_dir) / "weights.pt").string();
@@ -284,6 +322,7 @@ TrainSummary train_models(const TrainOptions& o) {
                        {"hash_kind", "fnv1a64 of arrays/*.npy sorted by name"},
                        {"paths", ds.paths.size()}};
     meta["pairs"] = pairs.summary();
+    if (!extra.empty()) meta["extra_pairs"] = extra;
     meta["metrics"] = {
         {"best_g_epoch", best_g_epoch},       {"best_g_val", best_g},
         {"best_d_epoch", best_d_epoch},       {"best_d_val", best_d},

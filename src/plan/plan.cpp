@@ -1,5 +1,6 @@
 #include "mpcmpnet/plan/plan.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -30,6 +31,7 @@ Json plan_to_json(const Plan& p, bool inline_world) {
     js["duration"] = s.duration;
     js["steps"] = p.dt > 0 ? std::llround(s.duration / p.dt) : 0;
     js["state"] = s.state;
+    if (s.stage != SegmentStage::kUnknown) js["stage"] = static_cast<int>(s.stage);
     segs.push_back(js);
   }
   j["segments"] = segs;
@@ -41,6 +43,9 @@ Json plan_to_json(const Plan& p, bool inline_world) {
     st["first_solution_time_s"] = p.stats.first_solution_time_s;
   st["iterations"] = p.stats.iterations;
   st["tree_size"] = p.stats.tree_size;
+  const auto& t = p.stats.first_solution_stage_time;
+  if (std::any_of(t.begin(), t.end(), [](double x) { return x > 0; }))
+    st["first_solution_stage_time_s"] = Json::array({t[1], t[2], t[3]});
   j["stats"] = st;
   return j;
 }
@@ -123,6 +128,8 @@ Plan plan_from_json(const Json& j, const std::string& where) {
                     format_number(p.dt) + " s");
     }
     s.state = require_number_array(require_key(segs[k], "state", w), "state", w, nx);
+    if (auto it = segs[k].find("stage"); it != segs[k].end())
+      s.stage = static_cast<SegmentStage>(json_integer(*it, w + ": \"stage\"", 1, 3));
     p.segments.push_back(std::move(s));
   }
   if (auto it = j.find("stats"); it != j.end() && it->is_object()) {
@@ -133,6 +140,12 @@ Plan plan_from_json(const Json& j, const std::string& where) {
     p.stats.first_solution_time_s = st.value("first_solution_time_s", -1.0);
     p.stats.iterations = st.value("iterations", std::int64_t{0});
     p.stats.tree_size = st.value("tree_size", std::int64_t{0});
+    if (auto t = st.find("first_solution_stage_time_s"); t != st.end()) {
+      const std::string what = where + ": stats.first_solution_stage_time_s";
+      if (!t->is_array() || t->size() != 3) fail(what, "must be a list of 3 durations (s)");
+      for (int k = 0; k < 3; ++k)
+        p.stats.first_solution_stage_time[k + 1] = json_real((*t)[k], what, 0);
+    }
   }
   return p;
 }

@@ -27,6 +27,7 @@ Plan make_plan(const std::string& system, const World& world, const std::string&
   p.stats.first_solution_time_s = r.first_solution_time_s;
   p.stats.iterations = r.iterations;
   p.stats.tree_size = r.tree_size;
+  p.stats.first_solution_stage_time = r.first_solution_stage_time;
   return p;
 }
 
@@ -37,6 +38,13 @@ Plan make_plan(const std::string& system, const World& world, const std::string&
     return std::pair<double, double>(decltype(s)::kDt, decltype(s)::kGoalRadius);
   });
   return make_plan(system, world, world_path, start, goal, radius, dt, r, planner, seed);
+}
+
+double learned_share(const std::array<double, kSegmentStages>& t) {
+  const double learned =
+      t[static_cast<int>(SegmentStage::kCem)] + t[static_cast<int>(SegmentStage::kShooting)];
+  const double known = learned + t[static_cast<int>(SegmentStage::kSearch)];
+  return known > 0 ? learned / known : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace mpcmpnet

@@ -121,6 +121,20 @@ expect 0 'CEM settings of mpnet-path with {"n_sample":8}' -- "$bin" evaluate --d
 expect 2 '"samples" is not a parameter of mpnet-tree' -- "$bin" evaluate --data "$root/data/car" --paths 1 --params '{"samples":8}'
 expect 2 "malformed JSON" -- "$bin" evaluate --data "$root/data/car" --paths 1 --params '{"n_sample":'
 expect 2 "model" -- "$bin" evaluate --data "$root/data/acrobot" --paths 1 --model "$tmp/fake_model"
+expect 0 "train (validation split) paths" -- "$bin" evaluate --data "$root/data/car" --role train --split validation --paths 2
+expect 2 "use it with --role train" -- "$bin" evaluate --data "$root/data/car" --split validation --paths 2
+# A plan says which stage made its first solution (a learned planner: stages 1-3).
+"$bin" problems generate --world "$W/car/world_00.json" --count 3 --out "$tmp/p_car.jsonl" >/dev/null 2>&1
+expect 0 "first solution by stage" -- "$bin" plan --world "$W/car/world_00.json" --problems "$tmp/p_car.jsonl" --id 1 --planner mpnet-tree --seed 1 --out "$tmp/plan_stage.json"
+python3 -c 'import json,sys; p=json.load(open(sys.argv[1])); s=[g["stage"] for g in p["segments"]]; t=p["stats"]["first_solution_stage_time_s"]; sys.exit(0 if set(s)<={1,2,3} and len(t)==3 and abs(sum(t)-p["cost"])<1e-6 else 1)' "$tmp/plan_stage.json" \
+  && ok || bad "plan: segment stages or first_solution_stage_time_s missing"
+# DAgger pairs: written, deterministic, refused by train for another system.
+expect 0 "wrote $tmp/dag" -- "$bin" dagger --data "$root/data/car" --out "$tmp/dag" --paths 3 --chains 2
+"$bin" dagger --data "$root/data/car" --out "$tmp/dag2" --paths 3 --chains 2 >/dev/null 2>&1
+cmp -s "$tmp/dag/g_target.npy" "$tmp/dag2/g_target.npy" && ok || bad "dagger: two runs differ"
+expect 2 "pairs are for 'car'" -- "$bin" train --system acrobot --data "$root/data/acrobot" --out "$tmp/m_dag" --extra-pairs "$tmp/dag" --epochs 1
+expect 2 "no dagger.json" -- "$bin" train --system car --data "$root/data/car" --out "$tmp/m_dag" --extra-pairs "$tmp" --epochs 1
+expect 2 "--shard" -- "$bin" dagger --data "$root/data/car" --out "$tmp/dag3" --shard 2/2
 
 # Render: SVG and PNG.
 expect 0 "wrote" -- "$bin" render --plan "$tmp/plan.json" --out "$tmp/plan.svg"

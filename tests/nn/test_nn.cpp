@@ -3,13 +3,16 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 #include "../../src/nn/networks.hpp"
 #include "mpcmpnet/core/npy.hpp"
 #include "mpcmpnet/data/expert.hpp"
+#include "mpcmpnet/nn/dagger.hpp"
 #include "mpcmpnet/nn/models.hpp"
 #include "mpcmpnet/nn/train.hpp"
 #include "mpcmpnet/propagate/propagate.hpp"
+#include "mpcmpnet/steer/settings.hpp"
 #include "mpcmpnet/systems/registry.hpp"
 #include "mpcmpnet/world/voxel.hpp"
 
@@ -44,9 +47,10 @@ World car_world() {
   return make_world("car", 8.0, {{15.0, 25.0, 0.0}, {-15.0, -20.0, 0.0}});
 }
 
-// A packed car dataset of random valid paths (2 worlds, `n` paths each).
-std::string tiny_dataset(int n) {
-  const fs::path dir = temp_dir("dataset");
+// A packed car dataset of random valid paths (2 worlds, `n` paths each), in its own folder
+// (ctest runs the tests of this file in parallel).
+std::string tiny_dataset(int n, const std::string& name = "dataset") {
+  const fs::path dir = temp_dir(name);
   fs::create_directories(dir / "worlds");
   const World worlds[2] = {car_world(), make_world("car", 8.0, {{0.0, 0.0, 0.0}})};
   for (int wi = 0; wi < 2; ++wi) {
@@ -394,6 +398,92 @@ TEST(Training, TinyRunLowersLossAndResumes) {
   // Different settings: refused with a clear message.
   o.batch = 32;
   EXPECT_NE(expect_error([&] { train_models(o); }).find("--fresh"), std::string::npos);
+}
+
+// DAgger's pairs: chains from the training paths outside the validation split, each state they
+// reach labelled with a generator waypoint of its own path; deterministic, shardable, written
+// and read back, refused when unfinished or for another system; training takes them.
+TEST(Dagger, ChainStatesAreLabelledWithTheirPathsWaypoints) {
+  const std::string data = tiny_dataset(8, "dagger_dataset");
+  const ExpertDataset d = load_expert_dataset(data);
+  NeuralModels m = NeuralModels::create_untrained("car", kSmall);
+  PairOptions po;
+  po.val_fraction = 0.2;
+  po.penalty_time = 1;
+  po = resolve_pair_options("car", po);
+  const CemSettings cem = cem_defaults<Car>(SteerMode::Tree);
+  DaggerOptions o;
+  o.chains_per_path = 2;
+  const DaggerResult r = aggregate_generator_pairs(d, m, po, cem, o);
+  int eligible = 0;
+  std::map<int, std::vector<std::vector<double>>> waypoints;  // by world
+  for (const ExpertPath& p : d.paths) {
+    if (p.test || is_validation_path(p.world, p.problem, po)) continue;
+    ++eligible;
+    const GeneratorTrack t = generator_track("car", p, d.worlds.at(p.world), po);
+    for (std::size_t w : t.waypoints)
+      waypoints[p.world].emplace_back(t.dense.begin() + w * 3, t.dense.begin() + w * 3 + 3);
+  }
+  ASSERT_GT(eligible, 0);
+  EXPECT_EQ(r.paths, eligible);
+  EXPECT_EQ(r.chains, 2 * eligible);
+  ASSERT_GT(r.pairs.generator_size(), 0u);
+  EXPECT_LE(r.pairs.generator_size(), static_cast<std::size_t>(r.links));
+  for (std::size_t k = 0; k < r.pairs.generator_size(); ++k) {
+    const std::vector<double> target(r.pairs.g_target.begin() + k * 3,
+                                     r.pairs.g_target.begin() + k * 3 + 3);
+    const auto& ws = waypoints[r.pairs.g_world[k]];
+    EXPECT_NE(std::find(ws.begin(), ws.end(), target), ws.end()) << "pair " << k;
+  }
+  const DaggerResult again = aggregate_generator_pairs(d, m, po, cem, o);
+  EXPECT_EQ(again.pairs.g_state, r.pairs.g_state);
+  DaggerOptions half = o;
+  half.shards = 2;
+  std::size_t sharded = 0;
+  for (int k = 0; k < 2; ++k) {
+    half.shard = k;
+    sharded += aggregate_generator_pairs(d, m, po, cem, half).pairs.generator_size();
+  }
+  EXPECT_EQ(sharded, r.pairs.generator_size());
+  DaggerOptions far = o;
+  far.max_offset = 0;  // every reached state is off its path: no labels
+  const DaggerResult none = aggregate_generator_pairs(d, m, po, cem, far);
+  EXPECT_EQ(none.pairs.generator_size() + none.far, r.pairs.generator_size() + r.far);
+
+  const fs::path dir = temp_dir("dagger_pairs");
+  write_generator_pairs(
+      dir.string(), "car", r,
+      Json{{"model", "untrained"}, {"split", {{"val_fraction", 0.2}, {"seed", 1}}}});
+  Json meta;
+  const PairSet back = read_generator_pairs(dir.string(), "car", &meta);
+  EXPECT_EQ(back.g_target, r.pairs.g_target);
+  EXPECT_EQ(back.g_world, r.pairs.g_world);
+  EXPECT_EQ(meta["counts"]["pairs"].get<std::size_t>(), r.pairs.generator_size());
+  EXPECT_NE(expect_error([&] { read_generator_pairs(dir.string(), "acrobot"); }).find("for 'car'"),
+            std::string::npos);
+
+  TrainOptions t;
+  t.system = "car";
+  t.data_dir = data;
+  t.out_dir = temp_dir("dagger_trained").string();
+  t.epochs = 1;
+  t.batch = 64;
+  t.architecture = kSmall;
+  t.pairs.val_fraction = 0.2;
+  t.progress = false;
+  t.extra_pairs = {dir.string()};
+  train_models(t);
+  const Json model = read_json_file(t.out_dir + "/model.json");
+  ASSERT_TRUE(model.contains("extra_pairs"));
+  EXPECT_EQ(model["extra_pairs"][0]["pairs"].get<std::size_t>(), r.pairs.generator_size());
+  t.pairs.val_fraction = 0.3;  // another split: the chains may have run from its validation paths
+  t.fresh = true;
+  EXPECT_NE(expect_error([&] { train_models(t); }).find("another validation split"),
+            std::string::npos);
+
+  fs::remove(dir / "dagger.json");
+  EXPECT_NE(expect_error([&] { read_generator_pairs(dir.string(), "car"); }).find("dagger.json"),
+            std::string::npos);
 }
 
 TEST(Training, Spearman) {

@@ -69,6 +69,10 @@ struct BenchRow {
   // Every improvement of the best solution (time, cost, iteration), first solution first:
   // the run's best cost over time. rows.jsonl only (the CSV keeps one line per run).
   std::vector<CostSample> cost_history;
+  // Seconds of the first solution's duration made in each planner stage (PlanResult's; all
+  // zero when the planner does not record stages). rows.jsonl: [stage 1, 2, 3]; CSV: the
+  // learned share, learned_share(…).
+  std::array<double, kSegmentStages> first_solution_stage_time{};
   std::string key() const;
 };
 

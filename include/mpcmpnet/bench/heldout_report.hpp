@@ -28,6 +28,9 @@ struct HeldoutLine {
   double mean_to_cost = kMissing;  // s, over all runs, unreached counted at limit_s
   double median_to_cost = kMissing;
   double final_cost = kMissing;  // best cost / reference, mean over solved runs
+  // Solved runs whose planner recorded stages, and those of them whose first solution has at
+  // least half of its duration from the learned stages (1–2; docs/PLANNERS.md).
+  int staged = 0, learned_half = 0;
 };
 
 std::vector<HeldoutLine> heldout_lines(const ReportInput& input);

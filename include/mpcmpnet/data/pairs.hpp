@@ -97,6 +97,18 @@ bool is_validation_path(int world, int problem, const PairOptions& o);
 void append_path_pairs(const std::string& system, const ExpertPath& p, const World& world,
                        const PairOptions& resolved, std::uint64_t rng_seed, PairSet& out);
 
+// What G learns along one expert path: the path at every integration step (re-propagated as
+// for the pairs; quadrotor quaternions canonical) and the dense indices of its generator
+// waypoints (every generator_interval, or the stored nodes), increasing, the last the goal.
+// A G pair is (dense[waypoints[k]], goal) → dense[waypoints[k + 1]].
+struct GeneratorTrack {
+  int state_dim = 0;
+  std::vector<double> dense;  // (steps + 1) × state_dim, start first
+  std::vector<std::size_t> waypoints;
+};
+GeneratorTrack generator_track(const std::string& system, const ExpertPath& p, const World& world,
+                               const PairOptions& resolved);
+
 // All training-role paths of the dataset, split by path.
 TrainingPairs make_training_pairs(const ExpertDataset& d, const PairOptions& o);
 

@@ -22,6 +22,8 @@ struct TrainOptions {
                       // small to split)
   Json architecture;  // overrides of default_architecture(system)
   PairOptions pairs;
+  // Folders of extra generator pairs (`mpcmpnet dagger`), added to the training pairs.
+  std::vector<std::string> extra_pairs;
   int max_d_steps_per_epoch = 0;  // 0 = one pass over the D pairs
   bool progress = true;
   bool fresh = false;        // ignore an existing checkpoint

@@ -1,6 +1,7 @@
 #pragma once
 // The plan file format (docs/FORMATS.md): an executable sequence of constant-control segments
 // from a start, with the recorded state at every segment end, plus the planner's statistics.
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -15,10 +16,17 @@ inline constexpr const char* kPlanFormat = "mpcmpnet-plan-v1";
 // A segment longer than this is refused when read and when verified (it bounds the replay).
 inline constexpr long long kMaxPlanSegmentSteps = 100'000'000;
 
+// The planner stage that made a segment (docs/PLANNERS.md, "Which stage made a plan"): CEM or
+// random shooting towards learned targets (stages 1 and 2), or search: SST's random controls
+// (stage 3, and every edge of SST). Unknown: planners that do not say (OMPL's), plans without it.
+enum class SegmentStage : int { kUnknown = 0, kCem = 1, kShooting = 2, kSearch = 3 };
+inline constexpr int kSegmentStages = 4;  // SegmentStage values, kUnknown included
+
 struct PlanSegment {
   std::vector<double> control;
   double duration = 0;        // seconds; a whole number of integration steps
   std::vector<double> state;  // state at the end of the segment
+  SegmentStage stage = SegmentStage::kUnknown;
 };
 
 struct PlannerStats {
@@ -28,6 +36,9 @@ struct PlannerStats {
   double first_solution_time_s = -1;
   std::int64_t iterations = 0;
   std::int64_t tree_size = 0;
+  // Seconds of the first solution's duration made in each stage (by SegmentStage; all zero when
+  // not recorded). The first solution found, which polishing or the improvement may replace.
+  std::array<double, kSegmentStages> first_solution_stage_time{};
 };
 
 struct Plan {

@@ -483,18 +483,26 @@ struct Search {
     const double cost = tree.node(parent).cost + e.duration();
     if (!(cost < best_cost)) return -1;
     edge.clear();
-    append_segments(e, edge);
+    append_segments(e, it, edge);
     return accept(parent, e.end_state, cost, it, stop);
   }
 
-  static void append_segments(const SteerEdge<S>& e, std::vector<EdgeSegment<S>>& out) {
-    for (const auto& s : e.segments) out.push_back({s.control, s.steps, s.state});
+  // The steered edge's segments, marked with the stage of iteration `it` (the goal steers of
+  // goal connection and polishing take the stage they run in).
+  void append_segments(const SteerEdge<S>& e, std::int64_t it,
+                       std::vector<EdgeSegment<S>>& out) const {
+    const Stage stage = stage_of(it, settings);
+    const SegmentStage tag = stage == Stage::Cem        ? SegmentStage::kCem
+                             : stage == Stage::Shooting ? SegmentStage::kShooting
+                                                        : SegmentStage::kSearch;
+    for (const auto& s : e.segments) out.push_back({s.control, s.steps, s.state, tag});
   }
 
   // The plan `path` (segments from the root) of cost `cost` becomes the best solution.
   void record(std::span<const EdgeSegment<S>> path, double cost, std::int64_t it, bool& stop) {
     best_cost = cost;
     result.segments = to_plan_segments<S>(path, S::kDt);
+    if (result.cost_history.empty()) result.first_solution_stage_time = stage_time<S>(path);
     if (record_solution(result, term, cost, clock.seconds(), it) && stops_at(cost, it)) stop = true;
   }
 
@@ -541,7 +549,7 @@ struct Search {
       if (!(cost < best_cost)) continue;
       if (offer(parent, cut_, it, stop) >= 0) continue;
       std::vector<EdgeSegment<S>> path = tree.path_to(parent);
-      append_segments(cut_, path);
+      append_segments(cut_, it, path);
       record(path, cost, it, stop);
     }
     for (int p : from_ids) tree.unpin(p);

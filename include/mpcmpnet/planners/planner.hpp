@@ -1,6 +1,7 @@
 #pragma once
 // What every planner takes and returns: plain structs, shared by our planners, the OMPL
 // baselines, the CLI and the benchmark.
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -41,7 +42,13 @@ struct PlanResult {
   std::int64_t iterations = 0;
   std::int64_t tree_size = 0;            // nodes in the tree at the end (active + inactive)
   std::vector<CostSample> cost_history;  // every improvement of the best solution
+  // Seconds of the first solution's duration made in each stage (PlannerStats has the same).
+  std::array<double, kSegmentStages> first_solution_stage_time{};
 };
+
+// The share of a solution's duration made in the learned stages (1 and 2) among the segments
+// whose stage is known; NaN when none is.
+double learned_share(const std::array<double, kSegmentStages>& stage_time);
 
 // Packs a result into the plan file format.
 Plan make_plan(const std::string& system, const World& world, const std::string& world_path,

@@ -129,6 +129,7 @@ PlanResult solve_sst(const World& world, const typename S::State& start,
       best_cost = cost;
       const auto path = tree.path_to(id);
       result.segments = to_plan_segments<S>(path, S::kDt);
+      if (result.cost_history.empty()) result.first_solution_stage_time = stage_time<S>(path);
       if (record_solution(result, term, cost, clock.seconds(), it)) {
         ++it;
         break;

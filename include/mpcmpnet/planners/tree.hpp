@@ -18,6 +18,7 @@ struct EdgeSegment {
   typename S::Control control;
   int steps = 0;
   typename S::State end;  // state after the segment
+  SegmentStage stage = SegmentStage::kSearch;
 };
 
 template <System S>
@@ -202,9 +203,18 @@ std::vector<PlanSegment> to_plan_segments(std::span<const EdgeSegment<S>> segs, 
     p.control.assign(s.control.begin(), s.control.end());
     p.duration = s.steps * dt;
     p.state.assign(s.end.begin(), s.end.end());
+    p.stage = s.stage;
     out.push_back(std::move(p));
   }
   return out;
+}
+
+// Seconds of a path's duration made in each stage (PlannerStats::first_solution_stage_time).
+template <System S>
+std::array<double, kSegmentStages> stage_time(std::span<const EdgeSegment<S>> segs) {
+  std::array<double, kSegmentStages> t{};
+  for (const auto& s : segs) t[static_cast<int>(s.stage)] += s.steps * S::kDt;
+  return t;
 }
 
 }  // namespace mpcmpnet
