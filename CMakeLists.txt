@@ -71,6 +71,18 @@ endfunction()
 file(READ ${PROJECT_SOURCE_DIR}/data/worlds/quadrotor_source.json MPCMPNET_QUAD_WORLDS)
 configure_file(${PROJECT_SOURCE_DIR}/cmake/quadrotor_worlds_data.hpp.in
                ${PROJECT_BINARY_DIR}/generated/quadrotor_worlds_data.hpp @ONLY)
+# The per-system presets (planners/presets.hpp), embedded: tuning is data, and the library needs
+# no data path to plan with it.
+file(GLOB MPCMPNET_PRESET_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/models/presets/*.json)
+set(MPCMPNET_PRESETS "")
+foreach(preset ${MPCMPNET_PRESET_FILES})
+  get_filename_component(preset_name ${preset} NAME_WE)
+  file(READ ${preset} preset_text)
+  string(APPEND MPCMPNET_PRESETS "    {\"${preset_name}\", R\"MPCMPNETJSON(${preset_text})MPCMPNETJSON\"},\n")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${preset})
+endforeach()
+configure_file(${PROJECT_SOURCE_DIR}/cmake/presets_data.hpp.in
+               ${PROJECT_BINARY_DIR}/generated/presets_data.hpp @ONLY)
 configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in
                ${PROJECT_BINARY_DIR}/include/mpcmpnet/version.hpp @ONLY)
 

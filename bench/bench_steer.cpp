@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "mpcmpnet/core/thread_pool.hpp"
+#include "mpcmpnet/planners/presets.hpp"
 #include "mpcmpnet/propagate/propagate.hpp"
 #include "mpcmpnet/steer/cem.hpp"
 #include "mpcmpnet/world/generate.hpp"
@@ -123,12 +124,13 @@ void BM_SteerPath(benchmark::State& state) {
   state.counters["it/solve"] = static_cast<double>(its) / static_cast<double>(solves);
 }
 
-// A batch of NP pairs (64 acrobot, 128 others) with Tree parameters over a pool of
-// state.range(0) threads. Counters: pairs/s, rollout steps/s.
+// A batch of the Tree's NP pairs with its CEM settings over a pool of state.range(0) threads.
+// Counters: pairs/s, rollout steps/s.
 template <class S>
 void BM_BatchTree(benchmark::State& state) {
-  const CemSettings c = cem_defaults<S>(SteerMode::Tree);
-  Problems<S> p(c.batch_np);
+  const MpnetSettings m = mpnet_defaults<S>(SteerMode::Tree);
+  const CemSettings& c = m.cem;
+  Problems<S> p(m.batch);
   ThreadPool pool(static_cast<int>(state.range(0)));
   BatchSteer<S> batch(pool);
   std::vector<SteerEdge<S>> out;

@@ -4,6 +4,7 @@
 
 #include "mpcmpnet/plan/verify.hpp"
 #include "mpcmpnet/planners/mpnet.hpp"
+#include "mpcmpnet/planners/presets.hpp"
 #include "mpcmpnet/planners/sst.hpp"
 #include "mpcmpnet/planners/uninformed_sampler.hpp"
 #include "mpcmpnet/world/generate.hpp"
@@ -622,4 +623,52 @@ TYPED_TEST(MpnetTest, ResultsDoNotDependOnThreadCount) {
   expect_same(
       "mpnet-path, goal connection",
       [&](const MpnetSettings& s) { return solve_mpnet_path<S>(w, a, b, g, t, 3, s); }, path);
+}
+
+// Tuning is data: each system's preset loads, gives every value a reason, and its settings are
+// the mechanism defaults with exactly the preset's keys changed.
+TYPED_TEST(MpnetTest, PresetsAreTheMechanismDefaultsPlusTheirListedKeys) {
+  using S = TypeParam;
+  const Json& p = planner_preset(S::kName);
+  ASSERT_TRUE(p.is_object());
+  EXPECT_EQ(p.value("system", std::string()), S::kName);
+  for (const SteerMode mode : {SteerMode::Tree, SteerMode::Path}) {
+    const Json params = preset_params(S::kName, mode);
+    const MpnetSettings base = mpnet_mechanism_defaults<S>(mode);
+    MpnetSettings again = base;
+    ParamReader r(params);
+    read_mpnet_params<S>(r, again);
+    const MpnetSettings tuned = mpnet_defaults<S>(mode);
+    EXPECT_EQ(tuned.cem.n_sample, again.cem.n_sample);
+    EXPECT_EQ(tuned.batch, again.batch);
+    EXPECT_EQ(tuned.delta_near, again.delta_near);
+    EXPECT_EQ(tuned.cem.weights, again.cem.weights);
+    EXPECT_EQ(tuned.cem.loss, again.cem.loss);
+    // A key the preset does not list keeps its mechanism default.
+    if (!params.contains("stage1_iterations"))
+      EXPECT_EQ(tuned.stage1_iterations, base.stage1_iterations);
+    if (!params.contains("n_sample")) EXPECT_EQ(tuned.cem.n_sample, base.cem.n_sample);
+    EXPECT_NO_THROW(validate_cem_settings(tuned.cem, S::kStateDim, S::kControlDim, "preset"));
+  }
+}
+
+TEST(Presets, LayoutIsChecked) {
+  EXPECT_NO_THROW(
+      parse_preset("car", R"({"system": "car", "tree": {"batch": {"value": 4, "why": "x"}}})"));
+  const auto error = [](const std::string& text) {
+    try {
+      parse_preset("car", text);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error(R"({"system": "cartpole"})").find("\"system\" must be \"car\""),
+            std::string::npos);
+  EXPECT_NE(error(R"({"system": "car", "tree": {"batch": {"value": 4}}})").find("tree.batch"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"system": "car", "tree": {"batch": {"value": 4, "why": ""}}})").find("why"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"system": "car", "fast": {}})").find("unknown section"), std::string::npos);
+  EXPECT_TRUE(planner_preset("boat").empty());
 }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "mpcmpnet/core/thread_pool.hpp"
+#include "mpcmpnet/planners/presets.hpp"
 #include "mpcmpnet/propagate/propagate.hpp"
 #include "mpcmpnet/propagate/propagate_lanes.hpp"
 #include "mpcmpnet/steer/cem.hpp"
@@ -108,8 +109,6 @@ TYPED_TEST(SteerTest, DefaultsAreValidForBothModes) {
     const CemSettings c = cem_defaults<S>(m);
     EXPECT_NO_THROW(validate_cem_settings(c, S::kStateDim, S::kControlDim, "test"));
   }
-  const int np = std::is_same_v<S, Acrobot> ? 64 : 128;
-  EXPECT_EQ(cem_defaults<S>(SteerMode::Tree).batch_np, np);
   CemSettings bad = cem_defaults<S>(SteerMode::Path);
   bad.n_elite = bad.n_sample + 1;
   EXPECT_THROW(validate_cem_settings(bad, S::kStateDim, S::kControlDim, "test"), Error);

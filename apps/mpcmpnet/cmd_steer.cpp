@@ -3,6 +3,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "mpcmpnet/planners/presets.hpp"
 #include "mpcmpnet/steer/cem.hpp"
 #include "mpcmpnet/systems/registry.hpp"
 

@@ -26,6 +26,12 @@ const char* loss_kind_name(LossKind k) {
   return "?";
 }
 
+LossKind parse_loss_kind(const std::string& text, const std::string& where) {
+  for (const LossKind k : {LossKind::Metric, LossKind::WeightedL1, LossKind::WeightedL2})
+    if (text == loss_kind_name(k)) return k;
+  fail(where, "unknown loss '" + text + "' (expected metric, weighted_l1 or weighted_l2)");
+}
+
 void validate_cem_settings(const CemSettings& s, int state_dim, int control_dim,
                            const std::string& where) {
   auto bad = [&](const std::string& what) { fail(where, "CEM settings: " + what); };
@@ -59,7 +65,6 @@ void validate_cem_settings(const CemSettings& s, int state_dim, int control_dim,
   }
   if (!std::isfinite(s.collision_penalty) || s.collision_penalty < 0)
     bad("collision_penalty must be finite and >= 0");
-  if (s.batch_np < 1) bad("batch_np must be at least 1");
 }
 
 }  // namespace mpcmpnet

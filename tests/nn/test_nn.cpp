@@ -11,6 +11,7 @@
 #include "mpcmpnet/nn/dagger.hpp"
 #include "mpcmpnet/nn/models.hpp"
 #include "mpcmpnet/nn/train.hpp"
+#include "mpcmpnet/planners/presets.hpp"
 #include "mpcmpnet/propagate/propagate.hpp"
 #include "mpcmpnet/steer/settings.hpp"
 #include "mpcmpnet/systems/registry.hpp"

@@ -6,6 +6,7 @@
 
 #include "mpcmpnet/nn/sampler.hpp"
 #include "mpcmpnet/plan/verify.hpp"
+#include "mpcmpnet/planners/presets.hpp"
 #include "mpcmpnet/problems/problems.hpp"
 #include "mpcmpnet/world/generate.hpp"
 #include "planning_fixture.hpp"

@@ -116,209 +116,31 @@ struct MpnetSettings {
   std::int64_t improve_iterations = 2000;
 };
 
-// Per-system defaults: the original study's table for the mode (cem_defaults), stage limits of
-// ours (docs/PLANNERS.md).
+// The mechanism defaults, the same rules on every system. What a system's measurements changed
+// is preset data (planners/presets.hpp: mpnet_defaults, models/presets/<system>.json).
 template <System S>
-MpnetSettings mpnet_defaults(SteerMode mode) {
+MpnetSettings mpnet_mechanism_defaults(SteerMode mode) {
   MpnetSettings m;
-  m.cem = cem_defaults<S>(mode);
   const bool path = mode == SteerMode::Path;
-  m.batch = m.cem.batch_np;
-  m.generator_samples = path ? 5 : 1;
-  if constexpr (std::is_same_v<S, Acrobot>) {
-    if (!path) {
-      // Tuned on a CPU (docs/PLANNERS.md; original table: NP 64, 32 samples, 3 segments). NP 16.
-      m.batch = 16;
-      m.cem.n_sample = 8;
-      m.cem.n_t = 2;
-    } else {
-      // Path: 32 samples (original table: 64). The 325 validation problems, seeds 1 / 2
-      // (docs/PLANNERS.md): 0.307 → 0.244 s and 0.279 → 0.252 s, cost 1.74 → 1.74 and
-      // 1.71 → 1.71 × the expert's; 16 samples were as fast but 3 % dearer.
-      m.cem.n_sample = 32;
-      m.explore_batch = 16;
-    }
-    // Radii four and three times SST's (SST: 1.0 / 0.5; the original table: 0.4 / 0.2).
-    // With them the improvement below gets a first solution to within its bound in far fewer
-    // stage-3 iterations: a sparser tree keeps only the fastest way into each 4-unit cell of the
-    // tip's workspace. The 650 validation runs (325 problems, seeds 1–2;
-    // docs/PLANNERS.md, "The acrobot at 1.2× the expert"): MP-Tree 0.154 s at 1.673 × → 0.036 s
-    // at 1.157 × the expert's cost, MP-Path 0.033 s at 1.148 ×, with the settings below.
-    m.delta_near = 4.0;
-    m.delta_drain = 1.5;
-    m.goal_bias = path ? 0.05 : 0.08;
-    m.restart_after = 1;
-    // A tree that the wide radii keep too sparse for a narrow passage (world 9) becomes denser
-    // over time, as the cart-pole's. The 650 validation runs: every 5 000 stage-3
-    // batches, MP-Tree 0.052 → 0.049 s at 1.153 → 1.151 × the expert's cost, MP-Path 0.061 →
-    // 0.042 s at 1.152 → 1.153 ×. Every 1 000 was as fast on the validation runs, but on three
-    // world-2 test problems MP-Path's radii shrank towards RRT's, whose nearest node by the
-    // tip's position alone seldom leads anywhere new: 0.7–0.9 s instead of 0.04–0.14 s. The
-    // Tree halves every 2 500 (with the settings below, 650 validation runs: 0.036 → 0.034 s at
-    // 1.157 → 1.155 ×), MP-Path every 5 000.
-    m.explore_shrink_every = path ? 5000 : 2500;
-  } else if constexpr (std::is_same_v<S, CartPole>) {
-    if (!path) {
-      // Tuned on a CPU (docs/PLANNERS.md; original table: NP 128, 32 samples).
-      m.batch = 8;
-      m.cem.n_sample = 8;
-      // Two CEM iterations (original table: 3). With the improvement below, the 622
-      // validation runs (docs/PLANNERS.md): 0.232 → 0.212 s, cost 1.201 → 1.199 × the expert's.
-      m.cem.max_it = 2;
-    }
-    // Tree: SST's radii (2.0 / 1.2) instead of the original table's 0.001 / 0.0005, with shorter
-    // learned stages (below). Most cart-pole first solutions come from stage 3, and with the
-    // tiny radii it grew an RRT-like tree of ~40 000 nodes. With the radius schedule below,
-    // paper suite (docs/PLANNERS.md): 1.47 s → 0.73 s on seen worlds, cost 1.58 → 1.45 × the
-    // expert's, every problem solved.
-    m.delta_near = 2.0;  // Path too (the table's 0.6 / 0.3), with 300 / 600 and the schedule
-    m.delta_drain = 1.2;
-    m.goal_bias = path ? 0.05 : 0.08;
-    m.restart_after = 40;
-  } else if constexpr (std::is_same_v<S, Car>) {
-    if (!path) {
-      // Tuned on a CPU (docs/PLANNERS.md; original table: NP 128, 32 samples).
-      m.batch = 8;
-      m.cem.n_sample = 8;
-      // One segment and two CEM iterations per edge (original table: 4 segments, 3 iterations).
-      // 602 runs on the validation split of the training problems (`bench --role
-      // train --split validation`, problems no model learned from; docs/PLANNERS.md): 0.235 s →
-      // 0.152 s to the first solution, cost 1.08 → 0.72 × the expert's.
-      m.cem.n_t = 1;
-      m.cem.max_it = 2;
-    } else {
-      // Path: one segment, two iterations, 8 samples (original table: 2 segments, 3 iterations,
-      // 32 samples). The 301 validation problems (docs/PLANNERS.md): 0.511 s →
-      // 0.237 s to the first solution, cost 1.09 → 0.87 × the expert's. An earlier setting kept 2 /
-      // 3 because with one segment 2 of 273 paper-suite problems never left a dead end;
-      // explore_shrink_stalled gets it out of them.
-      m.cem.n_sample = 8;
-      m.cem.n_t = 1;
-      m.cem.max_it = 2;
-    }
-    m.delta_near = path ? 0.5 : 0.1;
-    m.delta_drain = path ? 0.3 : 0.05;
-    m.goal_bias = 0.05;
-    m.restart_after = 100;
-    // Measured on 100 runs (docs/PLANNERS.md): 2 of 8 greedy parents, 1.26 s → 0.95 s to the
-    // first solution at 1.18 → 1.03 × the expert cost.
-    if (!path) m.greedy_parents = 2;
-  } else {
-    // Quadrotor, tuned on a CPU on 20 test problems (docs/PLANNERS.md): Tree NP 16 + 16 samples
-    // was 3.5x faster than the original table's NP 128 + 32; Path 16 samples, 3 iterations, 1.4x.
-    if (path) {
-      m.cem.n_sample = 16;
-      m.cem.max_it = 3;
-    } else {
-      m.batch = 16;
-      // greedy_parents 2: 0.54 s → 0.42 s on 40 runs, but 1.08 → 1.19 × the expert cost; kept 0.
-      // The 252 validation problems (`bench --role train --split validation`;
-      // docs/PLANNERS.md): one segment of 8 samples and two CEM iterations, and the goal as
-      // one target in five (original table: 2 segments, 32 samples, 3 iterations; goal bias 0.02),
-      // 0.102 → 0.053 s to the first solution at 0.95 → 1.03 × the expert's cost.
-      m.cem.n_sample = 8;
-      m.cem.n_t = 1;
-      m.cem.max_it = 2;
-      // The same 252 problems, seeds 1 and 2: goal-biased pairs from the node
-      // nearest the goal, 0.049 → 0.039 s and 0.058 → 0.045 s, 32.6 → 26.6 and 32.7 → 27.2
-      // batches, cost 1.03 → 0.97 and 1.02 → 0.99 × the expert's.
-      m.goal_bias_nearest = true;
-    }
-    m.delta_near = 0.1;
-    m.delta_drain = path ? 0.0 : 0.01;
-    m.goal_bias = path ? 0.0 : 0.2;
-    m.restart_after = 100;
+  // CEM's control Gaussian: centred on the control box, half its width.
+  m.cem.mu_u.resize(S::kControlDim);
+  m.cem.sigma_u.resize(S::kControlDim);
+  for (int i = 0; i < S::kControlDim; ++i) {
+    m.cem.mu_u[i] = 0.5 * (S::kControlLo[i] + S::kControlHi[i]);
+    m.cem.sigma_u[i] = 0.5 * (S::kControlHi[i] - S::kControlLo[i]);
   }
-  // Stage 3 tests the goal after every step of its propagations (SstSettings::goal_check_steps;
-  // SST itself keeps the paper's end-state test). Acrobot Tree on 50 seen test
-  // problems: 0.166 → 0.139 s, cost 2.04 → 1.93 × the expert's (docs/PLANNERS.md).
-  m.exploration.goal_check_steps = true;
-  // A tree that stage 3 cannot grow shrinks its cells (with one CEM segment the
-  // car's MP-Path left world 8 problem 1 with 8 nodes for 8.2 million stage-3 iterations; after
-  // 1 000 batches without a new node it solves it in 1.1 s; docs/PLANNERS.md).
-  m.explore_shrink_stalled = 1000;
-  // Goal connection within twice the goal radius (validation splits, MP-Tree
-  // against none; docs/PLANNERS.md): cart-pole 0.250 → 0.208 s, car 0.127 → 0.097 s, quadrotor
-  // 0.035 → 0.028 s to the first solution, at 1.40 → 1.42, 0.73 → 0.71 and 0.97 → 0.94 × the
-  // expert's cost; the acrobot unchanged (0.115 s, 1.98 → 1.99 ×).
-  m.goal_connect_radius = 2 * S::kGoalRadius;
+  m.cem.loss = LossKind::Metric;
+  // The Tree steers a batch of pairs per iteration; MP-Path scores G's samples with D.
+  m.batch = path ? 1 : 16;
+  m.generator_samples = path ? 5 : 1;
   m.stage1_iterations = path ? 3000 : 300;
   m.stage2_iterations = path ? 6000 : 600;
-  if constexpr (std::is_same_v<S, Acrobot>) {
-    // Five learned iterations (batches for the Tree), no random shooting (formerly Path
-    // 500 / 1000, Tree 300 / 600). The acrobot's generator seldom leads to the goal
-    // (docs/NETWORKS.md), but its first edges from the start help: none at all was 0.165 s
-    // against 0.115 s for 20 (100 validation runs). The 650 validation
-    // runs, MP-Tree: 10 → 5 0.050 → 0.039 s at 1.151 → 1.161 × the expert's cost.
-    m.stage1_iterations = 5;
-    m.stage2_iterations = 5;
-    // Stage-3 edges of 10–80 steps (SST's range: 5–100). The 650 validation
-    // runs, MP-Tree with 10 learned iterations: 0.050 → 0.040 s at 1.151 → 1.155 ×; 10–60 and
-    // 20–80 were slower (a longer tail).
-    m.exploration.min_steps = 10;
-    m.exploration.max_steps = 80;
-    // Goal connection within four times the goal radius (the other systems: twice), with 16
-    // samples (8). The 650 validation runs, MP-Tree: 0.050 → 0.045 s at 1.151 →
-    // 1.153 × (with the two changes above: 0.040 → 0.036 s; MP-Path 0.032 → 0.033 s, a tie).
-    m.goal_connect_radius = 4 * S::kGoalRadius;
-    m.goal_steer_samples = 16;
-    // Improvement (as the cart-pole's, below) of first solutions dearer than 1.3 × D's estimate,
-    // for up to 5 000 more iterations; they come mostly from stage 3 at about 1.7 × the expert's
-    // cost. 100 validation runs, ratio 1.5: MP-Tree 0.101 → 0.147 s, cost 1.955 →
-    // 1.604 ×. With the radii above and goal connection within 16, the 650
-    // validation runs: ratio 1.3 0.050 s at 1.183 ×, 1.25 0.056 s at 1.159 ×; 100 runs: 1.4
-    // 0.077 s at 1.259 × (docs/PLANNERS.md).
-    m.improve_ratio = 1.3;
-    m.improve_iterations = 5000;
-  } else if constexpr (std::is_same_v<S, CartPole>) {
-    if (path) {
-      // With SST's radii: 3.02 s → 1.72 s on 20 test problems, cost 9.32 → 6.70, all solved
-      // (docs/PLANNERS.md; the original table's radii needed N1 1000 / N2 2000 to solve 70 % in
-      // 10 s).
-      // Stage 3 in batches of 8 with the goal tested at every step, 100 runs on
-      // seen test problems: 300 / 600 0.934 → 0.675 s; 150 / 150 (no shooting) 0.491 s.
-      // With goal connection, polishing and the improvement below, the 622
-      // validation runs (docs/PLANNERS.md): 150 / 150 0.162 s at 1.255 × the expert's cost,
-      // 50 / 50 with ratio 1.3 0.143 s at 1.244 ×; 25 / 25 with ratio 1.2 left two unsolved.
-      m.stage1_iterations = 50;
-      m.stage2_iterations = 50;
-      m.explore_shrink_every = 10000;  // batches of explore_batch, as the Tree's
-    } else {
-      // With SST's radii, above: 150 / 300 beat 300 / 600 and 300 / 300. With the
-      // goal tested at every stage-3 step, 2 × 100 runs: 150 / 150 median 0.196 / 0.212 s
-      // against 150 / 300's 0.325 / 0.348 s, means within noise (0.49 / 0.62 against
-      // 0.55 / 0.63 s; docs/PLANNERS.md).
-      m.stage1_iterations = 150;
-      m.stage2_iterations = 150;
-      // SST's radii alone left 3 of 158 paper-suite problems unsolved at 50 s (SST itself
-      // fails one at 100 s); halving them every 10 000 stage-3 batches solves those in 2–18 s.
-      m.explore_shrink_every = 10000;
-    }
-    // Stage 3's random edges up to 800 steps (1.6 s; SST's range: 200). The slow
-    // problems need run-ups that chains of short random pushes rarely make. MP-Tree
-    // on the 476 validation runs (docs/PLANNERS.md): 0.521 → 0.274 s to the first solution,
-    // 470 → 475 solved, cost 1.35 → 1.42 × the expert's; 400 / 600 / 1200 / 1600: 0.363 /
-    // 0.307 / 0.290 / 0.310 s.
-    m.exploration.max_steps = 800;
-    // Polishing: 64 of the 128 nodes nearest the goal steered at it after the first solution.
-    // MP-Tree on the 622 validation runs, with goal connection (docs/PLANNERS.md):
-    // 0.208 → 0.227 s, cost 1.42 → 1.32 × the expert's.
-    m.polish_nodes = 64;
-    m.polish_candidates = 128;
-    // Improvement of first solutions dearer than 1.5 × D's estimate, for up to 2 000 more
-    // iterations. The 622 validation runs, MP-Tree (docs/PLANNERS.md): 0.215 →
-    // 0.232 s, cost 1.315 → 1.201 × the expert's; MP-Path, 100 runs, 0.178 → 0.200 s, 1.436 →
-    // 1.283 ×.
-    m.improve_ratio = 1.5;
-    m.improve_iterations = 2000;
-    if (path) {
-      // MP-Path: ratio 1.2 for up to 4 000 iterations, with its 50 / 50 learned stages above.
-      // The 622 validation runs: 0.162 s at 1.255 × → 0.164 s at 1.170 × (ratio 1.2
-      // with 3 000: 0.158 s at 1.198 ×; 1.15 with 3 000: 0.160 s at 1.189 ×).
-      m.improve_ratio = 1.2;
-      m.improve_iterations = 4000;
-    }
-  }
+  // Stage 3 ends an edge at its first state in the goal region (SST keeps the end-state test).
+  m.exploration.goal_check_steps = true;
+  // A tree that stage 3 cannot grow shrinks its cells rather than stall for good.
+  m.explore_shrink_stalled = 1000;
+  // Goal connection from nodes within twice the goal radius.
+  m.goal_connect_radius = 2 * S::kGoalRadius;
   return m;
 }
 
