@@ -9,7 +9,7 @@
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/npy.hpp"
 #include "mpcmpnet/core/rng.hpp"
-#include "mpcmpnet/steer/cem.hpp"
+#include "mpcmpnet/nn/chain.hpp"
 #include "mpcmpnet/systems/registry.hpp"
 
 namespace mpcmpnet {
@@ -73,37 +73,24 @@ void aggregate(const ExpertDataset& d, NeuralModels& models, const PairOptions& 
       Rng rng(derive_seed(
           o.seed, {static_cast<std::uint64_t>(p.world), static_cast<std::uint64_t>(p.problem),
                    static_cast<std::uint64_t>(c)}));
-      State x = state_row<S>(track.dense, 0);
-      for (int link = 0; link < max_links; ++link) {
-        if (in_goal_region<S>(x, goal)) {
-          ++r.reached_goal;
-          break;
-        }
-        if (link > 0) {  // the start is the expert's own state: its pair is in the dataset
-          double offset = 0;
-          const State target = label(x, offset);
-          if (o.max_offset >= 0 && offset > o.max_offset) {
-            ++r.far;
-          } else {
-            push_canonical<S>(r.pairs.g_state, x);
-            push_canonical<S>(r.pairs.g_goal, goal);
-            push_canonical<S>(r.pairs.g_target, target);
-            r.pairs.g_world.push_back(p.world);
-            offsets.push_back(offset);
-          }
-        }
-        State g;
-        models.sample_next(x.data(), 1, goal.data(), g.data(), rng.next());
-        S::project(g);
-        if (rng.uniform01() < o.goal_bias) g = goal;
-        const SteerEdge<S> e = cem_steer<S>(w, x, g, cem, rng);
-        ++r.links;
-        if (!e.valid) {
-          ++r.stuck;
-          break;
-        }
-        x = e.end_state;
-      }
+      const ChainOutcome chain =
+          run_chain<S>(w, models, state_row<S>(track.dense, 0), goal, cem, o.goal_bias, max_links,
+                       rng, [&](const State& x, int) {
+                         double offset = 0;
+                         const State target = label(x, offset);
+                         if (o.max_offset >= 0 && offset > o.max_offset) {
+                           ++r.far;
+                           return;
+                         }
+                         push_canonical<S>(r.pairs.g_state, x);
+                         push_canonical<S>(r.pairs.g_goal, goal);
+                         push_canonical<S>(r.pairs.g_target, target);
+                         r.pairs.g_world.push_back(p.world);
+                         offsets.push_back(offset);
+                       });
+      r.links += chain.links;
+      r.reached_goal += chain.reached;
+      r.stuck += chain.stuck;
     }
   }
   if (!offsets.empty()) {

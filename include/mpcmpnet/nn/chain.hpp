@@ -1,0 +1,55 @@
+#pragma once
+// One greedy chain of the planners' learned link, without a tree: from x, G proposes a target
+// (the goal itself with probability goal_bias), CEM steers towards it, and the chain goes on
+// from where the steer ended. It ends in the goal region, at a failed steer, or after max_links
+// steers. `evaluate` measures such chains; `dagger` labels the states they reach.
+#include <algorithm>
+
+#include "mpcmpnet/core/rng.hpp"
+#include "mpcmpnet/nn/models.hpp"
+#include "mpcmpnet/steer/cem.hpp"
+
+namespace mpcmpnet {
+
+struct ChainOutcome {
+  bool reached = false;  // ended in the goal region
+  bool stuck = false;    // a steer found no valid motion or no progress (`status`)
+  SteerStatus status = SteerStatus::Ok;
+  int links = 0;       // steers run
+  double cost = 0;     // s, the steered edges' durations
+  double closest = 0;  // least S::distance to the goal over the states reached (and the start)
+};
+
+// visit(x, link) sees every state reached outside the goal region before the last link
+// (link = 1, 2, …), where the chain would ask G again.
+template <System S, class Visit>
+ChainOutcome run_chain(const World& w, NeuralModels& models, typename S::State x,
+                       const typename S::State& goal, const CemSettings& cem, double goal_bias,
+                       int max_links, Rng& rng, Visit&& visit) {
+  ChainOutcome out;
+  out.closest = S::distance(x, goal);
+  for (int link = 0; link < max_links; ++link) {
+    typename S::State g;
+    models.sample_next(x.data(), 1, goal.data(), g.data(), rng.next());
+    S::project(g);
+    if (rng.uniform01() < goal_bias) g = goal;
+    const SteerEdge<S> e = cem_steer<S>(w, x, g, cem, rng);
+    ++out.links;
+    if (!e.valid) {
+      out.stuck = true;
+      out.status = e.status;
+      break;
+    }
+    x = e.end_state;
+    out.cost += e.duration();
+    out.closest = std::min(out.closest, S::distance(x, goal));
+    if (in_goal_region<S>(x, goal)) {
+      out.reached = true;
+      break;
+    }
+    if (link + 1 < max_links) visit(x, link + 1);
+  }
+  return out;
+}
+
+}  // namespace mpcmpnet

@@ -1,0 +1,47 @@
+#pragma once
+// Where a trained model helps and where it fails, on expert paths (docs/NETWORKS.md,
+// "Diagnosing a model"). The planners' learned stages chain "G proposes a target, CEM steers
+// towards it"; this measures the two links separately and the chain as a whole:
+//   1. generator: distance of G's sample from the expert's next state, against "next = current";
+//   2. steering: how close CEM gets to G's target, and to the expert's next state, from the
+//      expert's states;
+//   3. chains from the start without a tree (nn/chain.hpp): G alone (no dynamics, what G
+//      learned) and G + CEM (what stage 1 does along one branch).
+#include <cstdint>
+#include <string>
+
+#include "mpcmpnet/data/pairs.hpp"
+#include "mpcmpnet/nn/models.hpp"
+#include "mpcmpnet/steer/settings.hpp"
+
+namespace mpcmpnet {
+
+struct EvaluateOptions {
+  std::string role = "test";     // "test" or "train" paths
+  bool validation_only = false;  // train role: only the validation split of `pairs`
+  int paths = 50;                // at most this many
+  int chain_factor = 3;  // a chain may take chain_factor × the expert's segments + 10 links
+  double goal_bias = 0;  // the planner's: a link's target is the goal with this probability
+  std::uint64_t seed = 1;
+};
+
+struct ModelEvaluation {
+  int paths = 0, generator_pairs = 0;
+  double generator_interval = 0;
+  // Generator (medians of S::distance).
+  double g_error = 0, stay_error = 0, g_step = 0, g_invalid_percent = 0;
+  // Steering: remaining / initial distance, median and the share ≤ 0.25 (%).
+  double to_g = 0, to_g_within = 0, to_next = 0, to_next_within = 0;
+  // Chains from the start.
+  int g_alone_reached = 0, reached = 0, stuck = 0, stuck_no_motion = 0, stuck_no_progress = 0;
+  double mean_closest = 0, cost_ratio = 0, stuck_link = 0;
+  double seconds = 0;
+};
+
+// `pairs`: the pair options the model was trained with (trained_generator_pair_options), so
+// "the expert's next state" is what G was trained to predict. Fails when no path qualifies.
+ModelEvaluation evaluate_model(const ExpertDataset& d, NeuralModels& models,
+                               const PairOptions& pairs, const CemSettings& cem,
+                               const EvaluateOptions& o);
+
+}  // namespace mpcmpnet
