@@ -17,7 +17,8 @@ namespace {
 void register_dagger(CLI::App& app) {
   auto* c = app.add_subcommand(
       "dagger", "Aggregate generator pairs: label the states G + CEM chains reach with the expert");
-  static std::string data_dir, model_dir, out_dir, mode = "tree", params, shard;
+  static std::string data_dir, model_dir, out_dir, mode = "tree", params, shard,
+                                                   label = "lookahead";
   static DaggerOptions o;
   c->add_option("--data", data_dir, "packed dataset folder (data/<system>)")->required();
   c->add_option("--model", model_dir, "model that makes the chains (default: models/<system>)");
@@ -35,10 +36,17 @@ void register_dagger(CLI::App& app) {
   c->add_option("--mode", mode, "CEM settings and goal bias of mpnet-tree (tree) or mpnet-path")
       ->capture_default_str();
   c->add_option("--params", params, "the planner's parameters as JSON (as plan --params)");
+  c->add_option("--label", label,
+                "lookahead: the path's state one generator interval past the nearest point; "
+                "next-waypoint: the next of the pairs' fixed waypoints")
+      ->capture_default_str();
   c->add_option("--shard", shard, "k/K: every K-th path from the k-th (0 <= k < K)");
   add_number(c, "--seed", o.seed, "random seed", 0, 9.2e18)->capture_default_str();
   c->callback([] {
     if (!shard.empty()) parse_shard(shard, o.shard, o.shards);
+    if (label != "lookahead" && label != "next-waypoint")
+      fail("--label", "must be lookahead or next-waypoint (got '" + label + "')");
+    o.label = label == "lookahead" ? DaggerLabel::kLookahead : DaggerLabel::kNextWaypoint;
     const Stopwatch clock;
     const ExpertDataset d = load_expert_dataset(data_dir);
     const SteerMode m = parse_steer_mode(mode, "--mode");
@@ -62,7 +70,8 @@ void register_dagger(CLI::App& app) {
                        {"split", {{"val_fraction", pairs.val_fraction}, {"seed", pairs.seed}}},
                        {"shard", std::to_string(o.shard) + "/" + std::to_string(o.shards)},
                        {"options",
-                        {{"chains_per_path", o.chains_per_path},
+                        {{"label", label},
+                         {"chains_per_path", o.chains_per_path},
                          {"chain_factor", o.chain_factor},
                          {"max_offset", o.max_offset},
                          {"goal_bias", o.goal_bias},

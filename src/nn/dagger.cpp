@@ -54,9 +54,11 @@ void aggregate(const ExpertDataset& d, NeuralModels& models, const PairOptions& 
     const GeneratorTrack track = generator_track(d.system, p, w, po);
     const std::size_t n = track.dense.size() / S::kStateDim;
     const State goal = state_row<S>(track.dense, n - 1);
-    // The label of x: the waypoint after the path's state nearest to x, searched every 0.02 s
-    // of the path (the acrobot's integration step; the others' steps are 0.002 s).
+    // The label of x, from the path's state nearest to x, searched every 0.02 s of the path
+    // (the acrobot's integration step; the others' steps are 0.002 s).
     const auto stride = static_cast<std::size_t>(std::max(1L, std::lround(0.02 / S::kDt)));
+    const auto ahead = static_cast<std::size_t>(std::lround(po.generator_interval / S::kDt));
+    const bool lookahead = o.label == DaggerLabel::kLookahead && ahead > 0;
     const auto label = [&](const State& x, double& offset) {
       std::size_t best = 0;
       offset = S::distance(x, state_row<S>(track.dense, 0));
@@ -64,6 +66,7 @@ void aggregate(const ExpertDataset& d, NeuralModels& models, const PairOptions& 
         const double di = S::distance(x, state_row<S>(track.dense, i));
         if (di < offset) offset = di, best = i;
       }
+      if (lookahead) return state_row<S>(track.dense, std::min(n - 1, best + ahead));
       const auto next = std::upper_bound(track.waypoints.begin(), track.waypoints.end(), best);
       return state_row<S>(track.dense, next == track.waypoints.end() ? n - 1 : *next);
     };

@@ -415,26 +415,41 @@ TEST(Dagger, ChainStatesAreLabelledWithTheirPathsWaypoints) {
   const CemSettings cem = cem_defaults<Car>(SteerMode::Tree);
   DaggerOptions o;
   o.chains_per_path = 2;
+  o.label = DaggerLabel::kNextWaypoint;
   const DaggerResult r = aggregate_generator_pairs(d, m, po, cem, o);
   int eligible = 0;
-  std::map<int, std::vector<std::vector<double>>> waypoints;  // by world
+  // By world: the generator waypoints of its training paths, and every state of those paths.
+  std::map<int, std::vector<std::vector<double>>> waypoints, states;
   for (const ExpertPath& p : d.paths) {
     if (p.test || is_validation_path(p.world, p.problem, po)) continue;
     ++eligible;
     const GeneratorTrack t = generator_track("car", p, d.worlds.at(p.world), po);
     for (std::size_t w : t.waypoints)
       waypoints[p.world].emplace_back(t.dense.begin() + w * 3, t.dense.begin() + w * 3 + 3);
+    for (std::size_t i = 0; i < t.dense.size(); i += 3)
+      states[p.world].emplace_back(t.dense.begin() + i, t.dense.begin() + i + 3);
   }
   ASSERT_GT(eligible, 0);
   EXPECT_EQ(r.paths, eligible);
   EXPECT_EQ(r.chains, 2 * eligible);
   ASSERT_GT(r.pairs.generator_size(), 0u);
   EXPECT_LE(r.pairs.generator_size(), static_cast<std::size_t>(r.links));
+  const auto target_of = [](const DaggerResult& x, std::size_t k) {
+    return std::vector<double>(x.pairs.g_target.begin() + k * 3,
+                               x.pairs.g_target.begin() + k * 3 + 3);
+  };
   for (std::size_t k = 0; k < r.pairs.generator_size(); ++k) {
-    const std::vector<double> target(r.pairs.g_target.begin() + k * 3,
-                                     r.pairs.g_target.begin() + k * 3 + 3);
     const auto& ws = waypoints[r.pairs.g_world[k]];
-    EXPECT_NE(std::find(ws.begin(), ws.end(), target), ws.end()) << "pair " << k;
+    EXPECT_NE(std::find(ws.begin(), ws.end(), target_of(r, k)), ws.end()) << "pair " << k;
+  }
+  // Look-ahead labels: states of the same paths, the same chains.
+  DaggerOptions ahead = o;
+  ahead.label = DaggerLabel::kLookahead;
+  const DaggerResult la = aggregate_generator_pairs(d, m, po, cem, ahead);
+  EXPECT_EQ(la.pairs.g_state, r.pairs.g_state);
+  for (std::size_t k = 0; k < la.pairs.generator_size(); ++k) {
+    const auto& xs = states[la.pairs.g_world[k]];
+    EXPECT_NE(std::find(xs.begin(), xs.end(), target_of(la, k)), xs.end()) << "pair " << k;
   }
   const DaggerResult again = aggregate_generator_pairs(d, m, po, cem, o);
   EXPECT_EQ(again.pairs.g_state, r.pairs.g_state);

@@ -4,9 +4,11 @@
 // AISTATS 2011). G is trained on the expert's own states, but the planners ask it about the
 // states its earlier proposals led to. Here the planners' learned link — G proposes a target,
 // CEM steers towards it — is chained from the start of training paths towards their goals, and
-// every state a chain reaches is labelled by the expert path it drifted from: the generator
-// waypoint that follows the path's point nearest to it (S::distance). The pairs go to training
-// next to the dataset's (`mpcmpnet train --extra-pairs DIR`). docs/NETWORKS.md, "Aggregation".
+// every state a chain reaches is labelled by the expert path it drifted from, from the path's
+// point nearest to it (S::distance): the state one generator interval further along the path
+// (the stored node after it for raw-node pairs), as G's own pairs are one interval apart. The pairs
+// go to training next to the dataset's (`mpcmpnet train --extra-pairs DIR`). docs/NETWORKS.md,
+// "Aggregation".
 #include <cstdint>
 #include <string>
 
@@ -17,7 +19,14 @@
 
 namespace mpcmpnet {
 
+// How a reached state's target is chosen from the nearest point of its path.
+enum class DaggerLabel {
+  kLookahead,     // the path's state one generator interval later (raw nodes: the next node)
+  kNextWaypoint,  // the next of the pairs' fixed waypoints (up to one interval: shorter steps)
+};
+
 struct DaggerOptions {
+  DaggerLabel label = DaggerLabel::kLookahead;
   int paths = 0;            // at most this many training paths (0 = all)
   int chains_per_path = 1;  // chains from each start (each its own random stream)
   int chain_factor = 3;     // a chain takes at most chain_factor × the path's segments + 10 links
