@@ -41,6 +41,10 @@ void print(const ModelEvaluation& r, const ExpertDataset& d, const CliOptions& o
       "<= 0.25 in %.1f %%; to the expert's next state median %.3f, <= 0.25 in %.1f %%\n",
       r.to_g, r.to_g_within, r.to_next, r.to_next_within);
   std::printf(
+      "discriminator: on %d path states, Spearman %.3f against the expert's time-to-go, "
+      "relative error median %.3f; D(start) / expert cost mean %.3f\n",
+      r.d_states, r.d_spearman, r.d_relative_error, r.d_start_ratio);
+  std::printf(
       "chains from the start (up to %d x the expert's segments + 10 links): G alone "
       "reaches the goal region in %d/%d; G + CEM in %d/%d (stuck %d, mean closest "
       "distance %.3f, goal radius %.2f, cost / expert's %.2f)\n",

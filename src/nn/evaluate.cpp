@@ -2,12 +2,14 @@
 #include "mpcmpnet/nn/evaluate.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "mpcmpnet/bench/bench.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/timer.hpp"
 #include "mpcmpnet/nn/chain.hpp"
+#include "mpcmpnet/nn/train.hpp"
 #include "mpcmpnet/systems/registry.hpp"
 
 namespace mpcmpnet {
@@ -40,6 +42,7 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const PairOptions& p
   using State = typename S::State;
   Rng rng(o.seed);
   std::vector<double> g_err, stay_err, g_step, g_hit, next_hit, closest, cost_ratio, stuck_link;
+  std::vector<double> d_pred, d_true, d_rel, d_start;
   int g_invalid = 0, last_world = -1;
   r.generator_interval = pair_options.generator_interval;
   auto propose = [&](const State& x, const State& goal) {
@@ -79,7 +82,29 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const PairOptions& p
       g_hit.push_back(std::min(1.0, (to_g.valid ? to_g.distance : dg) / dg));
       next_hit.push_back(std::min(1.0, (to_next.valid ? to_next.distance : dn) / dn));
     }
-    // 3: chains from the start.
+    // 3: D on the path's states towards its goal.
+    {
+      std::vector<double> xs, h;
+      for (std::size_t k = 0; k < pairs.discriminator_size(); ++k) {
+        if (pairs.d_kind[k] != PairKind::kPath) continue;
+        xs.insert(xs.end(), pairs.d_state.begin() + k * S::kStateDim,
+                  pairs.d_state.begin() + (k + 1) * S::kStateDim);
+        d_true.push_back(pairs.d_label[k]);
+      }
+      const int n = static_cast<int>(xs.size() / S::kStateDim);
+      h.resize(static_cast<std::size_t>(n));
+      if (n > 0) models.score(xs.data(), n, goal.data(), h.data());
+      for (int k = 0; k < n; ++k) {
+        const double t = d_true[d_true.size() - n + k];
+        d_pred.push_back(h[k]);
+        if (t > 0) d_rel.push_back(std::abs(h[k] - t) / t);
+      }
+      const State start = state_at<S>(p, 0);
+      double h0 = 0;
+      models.score(start.data(), 1, goal.data(), &h0);
+      d_start.push_back(h0 / p.cost);
+    }
+    // 4: chains from the start.
     const int max_links = o.chain_factor * p.segments() + 10;
     State x = state_at<S>(p, 0);
     for (int i = 0;; ++i) {
@@ -110,6 +135,10 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const PairOptions& p
   r.to_g_within = percent_within(g_hit, 0.25);
   r.to_next = median(next_hit);
   r.to_next_within = percent_within(next_hit, 0.25);
+  r.d_states = static_cast<int>(d_pred.size());
+  r.d_spearman = d_pred.size() > 1 ? spearman(d_pred, d_true) : 0;
+  r.d_relative_error = median(d_rel);
+  r.d_start_ratio = mean(d_start);
   r.mean_closest = mean(closest);
   r.cost_ratio = mean(cost_ratio);
   r.stuck_link = median(stuck_link);

@@ -114,6 +114,7 @@ python3 -c 'import json,sys; a,b=(json.load(open(f)) for f in sys.argv[1:]); sys
   && ok || bad "export: the TorchScript file does not plan as the model folder does"
 # Model diagnosis on shipped test paths with the shipped model.
 expect 0 "G alone reaches the goal region in" -- "$bin" evaluate --data "$root/data/car" --paths 2
+grep -q "discriminator: on [0-9]* path states, Spearman" "$tmp/out" && ok || bad "evaluate: no discriminator line"
 expect 2 "must be test or train" -- "$bin" evaluate --data "$root/data/car" --role valid
 # evaluate --params: the planner's keys (here its CEM samples) are used and named in the header;
 # a key the planner does not have, or malformed JSON, is one error line.

@@ -5,7 +5,9 @@
 //   1. generator: distance of G's sample from the expert's next state, against "next = current";
 //   2. steering: how close CEM gets to G's target, and to the expert's next state, from the
 //      expert's states;
-//   3. chains from the start without a tree (nn/chain.hpp): G alone (no dynamics, what G
+//   3. discriminator: D's time-to-go from the path's states (every discriminator interval)
+//      against the expert's remaining time: rank correlation and relative error;
+//   4. chains from the start without a tree (nn/chain.hpp): G alone (no dynamics, what G
 //      learned) and G + CEM (what stage 1 does along one branch).
 #include <cstdint>
 #include <string>
@@ -32,6 +34,10 @@ struct ModelEvaluation {
   double g_error = 0, stay_error = 0, g_step = 0, g_invalid_percent = 0;
   // Steering: remaining / initial distance, median and the share ≤ 0.25 (%).
   double to_g = 0, to_g_within = 0, to_next = 0, to_next_within = 0;
+  // Discriminator on the paths' states (the D pairs of kind "path"): Spearman against the
+  // expert's time-to-go, the median of |D − t| / t (t > 0), and the mean of D(start) / cost.
+  int d_states = 0;
+  double d_spearman = 0, d_relative_error = 0, d_start_ratio = 0;
   // Chains from the start.
   int g_alone_reached = 0, reached = 0, stuck = 0, stuck_no_motion = 0, stuck_no_progress = 0;
   double mean_closest = 0, cost_ratio = 0, stuck_link = 0;
