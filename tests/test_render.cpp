@@ -295,6 +295,36 @@ TEST(Render, EmptyPlanAndNoPoses) {
   EXPECT_GT(count_occurrences(svg, "class=\"start\""), 0u);
 }
 
+// A plan whose segments carry their stage is drawn per stage, with a legend entry for each stage
+// it has; without stages, one path colour and no stage legend.
+TEST(Render, StagesColourThePath) {
+  const World w = generate_world("car", 0);
+  Plan plan = plan_for("car", w);
+  ASSERT_GE(plan.segments.size(), 2u);
+  const std::string plain = render_svg(w, &plan);
+  EXPECT_EQ(plain.find("stage 3: search"), std::string::npos);
+  plan.segments.front().stage = SegmentStage::kCem;
+  for (std::size_t k = 1; k < plan.segments.size(); ++k)
+    plan.segments[k].stage = SegmentStage::kSearch;
+  const std::string svg = render_svg(w, &plan);
+  expect_well_formed(svg);
+  EXPECT_NE(svg.find("stage 1: CEM towards targets"), std::string::npos);
+  EXPECT_NE(svg.find("stage 3: search"), std::string::npos);
+  EXPECT_EQ(svg.find("stage 2: random shooting"), std::string::npos);
+  EXPECT_NE(svg.find("stroke=\"#9c755f\""), std::string::npos);  // the search colour
+  EXPECT_GT(count_occurrences(svg, "class=\"path\""), count_occurrences(plain, "class=\"path\""));
+}
+
+// Many segments: no segment-end markers (they would hide the path).
+TEST(Render, ManySegmentsDrawNoMarkers) {
+  const World w = make_world("car", 8.0, {});
+  std::vector<HandSegment> segs(60, HandSegment{{0.5, 0.0}, 0.1});
+  const Plan plan = make_plan<Car>(w, {0, 0, 0}, {0, 0, 0}, segs);
+  ASSERT_EQ(plan.segments.size(), 60u);
+  const std::string svg = render_svg(w, &plan);
+  EXPECT_EQ(count_occurrences(svg, "class=\"segment-end\""), 0u);
+}
+
 TEST(Render, LongPlanIsDecimated) {
   // 60 s of car driving at dt = 0.002 is 30 000 states; the drawn path stays small.
   const World w = make_world("car", 8.0, {});

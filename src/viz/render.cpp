@@ -84,6 +84,12 @@ constexpr const char* kObstacleStroke = "#616161";
 constexpr const char* kStartColor = "#1a9641";
 constexpr const char* kGoalColor = "#d7191c";
 constexpr const char* kPathColor = "#f28e2b";
+// A plan whose segments say which stage made them (plan.hpp, SegmentStage): the path drawn
+// per stage, CEM towards learned targets in the path colour.
+constexpr const char* kShootingPathColor = "#b07aa1";
+constexpr const char* kSearchPathColor = "#9c755f";
+// More segment ends than this hide the path under their markers: none are drawn.
+constexpr std::size_t kMaxSegmentMarkers = 40;
 constexpr const char* kFailColor = "#d7191c";
 constexpr const char* kFrameColor = "#333333";
 constexpr const char* kGridColor = "#e6e6e6";
@@ -659,7 +665,31 @@ P2 state_coords(const typename S::State& x, double t) {
 // Legend
 // ------------------------------------------------------------------------------------------
 
-enum class Swatch { Obstacle, Start, Goal, Path, Poses, SegmentEnd, Failure, GoalRegion };
+enum class Swatch {
+  Obstacle,
+  Start,
+  Goal,
+  Path,
+  ShootingPath,
+  SearchPath,
+  Poses,
+  SegmentEnd,
+  Failure,
+  GoalRegion
+};
+
+const char* stage_path_color(SegmentStage stage) {
+  return stage == SegmentStage::kShooting ? kShootingPathColor
+         : stage == SegmentStage::kSearch ? kSearchPathColor
+                                          : kPathColor;
+}
+
+bool plan_has_stages(const Plan* plan) {
+  if (!plan) return false;
+  for (const PlanSegment& s : plan->segments)
+    if (s.stage != SegmentStage::kUnknown) return true;
+  return false;
+}
 
 struct LegendItem {
   Swatch swatch;
@@ -705,6 +735,12 @@ double draw_legend(std::string& out, const std::vector<LegendItem>& items, doubl
         break;
       case Swatch::Path:
         hl(std::string("stroke=\"") + kPathColor + "\" stroke-width=\"1.6\"");
+        break;
+      case Swatch::ShootingPath:
+        hl(std::string("stroke=\"") + kShootingPathColor + "\" stroke-width=\"1.6\"");
+        break;
+      case Swatch::SearchPath:
+        hl(std::string("stroke=\"") + kSearchPathColor + "\" stroke-width=\"1.6\"");
         break;
       case Swatch::Poses:
         for (int k = 0; k < 4; ++k)
@@ -814,12 +850,25 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
       legend.push_back({Swatch::Goal, "goal"});
       if (draw_goal_disc(S{})) legend.push_back({Swatch::GoalRegion, "goal region"});
     }
-    legend.push_back({Swatch::Path, std::is_same_v<S, Acrobot>    ? "tip path"
-                                    : std::is_same_v<S, CartPole> ? "pole-tip path"
-                                                                  : "path"});
+    const std::string path_name = std::is_same_v<S, Acrobot>    ? "tip path"
+                                  : std::is_same_v<S, CartPole> ? "pole-tip path"
+                                                                : "path";
+    if (plan_has_stages(plan)) {
+      bool used[kSegmentStages] = {};
+      for (const PlanSegment& seg : plan->segments) used[static_cast<int>(seg.stage)] = true;
+      if (used[static_cast<int>(SegmentStage::kCem)] || used[0])
+        legend.push_back({Swatch::Path, path_name + ", stage 1: CEM towards targets"});
+      if (used[static_cast<int>(SegmentStage::kShooting)])
+        legend.push_back({Swatch::ShootingPath, "stage 2: random shooting"});
+      if (used[static_cast<int>(SegmentStage::kSearch)])
+        legend.push_back({Swatch::SearchPath, "stage 3: search"});
+    } else {
+      legend.push_back({Swatch::Path, path_name});
+    }
     if (opt.robot_poses > 0)
       legend.push_back({Swatch::Poses, "robot along the plan (light = early)"});
-    if (!plan->segments.empty()) legend.push_back({Swatch::SegmentEnd, "segment end"});
+    if (!plan->segments.empty() && plan->segments.size() <= kMaxSegmentMarkers)
+      legend.push_back({Swatch::SegmentEnd, "segment end"});
     if (rp->failed) legend.push_back({Swatch::Failure, "replay invalid here"});
   }
 
@@ -845,12 +894,32 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
     if (rp) {
       const Replay<S>& r = *rp;
       // path
-      std::vector<P2> pts;
-      pts.reserve(r.states.size());
-      for (const State& s : r.states) pts.push_back(path_point(S{}, s, p));
-      body += path_lines(p, pts, {false, false},
-                         std::string("stroke=\"") + kPathColor +
-                             "\" stroke-width=\"1.6\" stroke-linejoin=\"round\"");
+      // path: one colour, or per run of segments made in the same stage
+      const auto style = [](const char* color) {
+        return std::string("stroke=\"") + color +
+               "\" stroke-width=\"1.6\" stroke-linejoin=\"round\"";
+      };
+      const auto draw_states = [&](std::size_t from, std::size_t to, const char* color) {
+        std::vector<P2> pts;
+        pts.reserve(to - from + 1);
+        for (std::size_t i = from; i <= to && i < r.states.size(); ++i)
+          pts.push_back(path_point(S{}, r.states[i], p));
+        body += path_lines(p, pts, {false, false}, style(color));
+      };
+      if (!plan_has_stages(plan)) {
+        draw_states(0, r.states.size() - 1, kPathColor);
+      } else {
+        std::size_t from = 0, i = 0;
+        while (i < r.segment_ends.size()) {
+          const SegmentStage stage = plan->segments[i].stage;
+          std::size_t j = i;
+          while (j + 1 < r.segment_ends.size() && plan->segments[j + 1].stage == stage) ++j;
+          draw_states(from, r.segment_ends[j], stage_path_color(stage));
+          from = r.segment_ends[j];
+          i = j + 1;
+        }
+        if (from + 1 < r.states.size()) draw_states(from, r.states.size() - 1, kPathColor);
+      }
       // poses, light (early) to dark (late)
       const auto idx = pose_indices(r.states.size(), opt.robot_poses);
       for (std::size_t k = 0; k < idx.size(); ++k) {
@@ -859,7 +928,9 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
         draw_pose(S{}, body, p, r.states[idx[k]], {fade_color(f), false, 1.0, 0.9, "pose"});
       }
       // segment ends
+      const bool markers = r.segment_ends.size() <= kMaxSegmentMarkers;
       for (std::size_t e : r.segment_ends) {
+        if (!markers) break;
         const P2 q = path_point(S{}, r.states[e], p);
         add(body, dot(p, q[0], q[1], 2.6,
                       "fill=\"#ffffff\" stroke=\"#333333\" stroke-width=\"1.2\"", "segment-end"));
@@ -891,6 +962,7 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
         std::string("stroke=\"") + "#2b5c8a" + "\" stroke-width=\"1.6\" stroke-linejoin=\"round\"");
     end_clip(body);  // markers below sit on the panel's edges (t = 0, θ = ±π) and stay whole
     for (std::size_t e : r.segment_ends) {
+      if (r.segment_ends.size() > kMaxSegmentMarkers) break;
       const P2 q = state_coords<S>(r.states[e], r.times[e]);
       add(body, dot(p, q[0], q[1], 2.6, "fill=\"#ffffff\" stroke=\"#333333\" stroke-width=\"1.2\"",
                     "segment-end"));
