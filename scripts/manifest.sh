@@ -38,6 +38,20 @@ cd "$(dirname "$0")/.."
     done
     echo
   done
+  # DAgger rounds (docs/NETWORKS.md, "Aggregation"): generator pairs from G + CEM chains.
+  for d in data/dagger/*/*/; do
+    d=${d%/}; [ -f "$d/dagger.json" ] || continue
+    echo "## ${d#data/}"
+    echo
+    python3 -c "import json;j=json.load(open('$d/dagger.json'));c=j['counts'];print('- made by: \`%s\` (model %s, dataset hash %s)'%(j.get('command','see dagger.json'),j['model'],j['dataset']['hash']));print('- %d pairs from %d chains on %d training paths; %d chains reached the goal, %d stuck'%(c['pairs'],c['chains'],c['paths'],c['reached_goal'],c['stuck']))"
+    echo
+    echo "| file | bytes | sha256 |"
+    echo "|---|---|---|"
+    for f in "$d"/*.npy "$d"/dagger.json; do
+      echo "| ${f#data/} | $(stat -c %s "$f") | $(sha256sum "$f" | cut -c1-64) |"
+    done
+    echo
+  done
 } > data/MANIFEST.md
 if ls models/*/model.json >/dev/null 2>&1; then
   {

@@ -10,6 +10,7 @@
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/npy.hpp"
 #include "mpcmpnet/core/rng.hpp"
+#include "mpcmpnet/data/state_rows.hpp"
 #include "mpcmpnet/propagate/propagate.hpp"
 #include "mpcmpnet/systems/registry.hpp"
 #include "mpcmpnet/world/voxel.hpp"
@@ -220,27 +221,6 @@ bool is_validation_path(int world, int problem, const PairOptions& o) {
 
 namespace {
 
-template <System S>
-void canonicalize(typename S::State& x) {
-  if constexpr (requires { S::kQuatOffset; }) {
-    if (x[S::kQuatOffset + 3] < 0)
-      for (int i = 0; i < 4; ++i) x[S::kQuatOffset + i] = -x[S::kQuatOffset + i];
-  }
-}
-
-template <System S>
-typename S::State row(const std::vector<double>& v, std::size_t i) {
-  typename S::State x;
-  for (int k = 0; k < S::kStateDim; ++k) x[k] = v[i * S::kStateDim + k];
-  return x;
-}
-
-template <System S>
-void push(std::vector<double>& v, typename S::State x) {
-  canonicalize<S>(x);
-  v.insert(v.end(), x.begin(), x.end());
-}
-
 // Calls use(j) for `n` distinct indices j drawn from [first, end) (all of them, in order, when
 // n is 0 or the range has at most n): partial Fisher–Yates, so each draw is one uniform_int.
 template <class Use>
@@ -279,10 +259,10 @@ Dense<S> densify(const ExpertPath& p, const World& w) {
     fail("path w" + std::to_string(p.world) + " p" + std::to_string(p.problem),
          "inconsistent lengths");
   Dense<S> d;
-  d.states.push_back(row<S>(p.states, 0));
+  d.states.push_back(state_row<S>(p.states, 0));
   d.node_index.push_back(0);
   for (int k = 0; k < nseg; ++k) {
-    State x = row<S>(p.states, static_cast<std::size_t>(k));
+    State x = state_row<S>(p.states, static_cast<std::size_t>(k));
     Control u;
     for (int i = 0; i < nu; ++i) u[i] = p.controls[static_cast<std::size_t>(k * nu + i)];
     const int steps =
@@ -294,7 +274,7 @@ Dense<S> densify(const ExpertPath& p, const World& w) {
            "segment " + std::to_string(k) + " does not replay (invalid after " +
                std::to_string(done) + " steps)");
     // Keep the stored node (bit-identical replay expected; the stored value is authoritative).
-    d.states.back() = row<S>(p.states, static_cast<std::size_t>(k + 1));
+    d.states.back() = state_row<S>(p.states, static_cast<std::size_t>(k + 1));
     d.node_index.push_back(static_cast<int>(d.states.size()) - 1);
   }
   return d;
@@ -324,7 +304,7 @@ void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::
   const int nseg = p.segments();
   const Dense<S> dn = densify<S>(p, w);
   if (nseg < 1) return;
-  const State goal = row<S>(p.states, static_cast<std::size_t>(nseg));
+  const State goal = state_row<S>(p.states, static_cast<std::size_t>(nseg));
   const std::vector<State>& dense = dn.states;
   const std::size_t last = dense.size() - 1;
   const double total = static_cast<double>(last) * S::kDt;
@@ -333,9 +313,9 @@ void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::
   // Generator pairs.
   const std::vector<std::size_t> gi = generator_waypoints<S>(dn, o);
   for (std::size_t k = 0; k + 1 < gi.size(); ++k) {
-    push<S>(out.g_state, dense[gi[k]]);
-    push<S>(out.g_goal, goal);
-    push<S>(out.g_target, dense[gi[k + 1]]);
+    push_canonical<S>(out.g_state, dense[gi[k]]);
+    push_canonical<S>(out.g_goal, goal);
+    push_canonical<S>(out.g_target, dense[gi[k + 1]]);
     out.g_world.push_back(p.world);
   }
   // Goal augmentation: a sub-path of a near-optimal path is near-optimal, so the expert's next
@@ -345,9 +325,9 @@ void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::
     Rng grng(derive_seed(rng_seed, {0x47}));
     for (std::size_t k = 0; k + 2 < gi.size(); ++k)
       pick_later(grng, k + 1, gi.size() - 1, o.generator_goals_per_state, [&](std::size_t j) {
-        push<S>(out.g_state, dense[gi[k]]);
-        push<S>(out.g_goal, dense[gi[j]]);
-        push<S>(out.g_target, dense[gi[k + 1]]);
+        push_canonical<S>(out.g_state, dense[gi[k]]);
+        push_canonical<S>(out.g_goal, dense[gi[j]]);
+        push_canonical<S>(out.g_target, dense[gi[k + 1]]);
         out.g_world.push_back(p.world);
       });
   }
@@ -356,8 +336,8 @@ void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::
   Rng rng(rng_seed);
   const std::vector<std::size_t> di = keep_every_d(o.discriminator_interval);
   auto add_d = [&](const State& x, const State& g, double label, PairKind kind) {
-    push<S>(out.d_state, x);
-    push<S>(out.d_goal, g);
+    push_canonical<S>(out.d_state, x);
+    push_canonical<S>(out.d_goal, g);
     out.d_label.push_back(label);
     out.d_world.push_back(p.world);
     out.d_kind.push_back(kind);
@@ -413,7 +393,7 @@ GeneratorTrack generator_track(const std::string& system, const ExpertPath& p, c
     using S = decltype(s);
     const Dense<S> d = densify<S>(p, world);
     t.state_dim = S::kStateDim;
-    for (auto x : d.states) push<S>(t.dense, x);
+    for (auto x : d.states) push_canonical<S>(t.dense, x);
     t.waypoints = generator_waypoints<S>(d, o);
   });
   return t;

@@ -9,6 +9,7 @@
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/npy.hpp"
 #include "mpcmpnet/core/rng.hpp"
+#include "mpcmpnet/data/state_rows.hpp"
 #include "mpcmpnet/nn/chain.hpp"
 #include "mpcmpnet/systems/registry.hpp"
 
@@ -19,23 +20,6 @@ namespace fs = std::filesystem;
 namespace {
 
 inline constexpr const char* kDaggerFormat = "mpcmpnet-dagger-v1";
-
-template <System S>
-typename S::State state_row(const std::vector<double>& v, std::size_t i) {
-  typename S::State x;
-  for (int k = 0; k < S::kStateDim; ++k) x[k] = v[i * S::kStateDim + k];
-  return x;
-}
-
-// The training pairs' convention: quadrotor quaternions with qw ≥ 0.
-template <System S>
-void push_canonical(std::vector<double>& v, typename S::State x) {
-  if constexpr (requires { S::kQuatOffset; }) {
-    if (x[S::kQuatOffset + 3] < 0)
-      for (int i = 0; i < 4; ++i) x[S::kQuatOffset + i] = -x[S::kQuatOffset + i];
-  }
-  v.insert(v.end(), x.begin(), x.end());
-}
 
 template <System S>
 void aggregate(const ExpertDataset& d, NeuralModels& models, const PairOptions& po,
