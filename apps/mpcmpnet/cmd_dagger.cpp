@@ -61,15 +61,7 @@ void register_dagger(CLI::App& app) {
     const DaggerResult r = aggregate_generator_pairs(d, models, pairs, settings.cem, o);
     if (r.paths == 0)
       fail("--data", data_dir + " has no training paths outside the validation split");
-    std::string command;
-    try {
-      command = read_text_file("/proc/self/cmdline");
-    } catch (const Error&) {
-    }
-    for (char& ch : command)
-      if (ch == '\0') ch = ' ';
-    while (!command.empty() && command.back() == ' ') command.pop_back();
-    const Json meta = {{"command", command},
+    const Json meta = {{"command", command_line},
                        {"dataset", {{"dir", data_dir}, {"hash", d.hash_hex()}}},
                        {"model", model_dir},
                        {"mode", mode},

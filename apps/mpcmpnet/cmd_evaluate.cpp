@@ -80,9 +80,7 @@ void register_evaluate(CLI::App& app) {
   c->callback([] {
     if (o.split != "all" && o.split != "validation") fail("--split", "must be all or validation");
     o.eval.validation_only = o.split == "validation";
-    if (o.eval.role != "test" && o.eval.role != "train") fail("--role", "must be test or train");
-    if (o.eval.validation_only && o.eval.role != "train")
-      fail("--split", "validation selects training-role paths: use it with --role train");
+    check_evaluate_options(o.eval);
     const ExpertDataset d = load_expert_dataset(o.data_dir);
     // The settings the mode's planner would steer with on this system (--params on top).
     const SteerMode mode = parse_steer_mode(o.mode, "--mode");

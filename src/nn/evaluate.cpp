@@ -8,6 +8,7 @@
 #include "mpcmpnet/bench/bench.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/timer.hpp"
+#include "mpcmpnet/data/state_rows.hpp"
 #include "mpcmpnet/nn/chain.hpp"
 #include "mpcmpnet/nn/train.hpp"
 #include "mpcmpnet/systems/registry.hpp"
@@ -29,14 +30,6 @@ double percent_within(const std::vector<double>& v, double t) {
 }
 
 template <System S>
-typename S::State state_at(const ExpertPath& p, int k) {
-  typename S::State x;
-  for (int i = 0; i < S::kStateDim; ++i)
-    x[i] = p.states[static_cast<std::size_t>(k) * S::kStateDim + i];
-  return x;
-}
-
-template <System S>
 void evaluate(const ExpertDataset& d, NeuralModels& models, const PairOptions& pair_options,
               const CemSettings& cem, const EvaluateOptions& o, ModelEvaluation& r) {
   using State = typename S::State;
@@ -46,10 +39,7 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const PairOptions& p
   int g_invalid = 0, last_world = -1;
   r.generator_interval = pair_options.generator_interval;
   auto propose = [&](const State& x, const State& goal) {
-    State g;
-    models.sample_next(x.data(), 1, goal.data(), g.data(), rng.next());
-    S::project(g);
-    return g;
+    return propose_next<S>(models, x, goal, rng);
   };
   for (const ExpertPath& p : d.paths) {
     if (r.paths >= o.paths) break;
@@ -58,16 +48,12 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const PairOptions& p
     ++r.paths;
     const World& w = d.worlds.at(p.world);
     if (p.world != last_world) models.set_world(d.voxels.at(p.world)), last_world = p.world;
-    const State goal = state_at<S>(p, p.segments());
+    const State goal = state_row<S>(p.states, static_cast<std::size_t>(p.segments()));
     // 1 + 2: this path's generator pairs.
     PairSet pairs;
     append_path_pairs(d.system, p, w, pair_options, o.seed, pairs);
     for (std::size_t k = 0; k < pairs.generator_size(); ++k) {
-      State x, next;
-      for (int i = 0; i < S::kStateDim; ++i) {
-        x[i] = pairs.g_state[k * S::kStateDim + i];
-        next[i] = pairs.g_target[k * S::kStateDim + i];
-      }
+      const State x = state_row<S>(pairs.g_state, k), next = state_row<S>(pairs.g_target, k);
       const State g = propose(x, goal);
       g_err.push_back(S::distance(g, next));
       stay_err.push_back(S::distance(x, next));
@@ -99,14 +85,14 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const PairOptions& p
         d_pred.push_back(h[k]);
         if (t > 0) d_rel.push_back(std::abs(h[k] - t) / t);
       }
-      const State start = state_at<S>(p, 0);
+      const State start = state_row<S>(p.states, 0);
       double h0 = 0;
       models.score(start.data(), 1, goal.data(), &h0);
       d_start.push_back(h0 / p.cost);
     }
     // 4: chains from the start.
     const int max_links = o.chain_factor * p.segments() + 10;
-    State x = state_at<S>(p, 0);
+    State x = state_row<S>(p.states, 0);
     for (int i = 0;; ++i) {
       if (S::distance(x, goal) <= S::kGoalRadius) {
         ++r.g_alone_reached;
@@ -115,8 +101,8 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const PairOptions& p
       if (i == max_links) break;
       x = propose(x, goal);
     }
-    const ChainOutcome c = run_chain<S>(w, models, state_at<S>(p, 0), goal, cem, o.goal_bias,
-                                        max_links, rng, [](const State&, int) {});
+    const ChainOutcome c = run_chain<S>(w, models, state_row<S>(p.states, 0), goal, cem,
+                                        o.goal_bias, max_links, rng, [](const State&, int) {});
     r.reached += c.reached;
     closest.push_back(c.closest);
     if (c.reached) cost_ratio.push_back(c.cost / p.cost);
@@ -146,14 +132,18 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const PairOptions& p
 
 }  // namespace
 
-ModelEvaluation evaluate_model(const ExpertDataset& d, NeuralModels& models,
-                               const PairOptions& pairs, const CemSettings& cem,
-                               const EvaluateOptions& o) {
+void check_evaluate_options(const EvaluateOptions& o) {
   if (o.role != "test" && o.role != "train") fail("--role", "must be test or train");
   if (o.validation_only && o.role != "train")
     fail("--split", "validation selects training-role paths: use it with --role train");
   if (o.paths < 1) fail("--paths", "must be at least 1");
   if (o.chain_factor < 1) fail("--chain-factor", "must be at least 1");
+}
+
+ModelEvaluation evaluate_model(const ExpertDataset& d, NeuralModels& models,
+                               const PairOptions& pairs, const CemSettings& cem,
+                               const EvaluateOptions& o) {
+  check_evaluate_options(o);
   const Stopwatch clock;
   ModelEvaluation r;
   visit_system(d.system, [&](auto s) { evaluate<decltype(s)>(d, models, pairs, cem, o, r); });

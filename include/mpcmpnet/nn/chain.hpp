@@ -20,6 +20,17 @@ struct ChainOutcome {
   double closest = 0;  // least S::distance to the goal over the states reached (and the start)
 };
 
+// G's sample for (x, goal) (one dropout draw from rng), projected into the state bounds as the
+// planners do.
+template <System S>
+typename S::State propose_next(NeuralModels& models, const typename S::State& x,
+                               const typename S::State& goal, Rng& rng) {
+  typename S::State g;
+  models.sample_next(x.data(), 1, goal.data(), g.data(), rng.next());
+  S::project(g);
+  return g;
+}
+
 // visit(x, link) sees every state reached outside the goal region before the last link
 // (link = 1, 2, …), where the chain would ask G again.
 template <System S, class Visit>
@@ -29,9 +40,7 @@ ChainOutcome run_chain(const World& w, NeuralModels& models, typename S::State x
   ChainOutcome out;
   out.closest = S::distance(x, goal);
   for (int link = 0; link < max_links; ++link) {
-    typename S::State g;
-    models.sample_next(x.data(), 1, goal.data(), g.data(), rng.next());
-    S::project(g);
+    typename S::State g = propose_next<S>(models, x, goal, rng);
     if (rng.uniform01() < goal_bias) g = goal;
     const SteerEdge<S> e = cem_steer<S>(w, x, g, cem, rng);
     ++out.links;

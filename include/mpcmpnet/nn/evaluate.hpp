@@ -44,6 +44,9 @@ struct ModelEvaluation {
   double seconds = 0;
 };
 
+// Fails naming the flag for options no evaluation can run with (before any data loads).
+void check_evaluate_options(const EvaluateOptions& o);
+
 // `pairs`: the pair options the model was trained with (trained_generator_pair_options), so
 // "the expert's next state" is what G was trained to predict. Fails when no path qualifies.
 ModelEvaluation evaluate_model(const ExpertDataset& d, NeuralModels& models,
