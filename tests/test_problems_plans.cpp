@@ -205,6 +205,47 @@ TEST(Verify, CollisionIsReportedWithTheSegment) {
   EXPECT_NE(v.message.find("collision"), std::string::npos) << v.message;
 }
 
+// A plan file's search tree is checked when read: parents before children, the root at the
+// start, every edge ending at its node's state.
+TEST(Plans, BadTreesAreAClearError) {
+  const World w = generate_world("car", 0);
+  Json j;
+  j["system"] = "car";
+  j["world"] = world_to_json(w);
+  j["start"] = {0, 0, 0};
+  j["goal"] = {1, 1, 0};
+  j["segments"] = Json::array();
+  const Json seg = {{"control", {1.0, 0.0}}, {"duration", 0.1}, {"state", {0.1, 0, 0}}};
+  const auto tree = [&](int parent1, const Json& root_state, const Json& end_state) {
+    Json e = seg;
+    e["state"] = end_state;
+    return Json{{"nodes",
+                 {{{"parent", -1}, {"cost", 0}, {"state", root_state}, {"edge", Json::array()}},
+                  {{"parent", parent1}, {"cost", 0.1}, {"state", {0.1, 0, 0}}, {"edge", {e}}}}}};
+  };
+  const auto expect_error = [&](const Json& t, const std::string& needle) {
+    Json k = j;
+    k["tree"] = t;
+    try {
+      plan_from_json(k, "p.json");
+      FAIL() << t.dump();
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  Json ok = j;
+  ok["tree"] = tree(0, {0, 0, 0}, {0.1, 0, 0});
+  const Plan p = plan_from_json(ok, "p.json");
+  ASSERT_TRUE(p.tree.has_value());
+  EXPECT_EQ(p.tree->nodes.size(), 2u);
+  expect_error(tree(1, {0, 0, 0}, {0.1, 0, 0}), "node 1: \"parent\"");
+  expect_error(tree(-1, {0, 0, 0}, {0.1, 0, 0}), "only the root");
+  expect_error(tree(0, {5, 0, 0}, {0.1, 0, 0}), "the root must be the plan's start");
+  expect_error(tree(0, {0, 0, 0}, {0.2, 0, 0}), "the edge must end at the node's state");
+  expect_error(Json{{"nodes", Json::array()}}, "non-empty");
+  expect_error(Json::array(), "tree: must be an object");
+}
+
 TEST(Plans, BadInputIsAClearError) {
   const World w = generate_world("car", 0);
   const std::string wp = test_temp_path("car_world.json");

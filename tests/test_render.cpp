@@ -7,12 +7,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <regex>
 #include <string>
 #include <vector>
 
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/io.hpp"
 #include "mpcmpnet/plan/plan.hpp"
+#include "mpcmpnet/planners/sst.hpp"
 #include "mpcmpnet/propagate/propagate.hpp"
 #include "mpcmpnet/systems/registry.hpp"
 #include "mpcmpnet/viz/render.hpp"
@@ -43,9 +45,13 @@ void expect_well_formed(const std::string& svg) {
   EXPECT_EQ(svg.find("inf"), std::string::npos);
 }
 
-// Obstacles are drawn once per workspace panel: the quadrotor has two (top and side views).
+// Workspace panels: the quadrotor has three (top and side views, and the 3-D view).
 std::size_t workspace_panels(const std::string& system) {
-  return system == "quadrotor" ? 2 : 1;
+  return system == "quadrotor" ? 3 : 1;
+}
+// Obstacle shapes per box: one per 2-D panel, and the three visible faces in a 3-D view.
+std::size_t obstacle_shapes_per_box(const std::string& system) {
+  return system == "quadrotor" ? 2 + 3 : 1;
 }
 
 // A fresh directory under the system's temporary folder, removed at the end of the test.
@@ -194,7 +200,7 @@ TEST_P(RenderSystem, WorldOnly) {
   const std::string svg = render_svg(w, nullptr);
   expect_well_formed(svg);
   EXPECT_EQ(count_occurrences(svg, "class=\"obstacle\""),
-            w.boxes.size() * workspace_panels(GetParam()));
+            w.boxes.size() * obstacle_shapes_per_box(GetParam()));
   EXPECT_EQ(count_occurrences(svg, "class=\"pose\""), 0u);
   EXPECT_EQ(count_occurrences(svg, "class=\"path\""), 0u);
   EXPECT_EQ(count_occurrences(svg, "class=\"failure\""), 0u);
@@ -211,7 +217,7 @@ TEST_P(RenderSystem, WithPlan) {
   const std::string svg = render_svg(w, &plan, opt);
   expect_well_formed(svg);
   EXPECT_EQ(count_occurrences(svg, "class=\"obstacle\""),
-            w.boxes.size() * workspace_panels(GetParam()));
+            w.boxes.size() * obstacle_shapes_per_box(GetParam()));
   EXPECT_GT(count_occurrences(svg, "class=\"pose\""), 0u);
   EXPECT_GT(count_occurrences(svg, "class=\"path\""), 0u);
   EXPECT_GT(count_occurrences(svg, "class=\"start\""), 0u);
@@ -227,7 +233,7 @@ TEST_P(RenderSystem, WithPlan) {
   expect_well_formed(ws_only);
   EXPECT_EQ(count_occurrences(ws_only, "class=\"panel\""), workspace_panels(GetParam()));
   EXPECT_EQ(count_occurrences(ws_only, "class=\"obstacle\""),
-            w.boxes.size() * workspace_panels(GetParam()));
+            w.boxes.size() * obstacle_shapes_per_box(GetParam()));
 }
 
 TEST_P(RenderSystem, WritesSvgAndPng) {
@@ -252,6 +258,94 @@ TEST_P(RenderSystem, WritesSvgAndPng) {
   for (const auto& e : fs::recursive_directory_iterator(dir.path))
     if (e.is_regular_file()) ++files;
   EXPECT_EQ(files, 3u);
+}
+
+// The rectangles (x, y, w, h) of the k-th goal-region path of an SVG, in pixels.
+std::vector<std::array<double, 4>> region_rects(const std::string& svg, std::size_t k) {
+  std::size_t pos = 0;
+  for (std::size_t i = 0; i <= k; ++i) {
+    pos = svg.find("<path class=\"goal-region\" d=\"", pos + (i ? 1 : 0));
+    if (pos == std::string::npos) return {};
+  }
+  const std::size_t begin = svg.find("d=\"", pos) + 3, end = svg.find('"', begin);
+  const std::string d = svg.substr(begin, end - begin);
+  static const std::regex cell(R"(M([-0-9.]+) ([-0-9.]+)h([-0-9.]+)v([-0-9.]+)h[-0-9.]+Z)");
+  std::vector<std::array<double, 4>> out;
+  for (auto it = std::sregex_iterator(d.begin(), d.end(), cell); it != std::sregex_iterator(); ++it)
+    out.push_back(
+        {std::stod((*it)[1]), std::stod((*it)[2]), std::stod((*it)[3]), std::stod((*it)[4])});
+  return out;
+}
+
+bool inside(const std::vector<std::array<double, 4>>& rects, double x, double y, double tol) {
+  for (const auto& r : rects)
+    if (x >= r[0] - tol && x <= r[0] + r[2] + tol && y >= r[1] - tol && y <= r[1] + r[3] + tol)
+      return true;
+  return false;
+}
+
+// The centres of the SVG's circles of a class, in order.
+std::vector<std::array<double, 2>> circles(const std::string& svg, const std::string& cls) {
+  const std::regex c("<circle class=\"" + cls + R"re(" cx="([-0-9.]+)" cy="([-0-9.]+)")re");
+  std::vector<std::array<double, 2>> out;
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), c); it != std::sregex_iterator();
+       ++it)
+    out.push_back({std::stod((*it)[1]), std::stod((*it)[2])});
+  return out;
+}
+
+// The goal region drawn in each 2-D panel is the projection of the system's goal region under
+// its metric: with the goal moved off the plan's end by less than the goal radius, in the
+// coordinates a panel draws and in those it does not (velocities), the end is drawn inside the
+// region in every panel (the cart-pole's end, 1.4 away in (x, θ), lies outside the small disc
+// the state panel used to draw); the start, farther than the radius, is outside.
+TEST_P(RenderSystem, GoalRegionIsTheProjectionOfTheMetric) {
+  const World w = generate_world(GetParam(), 0);
+  Plan plan = plan_for(GetParam(), w);
+  ASSERT_GE(plan.segments.size(), 2u);
+  std::vector<double> goal = plan.segments.back().state;
+  visit_system(GetParam(), [&](auto s) {
+    using S = decltype(s);
+    if constexpr (std::is_same_v<S, CartPole>) {
+      goal[0] += 1.0;  // distance √2 of 1.5, all of it in the drawn (x, θ)
+      goal[2] = wrap_angle(goal[2] + 1.0);
+    } else if constexpr (std::is_same_v<S, Acrobot>) {
+      goal[2] += 3.0;  // velocities: not part of the metric
+      goal[3] -= 2.0;
+    } else if constexpr (std::is_same_v<S, Car>) {
+      goal[0] += 1.0;
+      goal[2] = wrap_angle(goal[2] + 1.2);
+    } else {
+      goal[2] += 1.5;  // height
+      goal[7] += 1.0;  // a velocity, weighted 0.3
+    }
+    typename S::State g, e;
+    for (int i = 0; i < S::kStateDim; ++i) {
+      g[i] = goal[i];
+      e[i] = plan.segments.back().state[i];
+    }
+    ASSERT_LT(S::distance(e, g), S::kGoalRadius);
+  });
+  plan.goal = goal;
+  const std::string svg = render_svg(w, &plan);
+  expect_well_formed(svg);
+  const std::size_t panels2d = GetParam() == "quadrotor" ? 3 : 2;  // workspace view(s) + state
+  const auto ends = circles(svg, "segment-end");
+  const std::size_t n = plan.segments.size();
+  ASSERT_EQ(ends.size(), panels2d * n);
+  const auto starts = circles(svg, "start");
+  for (std::size_t k = 0; k < panels2d; ++k) {
+    const auto rects = region_rects(svg, k);
+    ASSERT_FALSE(rects.empty()) << "panel " << k;
+    const auto& end = ends[(k + 1) * n - 1];
+    EXPECT_TRUE(inside(rects, end[0], end[1], 2.5))
+        << "panel " << k << " end " << end[0] << "," << end[1];
+  }
+  // The cart-pole's start, 26 along the track from the goal, is outside in its state panel.
+  if (GetParam() == "cartpole") {
+    ASSERT_FALSE(starts.empty());
+    EXPECT_FALSE(inside(region_rects(svg, 1), starts.back()[0], starts.back()[1], 0));
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(AllSystems, RenderSystem,
@@ -333,6 +427,65 @@ TEST(Render, LongPlanIsDecimated) {
   const std::string svg = render_svg(w, &plan);
   expect_well_formed(svg);
   EXPECT_LT(svg.size(), 400000u);
+}
+
+// The quadrotor's 3-D view: the three visible faces of every box, the floor shadow of the path,
+// and the parts of the path an obstacle hides drawn dashed (a path behind a box that covers the
+// view of it).
+TEST(Render, QuadrotorHas3dViewWithHiddenParts) {
+  // One box between the camera (from +x, −y, above) and a straight climb at x = y = 0 from
+  // z = −2 to about −1.
+  World w = make_world("quadrotor", 1.0, {{1.2, -2.0, -0.2}});
+  Quadrotor::State x{};
+  x[2] = -2.0;
+  x[6] = 1.0;
+  Quadrotor::State g = x;
+  g[2] = 3.0;
+  const Plan plan =
+      make_plan<Quadrotor>(w, x, g, {{{-12.0, 0, 0, 0}, 1.0}, {{-9.0, 0, 0, 0}, 0.6}});
+  ASSERT_EQ(plan.segments.size(), 2u);
+  const std::string svg = render_svg(w, &plan);
+  expect_well_formed(svg);
+  EXPECT_NE(svg.find("3-D view"), std::string::npos);
+  EXPECT_EQ(count_occurrences(svg, "class=\"obstacle\""), 2u + 3u);
+  EXPECT_EQ(count_occurrences(svg, "class=\"shadow\""), 1u);
+  EXPECT_GE(count_occurrences(svg, "class=\"path-hidden\""), 1u);
+  EXPECT_EQ(count_occurrences(svg, "class=\"drop-line\""), 4u);  // start and goal: line + foot
+  // Without the box nothing is hidden.
+  const World open = make_world("quadrotor", 1.0, {});
+  const std::string clear = render_svg(open, &plan);
+  EXPECT_EQ(count_occurrences(clear, "class=\"path-hidden\""), 0u);
+}
+
+// render --tree: the tree a planner returns (Termination::return_tree) is drawn in every panel,
+// edges as one path and nodes as one path of dots; asking for it on a plan without a tree fails.
+TEST(Render, DrawsTheSearchTree) {
+  const World w = make_world("car", 8.0, {{10.0, 0.0, 0.0}});
+  Termination term;
+  term.max_iterations = 300;
+  term.stop_at_first_solution = false;
+  term.time_limit_s = 60;
+  term.return_tree = true;
+  const Car::State start{-20, 0, 0}, goal{20, 0, 0};
+  const PlanResult r = solve_sst<Car>(w, start, goal, term, 3);
+  ASSERT_TRUE(r.tree.has_value());
+  const Plan plan =
+      mpcmpnet::make_plan("car", w, "", to_vec<Car>(start), to_vec<Car>(goal), r, "sst", 3);
+  RenderOptions opt;
+  opt.tree = true;
+  const std::string svg = render_svg(w, &plan, opt);
+  expect_well_formed(svg);
+  EXPECT_EQ(count_occurrences(svg, "class=\"tree-edges\""), 2u);  // workspace + state panel
+  EXPECT_EQ(count_occurrences(svg, "class=\"tree-nodes\""), 2u);
+  EXPECT_NE(svg.find("search tree (" + std::to_string(r.tree->nodes.size()) + " nodes)"),
+            std::string::npos);
+  // One dot per node.
+  const std::size_t a = svg.find("class=\"tree-nodes\" d=\""), b = svg.find('"', a + 24);
+  EXPECT_EQ(count_occurrences(svg.substr(a, b - a), "h0"), r.tree->nodes.size());
+  EXPECT_EQ(render_svg(w, &plan).find("tree-edges"), std::string::npos);  // only when asked
+  Plan no_tree = plan;
+  no_tree.tree.reset();
+  EXPECT_THROW(render_svg(w, &no_tree, opt), Error);
 }
 
 TEST(Render, RejectsMismatchedPlans) {

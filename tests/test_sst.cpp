@@ -238,6 +238,68 @@ TYPED_TEST(SstTest, SolvesAClutteredProblemAndThePlanVerifies) {
   expect_sst_solves<S>(generate_world(S::kName, 0), 4, 300000);
 }
 
+// Termination::return_tree: the tree SST returns has every live node once, parents before
+// children, the root at the start, and every edge replays bit-exactly from its parent's state to
+// the node's. The plan file carries it through a round trip.
+TYPED_TEST(SstTest, ReturnsItsSearchTreeAndThePlanFileKeepsIt) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  const auto [start, goal] = reachable_problem<S>(w, 5, 2.5);
+  Termination t;
+  t.time_limit_s = 120;
+  t.max_iterations = 3000;
+  t.stop_at_first_solution = false;
+  t.return_tree = true;
+  const PlanResult res = solve_sst<S>(w, start, goal, t, 2);
+  ASSERT_TRUE(res.tree.has_value());
+  const PlanTree& tree = *res.tree;
+  ASSERT_EQ(static_cast<std::int64_t>(tree.nodes.size()), res.tree_size);
+  EXPECT_EQ(tree.nodes[0].parent, -1);
+  EXPECT_EQ(tree.nodes[0].state, std::vector<double>(start.begin(), start.end()));
+  for (std::size_t i = 1; i < tree.nodes.size(); ++i) {
+    const PlanTreeNode& n = tree.nodes[i];
+    ASSERT_GE(n.parent, 0);
+    ASSERT_LT(n.parent, static_cast<int>(i));
+    const PlanTreeNode& parent = tree.nodes[n.parent];
+    typename S::State x;
+    for (int k = 0; k < S::kStateDim; ++k) x[k] = parent.state[k];
+    double cost = parent.cost;
+    ASSERT_FALSE(n.edge.empty());
+    for (const PlanSegment& seg : n.edge) {
+      typename S::Control u;
+      for (int k = 0; k < S::kControlDim; ++k) u[k] = seg.control[k];
+      const int steps = static_cast<int>(std::llround(seg.duration / S::kDt));
+      ASSERT_EQ(propagate<S>(x, u, steps, w), steps);
+      cost += seg.duration;
+    }
+    EXPECT_EQ(std::vector<double>(x.begin(), x.end()), n.state) << "node " << i;
+    EXPECT_NEAR(cost, n.cost, 1e-9);
+  }
+  const Plan plan = make_plan(S::kName, w, "", std::vector<double>(start.begin(), start.end()),
+                              std::vector<double>(goal.begin(), goal.end()), res, "sst", 2);
+  const Plan back = plan_from_json(plan_to_json(plan, true), "tree.json");
+  ASSERT_TRUE(back.tree.has_value());
+  ASSERT_EQ(back.tree->nodes.size(), tree.nodes.size());
+  for (std::size_t i = 0; i < tree.nodes.size(); ++i) {
+    EXPECT_EQ(back.tree->nodes[i].parent, tree.nodes[i].parent);
+    EXPECT_EQ(back.tree->nodes[i].state, tree.nodes[i].state);
+    EXPECT_EQ(back.tree->nodes[i].edge.size(), tree.nodes[i].edge.size());
+  }
+  // Stopped at its first solution, the solution's end is a node of the tree (an anytime run
+  // may prune it once a cheaper node displaces it).
+  t.stop_at_first_solution = true;
+  t.max_iterations = 300000;
+  const PlanResult first = solve_sst<S>(w, start, goal, t, 2);
+  ASSERT_TRUE(first.solved && first.tree.has_value());
+  bool found = false;
+  for (const PlanTreeNode& n : first.tree->nodes)
+    found = found || n.state == first.segments.back().state;
+  EXPECT_TRUE(found);
+  // Without the request there is no tree.
+  t.return_tree = false;
+  EXPECT_FALSE(solve_sst<S>(w, start, goal, t, 2).tree.has_value());
+}
+
 TEST(Sst, SolvesStandardAcrobotProblems) {
   const World w = generate_world("acrobot", 0);
   for (const Problem& p : generate_problems(w, 3, 1)) {

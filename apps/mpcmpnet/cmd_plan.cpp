@@ -21,7 +21,7 @@ void register_plan(CLI::App& app) {
   static double time_limit = 10.0, cost_bound = 0.0;
   static std::int64_t max_iterations = 0;
   static std::uint64_t seed = 1;
-  static bool anytime = false, inline_world = false, list_params = false;
+  static bool anytime = false, inline_world = false, list_params = false, save_tree = false;
   c->add_option("--world", world_path, "world JSON")->required();
   c->add_option("--start", start_text, "start state, comma-separated");
   c->add_option("--goal", goal_text, "goal state, comma-separated");
@@ -41,6 +41,9 @@ void register_plan(CLI::App& app) {
       "learned planners: model folder or TorchScript file (default: shipped models/<system>)");
   c->add_option("--out", out, "plan JSON to write");
   c->add_flag("--inline-world", inline_world, "embed the world in the plan file");
+  c->add_flag("--save-tree", save_tree,
+              "also write the planner's final search tree into the plan file (for render "
+              "--tree; docs/FORMATS.md)");
   c->add_flag("--list-params", list_params,
               "print --planner's --params keys with their defaults on the world's system, then "
               "exit (docs/PLANNERS.md explains each)");
@@ -79,7 +82,13 @@ void register_plan(CLI::App& app) {
     q.seed = seed;
     q.model = model;
     q.params = parse_planner_params(params_text);
+    if (save_tree && out.empty()) fail("--save-tree", "needs --out (the plan file to carry it)");
+    q.termination.return_tree = save_tree;
     const PlanResult r = run_planner(planner, q);
+    if (save_tree && !r.tree)
+      fail("--save-tree", "planner '" + planner +
+                              "' does not return its search tree (sst, "
+                              "mpnet-tree, mpnet-path and their variants do)");
     const Plan plan = make_plan(w.system, w, world_path, q.start, q.goal, r, planner, seed);
     if (!out.empty()) save_plan(out, plan, inline_world);
     if (r.solved) {

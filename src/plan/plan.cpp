@@ -10,6 +10,99 @@
 
 namespace mpcmpnet {
 
+namespace {
+
+Json segments_to_json(const std::vector<PlanSegment>& segments, double dt) {
+  Json segs = Json::array();
+  for (const PlanSegment& s : segments) {
+    Json js;
+    js["control"] = s.control;
+    js["duration"] = s.duration;
+    js["steps"] = dt > 0 ? std::llround(s.duration / dt) : 0;
+    js["state"] = s.state;
+    if (s.stage != SegmentStage::kUnknown) js["stage"] = static_cast<int>(s.stage);
+    segs.push_back(js);
+  }
+  return segs;
+}
+
+// A list of segments (the plan's, or a tree edge's); `where` names the list in errors.
+std::vector<PlanSegment> segments_from_json(const Json& segs, std::size_t nx, std::size_t nu,
+                                            double dt, const std::string& where) {
+  if (!segs.is_array()) fail(where, "must be a list of segments");
+  std::vector<PlanSegment> out;
+  out.reserve(segs.size());
+  for (std::size_t k = 0; k < segs.size(); ++k) {
+    const std::string w = where + ": segment " + std::to_string(k);
+    PlanSegment s;
+    s.control = require_number_array(require_key(segs[k], "control", w), "control", w, nu);
+    s.duration = require_finite_number(require_key(segs[k], "duration", w), "duration", w);
+    if (s.duration < 0) fail(w, "duration must be non-negative");
+    if (s.duration > kMaxPlanSegmentSteps * dt)
+      fail(w, "duration " + format_number(s.duration) + " s is more than " +
+                  std::to_string(kMaxPlanSegmentSteps) + " integration steps");
+    if (auto it = segs[k].find("steps"); it != segs[k].end()) {
+      const double steps = require_finite_number(*it, "steps", w);
+      if (steps < 0 || steps != std::floor(steps))
+        fail(w, "\"steps\" must be a non-negative whole number, not " + format_number(steps));
+      if (steps != static_cast<double>(std::llround(s.duration / dt)))
+        fail(w, "\"steps\" is " + format_number(steps) + " but duration " +
+                    format_number(s.duration) + " s is " +
+                    std::to_string(std::llround(s.duration / dt)) + " steps of " +
+                    format_number(dt) + " s");
+    }
+    s.state = require_number_array(require_key(segs[k], "state", w), "state", w, nx);
+    if (auto it = segs[k].find("stage"); it != segs[k].end())
+      s.stage = static_cast<SegmentStage>(json_integer(*it, w + ": \"stage\"", 1, 3));
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+Json tree_to_json(const PlanTree& t, double dt) {
+  Json nodes = Json::array();
+  for (const PlanTreeNode& n : t.nodes) {
+    Json jn;
+    jn["parent"] = n.parent;
+    jn["cost"] = n.cost;
+    jn["state"] = n.state;
+    jn["edge"] = segments_to_json(n.edge, dt);
+    nodes.push_back(std::move(jn));
+  }
+  return Json{{"nodes", std::move(nodes)}};
+}
+
+PlanTree tree_from_json(const Json& j, const std::vector<double>& start, std::size_t nx,
+                        std::size_t nu, double dt, const std::string& where) {
+  const std::string w = where + ": tree";
+  if (!j.is_object()) fail(w, "must be an object with \"nodes\"");
+  const Json& nodes = require_key(j, "nodes", w);
+  if (!nodes.is_array() || nodes.empty()) fail(w, "\"nodes\" must be a non-empty list");
+  PlanTree t;
+  t.nodes.reserve(nodes.size());
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const std::string wn = w + ": node " + std::to_string(i);
+    if (!nodes[i].is_object()) fail(wn, "must be an object");
+    PlanTreeNode n;
+    const auto limit = static_cast<std::int64_t>(i) - 1;
+    n.parent = static_cast<int>(
+        json_integer(require_key(nodes[i], "parent", wn), wn + ": \"parent\"", -1, limit));
+    if ((i == 0) != (n.parent < 0))
+      fail(wn, i == 0 ? "the root must have parent -1" : "only the root may have parent -1");
+    n.cost = json_real(require_key(nodes[i], "cost", wn), wn + ": \"cost\"", 0);
+    n.state = require_number_array(require_key(nodes[i], "state", wn), "state", wn, nx);
+    n.edge = segments_from_json(require_key(nodes[i], "edge", wn), nx, nu, dt, wn + ": edge");
+    if (i == 0 && (!n.edge.empty() || n.state != start))
+      fail(wn, "the root must be the plan's start, with no edge");
+    if (i > 0 && (n.edge.empty() || n.edge.back().state != n.state))
+      fail(wn, "the edge must end at the node's state");
+    t.nodes.push_back(std::move(n));
+  }
+  return t;
+}
+
+}  // namespace
+
 Json plan_to_json(const Plan& p, bool inline_world) {
   Json j;
   j["format"] = kPlanFormat;
@@ -24,17 +117,7 @@ Json plan_to_json(const Plan& p, bool inline_world) {
   j["dt"] = p.dt;
   j["solved"] = p.solved;
   j["cost"] = p.cost;
-  Json segs = Json::array();
-  for (const PlanSegment& s : p.segments) {
-    Json js;
-    js["control"] = s.control;
-    js["duration"] = s.duration;
-    js["steps"] = p.dt > 0 ? std::llround(s.duration / p.dt) : 0;
-    js["state"] = s.state;
-    if (s.stage != SegmentStage::kUnknown) js["stage"] = static_cast<int>(s.stage);
-    segs.push_back(js);
-  }
-  j["segments"] = segs;
+  j["segments"] = segments_to_json(p.segments, p.dt);
   Json st;
   st["planner"] = p.stats.planner;
   st["seed"] = p.stats.seed;
@@ -47,6 +130,7 @@ Json plan_to_json(const Plan& p, bool inline_world) {
   if (std::any_of(t.begin(), t.end(), [](double x) { return x > 0; }))
     st["first_solution_stage_time_s"] = Json::array({t[1], t[2], t[3]});
   j["stats"] = st;
+  if (p.tree) j["tree"] = tree_to_json(*p.tree, p.dt);
   return j;
 }
 
@@ -108,30 +192,7 @@ Plan plan_from_json(const Json& j, const std::string& where) {
 
   const Json& segs = require_key(j, "segments", where);
   if (!segs.is_array()) fail(where, "\"segments\" must be a list");
-  for (std::size_t k = 0; k < segs.size(); ++k) {
-    const std::string w = where + ": segment " + std::to_string(k);
-    PlanSegment s;
-    s.control = require_number_array(require_key(segs[k], "control", w), "control", w, nu);
-    s.duration = require_finite_number(require_key(segs[k], "duration", w), "duration", w);
-    if (s.duration < 0) fail(w, "duration must be non-negative");
-    if (s.duration > kMaxPlanSegmentSteps * p.dt)
-      fail(w, "duration " + format_number(s.duration) + " s is more than " +
-                  std::to_string(kMaxPlanSegmentSteps) + " integration steps");
-    if (auto it = segs[k].find("steps"); it != segs[k].end()) {
-      const double steps = require_finite_number(*it, "steps", w);
-      if (steps < 0 || steps != std::floor(steps))
-        fail(w, "\"steps\" must be a non-negative whole number, not " + format_number(steps));
-      if (steps != static_cast<double>(std::llround(s.duration / p.dt)))
-        fail(w, "\"steps\" is " + format_number(steps) + " but duration " +
-                    format_number(s.duration) + " s is " +
-                    std::to_string(std::llround(s.duration / p.dt)) + " steps of " +
-                    format_number(p.dt) + " s");
-    }
-    s.state = require_number_array(require_key(segs[k], "state", w), "state", w, nx);
-    if (auto it = segs[k].find("stage"); it != segs[k].end())
-      s.stage = static_cast<SegmentStage>(json_integer(*it, w + ": \"stage\"", 1, 3));
-    p.segments.push_back(std::move(s));
-  }
+  p.segments = segments_from_json(segs, nx, nu, p.dt, where);
   if (auto it = j.find("stats"); it != j.end() && it->is_object()) {
     const Json& st = *it;
     p.stats.planner = st.value("planner", std::string());
@@ -147,6 +208,8 @@ Plan plan_from_json(const Json& j, const std::string& where) {
         p.stats.first_solution_stage_time[k + 1] = json_real((*t)[k], what, 0);
     }
   }
+  if (auto it = j.find("tree"); it != j.end())
+    p.tree = tree_from_json(*it, p.start, nx, nu, p.dt, where);
   return p;
 }
 
@@ -155,7 +218,8 @@ Plan load_plan(const std::string& path) {
 }
 
 void save_plan(const std::string& path, const Plan& p, bool inline_world) {
-  write_file_atomic(path, plan_to_json(p, inline_world).dump(1) + "\n");
+  // A plan with its search tree can hold many thousands of nodes: written without indentation.
+  write_file_atomic(path, plan_to_json(p, inline_world).dump(p.tree ? -1 : 1) + "\n");
 }
 
 }  // namespace mpcmpnet

@@ -28,6 +28,7 @@ Plan make_plan(const std::string& system, const World& world, const std::string&
   p.stats.iterations = r.iterations;
   p.stats.tree_size = r.tree_size;
   p.stats.first_solution_stage_time = r.first_solution_stage_time;
+  p.tree = r.tree;
   return p;
 }
 

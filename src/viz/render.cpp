@@ -29,334 +29,14 @@
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/propagate/propagate.hpp"
 #include "mpcmpnet/systems/registry.hpp"
+#include "svg.hpp"
+#include "view3d.hpp"
 
 namespace mpcmpnet {
 
 namespace {
 
-// ------------------------------------------------------------------------------------------
-// Small SVG helpers
-// ------------------------------------------------------------------------------------------
-
-using P2 = std::array<double, 2>;
-
-// Fixed-point with at most `decimals` decimals, trailing zeros trimmed ("12.5", "3", "-0.25").
-std::string num(double v, int decimals = 2) {
-  if (!std::isfinite(v)) return "0";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  std::string s = buf;
-  if (s.find('.') != std::string::npos) {
-    while (s.back() == '0') s.pop_back();
-    if (s.back() == '.') s.pop_back();
-  }
-  if (s == "-0") s = "0";
-  return s;
-}
-
-std::string escape_xml(const std::string& s) {
-  std::string o;
-  o.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
-}
-
-// Palette (colour-blind-friendly enough, prints well in grey).
-constexpr const char* kObstacleFill = "#9e9e9e";
-constexpr const char* kObstacleStroke = "#616161";
-constexpr const char* kStartColor = "#1a9641";
-constexpr const char* kGoalColor = "#d7191c";
-constexpr const char* kPathColor = "#f28e2b";
-// A plan whose segments say which stage made them (plan.hpp, SegmentStage): the path drawn
-// per stage, CEM towards learned targets in the path colour.
-constexpr const char* kShootingPathColor = "#b07aa1";
-constexpr const char* kSearchPathColor = "#9c755f";
-// More segment ends than this hide the path under their markers: none are drawn.
-constexpr std::size_t kMaxSegmentMarkers = 40;
-constexpr const char* kFailColor = "#d7191c";
-constexpr const char* kFrameColor = "#333333";
-constexpr const char* kGridColor = "#e6e6e6";
-constexpr const char* kTextColor = "#222222";
-
-// Robot poses fade from light (early) to dark (late) blue.
-std::string fade_color(double f) {
-  f = clip(f, 0.0, 1.0);
-  const int lo[3] = {189, 215, 238}, hi[3] = {8, 48, 107};
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "#%02x%02x%02x",
-                static_cast<int>(std::lround(lo[0] + f * (hi[0] - lo[0]))),
-                static_cast<int>(std::lround(lo[1] + f * (hi[1] - lo[1]))),
-                static_cast<int>(std::lround(lo[2] + f * (hi[2] - lo[2]))));
-  return buf;
-}
-
-struct Axis {
-  double lo = 0, hi = 1;
-  std::string label;
-  bool angle = false;  // ticks at multiples of π/2
-};
-
-// A plot area in pixels with its data ranges. `dims` says which workspace coordinates a
-// workspace panel shows (x–y, or x–z for the quadrotor side view).
-struct Panel {
-  double ox = 0, oy = 0, pw = 0, ph = 0;
-  Axis ax, ay;
-  std::string title;
-  std::array<int, 2> dims{0, 1};
-  std::string clip_id;
-  bool grid = false;
-
-  double X(double x) const { return ox + (x - ax.lo) / (ax.hi - ax.lo) * pw; }
-  double Y(double y) const { return oy + (ay.hi - y) / (ay.hi - ay.lo) * ph; }  // +y up
-  double S() const { return pw / (ax.hi - ax.lo); }                             // pixels per x unit
-  std::string xy(double x, double y) const { return num(X(x)) + "," + num(Y(y)); }
-};
-
-// Margins around each plot area (tick labels, axis labels, panel title).
-constexpr double kMarginL = 58, kMarginR = 16, kMarginT = 26, kMarginB = 42;
-
-void add(std::string& out, const std::string& s) {
-  out += s;
-  out += '\n';
-}
-
-std::string line(const Panel& p, double x1, double y1, double x2, double y2,
-                 const std::string& style, const std::string& cls = "") {
-  return "<line" + (cls.empty() ? std::string() : " class=\"" + cls + "\"") + " x1=\"" +
-         num(p.X(x1)) + "\" y1=\"" + num(p.Y(y1)) + "\" x2=\"" + num(p.X(x2)) + "\" y2=\"" +
-         num(p.Y(y2)) + "\" " + style + "/>";
-}
-
-std::string points_attr(const Panel& p, const std::vector<P2>& pts) {
-  std::string s;
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    if (i) s += ' ';
-    s += p.xy(pts[i][0], pts[i][1]);
-  }
-  return s;
-}
-
-std::string polyline(const Panel& p, const std::vector<P2>& pts, const std::string& style,
-                     const std::string& cls = "") {
-  return "<polyline" + (cls.empty() ? std::string() : " class=\"" + cls + "\"") + " points=\"" +
-         points_attr(p, pts) + "\" fill=\"none\" " + style + "/>";
-}
-
-std::string polygon(const Panel& p, const std::vector<P2>& pts, const std::string& style,
-                    const std::string& cls = "") {
-  return "<polygon" + (cls.empty() ? std::string() : " class=\"" + cls + "\"") + " points=\"" +
-         points_attr(p, pts) + "\" " + style + "/>";
-}
-
-// Axis-aligned rectangle given by data corners.
-std::string rect(const Panel& p, double x0, double y0, double x1, double y1,
-                 const std::string& style, const std::string& cls = "") {
-  const double px0 = p.X(std::min(x0, x1)), px1 = p.X(std::max(x0, x1));
-  const double py0 = p.Y(std::max(y0, y1)), py1 = p.Y(std::min(y0, y1));
-  return "<rect" + (cls.empty() ? std::string() : " class=\"" + cls + "\"") + " x=\"" + num(px0) +
-         "\" y=\"" + num(py0) + "\" width=\"" + num(px1 - px0) + "\" height=\"" + num(py1 - py0) +
-         "\" " + style + "/>";
-}
-
-// Circle at a data point with a radius in pixels.
-std::string dot(const Panel& p, double x, double y, double r_px, const std::string& style,
-                const std::string& cls = "") {
-  return "<circle" + (cls.empty() ? std::string() : " class=\"" + cls + "\"") + " cx=\"" +
-         num(p.X(x)) + "\" cy=\"" + num(p.Y(y)) + "\" r=\"" + num(r_px) + "\" " + style + "/>";
-}
-
-// Circle at a data point with a radius in data units (equal-aspect panels only).
-std::string data_circle(const Panel& p, double x, double y, double r, const std::string& style,
-                        const std::string& cls = "") {
-  return dot(p, x, y, r * p.S(), style, cls);
-}
-
-// A red "x" marking where a replay became invalid.
-std::string fail_marker(const Panel& p, double x, double y) {
-  const double cx = p.X(x), cy = p.Y(y), h = 6;
-  return "<path class=\"failure\" d=\"M" + num(cx - h) + " " + num(cy - h) + "L" + num(cx + h) +
-         " " + num(cy + h) + "M" + num(cx - h) + " " + num(cy + h) + "L" + num(cx + h) + " " +
-         num(cy - h) + "\" stroke=\"" + kFailColor + "\" stroke-width=\"2.5\" fill=\"none\"/>";
-}
-
-std::string text(double x, double y, const std::string& s, const std::string& attrs) {
-  return "<text x=\"" + num(x) + "\" y=\"" + num(y) + "\" " + attrs + ">" + escape_xml(s) +
-         "</text>";
-}
-
-// "Nice" ticks: steps of 1, 2, 2.5 or 5 × 10^k, about five per axis; multiples of π/2 for angles.
-std::vector<std::pair<double, std::string>> ticks(const Axis& a) {
-  std::vector<std::pair<double, std::string>> t;
-  const double eps = 1e-9 * (a.hi - a.lo);
-  if (a.angle) {
-    const std::pair<double, const char*> cand[] = {
-        {-kPi, "−π"}, {-kPi / 2, "−π/2"}, {0.0, "0"}, {kPi / 2, "π/2"}, {kPi, "π"}};
-    for (const auto& [v, s] : cand)
-      if (v >= a.lo - eps && v <= a.hi + eps) t.emplace_back(v, s);
-    return t;
-  }
-  const double raw = (a.hi - a.lo) / 5.0;
-  if (!(raw > 0)) return t;
-  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  const double f = raw / mag;
-  const double step = (f < 1.5 ? 1.0 : f < 2.25 ? 2.0 : f < 3.5 ? 2.5 : f < 7.5 ? 5.0 : 10.0) * mag;
-  const int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)) +
-                                       (std::fabs(step / mag - 2.5) < 1e-9 ? 1 : 0));
-  for (double k = std::ceil((a.lo - eps) / step); k * step <= a.hi + eps; k += 1.0) {
-    const double v = k * step;
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.*f", decimals, std::fabs(v) < eps ? 0.0 : v);
-    t.emplace_back(v, buf);
-  }
-  return t;
-}
-
-constexpr const char* kFont = "font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\"";
-
-// Frame, ticks, tick labels, axis labels, title, clip path; opens the clipped group.
-void begin_panel(std::string& out, const Panel& p) {
-  add(out, "<g class=\"panel\">");
-  add(out, "<clipPath id=\"" + p.clip_id + "\"><rect x=\"" + num(p.ox) + "\" y=\"" + num(p.oy) +
-               "\" width=\"" + num(p.pw) + "\" height=\"" + num(p.ph) + "\"/></clipPath>");
-  add(out, "<rect x=\"" + num(p.ox) + "\" y=\"" + num(p.oy) + "\" width=\"" + num(p.pw) +
-               "\" height=\"" + num(p.ph) + "\" fill=\"#ffffff\"/>");
-  const auto xt = ticks(p.ax), yt = ticks(p.ay);
-  if (p.grid) {
-    for (const auto& [v, s] : xt)
-      add(out, "<line x1=\"" + num(p.X(v)) + "\" y1=\"" + num(p.oy) + "\" x2=\"" + num(p.X(v)) +
-                   "\" y2=\"" + num(p.oy + p.ph) + "\" stroke=\"" + kGridColor +
-                   "\" stroke-width=\"1\"/>");
-    for (const auto& [v, s] : yt)
-      add(out, "<line x1=\"" + num(p.ox) + "\" y1=\"" + num(p.Y(v)) + "\" x2=\"" +
-                   num(p.ox + p.pw) + "\" y2=\"" + num(p.Y(v)) + "\" stroke=\"" + kGridColor +
-                   "\" stroke-width=\"1\"/>");
-  }
-  const std::string tick_style = std::string("stroke=\"") + kFrameColor + "\" stroke-width=\"1\"";
-  const std::string label_style =
-      std::string(kFont) + " font-size=\"11\" fill=\"" + kTextColor + "\"";
-  for (const auto& [v, s] : xt) {
-    const double x = p.X(v), y = p.oy + p.ph;
-    add(out, "<line x1=\"" + num(x) + "\" y1=\"" + num(y) + "\" x2=\"" + num(x) + "\" y2=\"" +
-                 num(y + 4) + "\" " + tick_style + "/>");
-    add(out, text(x, y + 16, s, label_style + " text-anchor=\"middle\""));
-  }
-  for (const auto& [v, s] : yt) {
-    const double x = p.ox, y = p.Y(v);
-    add(out, "<line x1=\"" + num(x - 4) + "\" y1=\"" + num(y) + "\" x2=\"" + num(x) + "\" y2=\"" +
-                 num(y) + "\" " + tick_style + "/>");
-    add(out, text(x - 7, y + 4, s, label_style + " text-anchor=\"end\""));
-  }
-  const std::string axis_style =
-      std::string(kFont) + " font-size=\"12\" fill=\"" + kTextColor + "\"";
-  add(out,
-      text(p.ox + p.pw / 2, p.oy + p.ph + 34, p.ax.label, axis_style + " text-anchor=\"middle\""));
-  const double ylx = p.ox - 44, yly = p.oy + p.ph / 2;
-  add(out, "<text x=\"" + num(ylx) + "\" y=\"" + num(yly) + "\" " + axis_style +
-               " text-anchor=\"middle\" transform=\"rotate(-90 " + num(ylx) + " " + num(yly) +
-               ")\">" + escape_xml(p.ay.label) + "</text>");
-  if (!p.title.empty())
-    add(out, text(p.ox, p.oy - 9, p.title,
-                  std::string(kFont) + " font-size=\"13\" font-weight=\"bold\" fill=\"" +
-                      kTextColor + "\""));
-  add(out, "<g clip-path=\"url(#" + p.clip_id + ")\">");
-}
-
-// Closes the clipped group; what is drawn after it (markers) may overhang the frame.
-void end_clip(std::string& out) {
-  add(out, "</g>");
-}
-
-// Draws the frame over everything and closes the panel.
-void end_panel(std::string& out, const Panel& p) {
-  add(out, "<rect x=\"" + num(p.ox) + "\" y=\"" + num(p.oy) + "\" width=\"" + num(p.pw) +
-               "\" height=\"" + num(p.ph) + "\" fill=\"none\" stroke=\"" + kFrameColor +
-               "\" stroke-width=\"1.2\"/>");
-  add(out, "</g>");
-}
-
-// Splits a 2-D polyline where an angle coordinate wraps (a jump of more than π), ending the
-// piece on the border and starting the next one on the opposite border.
-std::vector<std::vector<P2>> split_at_wraps(const std::vector<P2>& pts, std::array<bool, 2> angle) {
-  std::vector<std::vector<P2>> pieces;
-  if (pts.empty()) return pieces;
-  std::vector<P2> cur{pts[0]};
-  for (std::size_t i = 1; i < pts.size(); ++i) {
-    const P2& a = pts[i - 1];
-    const P2& b = pts[i];
-    P2 d{b[0] - a[0], b[1] - a[1]};
-    bool wraps = false;
-    for (int k = 0; k < 2; ++k)
-      if (angle[k] && std::fabs(d[k]) > kPi) {
-        d[k] = wrap_angle(d[k]);
-        wraps = true;
-      }
-    if (!wraps) {
-      cur.push_back(b);
-      continue;
-    }
-    double t = 1.0;  // where the unwrapped step leaves [−π, π]
-    for (int k = 0; k < 2; ++k) {
-      if (!angle[k] || d[k] == 0) continue;
-      const double e = a[k] + d[k];
-      if (e > kPi) t = std::min(t, (kPi - a[k]) / d[k]);
-      if (e < -kPi) t = std::min(t, (-kPi - a[k]) / d[k]);
-    }
-    t = clip(t, 0.0, 1.0);
-    const P2 exit{a[0] + t * d[0], a[1] + t * d[1]};
-    cur.push_back(exit);
-    pieces.push_back(std::move(cur));
-    P2 entry = exit;
-    for (int k = 0; k < 2; ++k)
-      if (angle[k]) entry[k] = wrap_angle(exit[k] + (d[k] > 0 ? 1e-12 : -1e-12));
-    cur = {entry, b};
-  }
-  pieces.push_back(std::move(cur));
-  return pieces;
-}
-
-// Keeps at most about `budget` points in total (every k-th, plus each piece's ends).
-void decimate(std::vector<std::vector<P2>>& pieces, std::size_t budget) {
-  std::size_t total = 0;
-  for (const auto& p : pieces) total += p.size();
-  if (total <= budget) return;
-  const std::size_t stride = (total + budget - 1) / budget;
-  for (auto& p : pieces) {
-    if (p.size() <= 2) continue;
-    std::vector<P2> q;
-    for (std::size_t i = 0; i < p.size(); i += stride) q.push_back(p[i]);
-    if (q.back() != p.back()) q.push_back(p.back());
-    p = std::move(q);
-  }
-}
-
-constexpr std::size_t kPathPointBudget = 2500;
-
-std::string path_lines(const Panel& p, const std::vector<P2>& pts, std::array<bool, 2> angle,
-                       const std::string& style) {
-  auto pieces = split_at_wraps(pts, angle);
-  decimate(pieces, kPathPointBudget);
-  std::string s;
-  for (const auto& piece : pieces)
-    if (piece.size() >= 2) s += polyline(p, piece, style, "path") + "\n";
-  return s;
-}
+using namespace viz;
 
 // ------------------------------------------------------------------------------------------
 // Dense replay of a plan
@@ -566,26 +246,131 @@ void draw_pose(Quadrotor, std::string& out, const Panel& p, const Quadrotor::Sta
       add(out, dot(p, tip[a], tip[b], 1.8 * st.width, "fill=\"" + st.color + "\"", st.cls));
 }
 
-// The point the goal region is drawn around, and its radius in data units.
-P2 goal_point(Acrobot, const Acrobot::State& g, const Panel& p) {
-  return path_point(Acrobot{}, g, p);
+// The robot in the 3-D view (systems with a 3-D workspace): its arms.
+std::vector<std::array<viz::P3, 2>> pose_lines_3d(Quadrotor, const Quadrotor::State& x) {
+  const auto t = Quadrotor::arm_tips(x);
+  return {{t[0], t[1]}, {t[2], t[3]}};
 }
-P2 goal_point(CartPole, const CartPole::State& g, const Panel&) {
-  return {g[0], CartPole::H};
-}
-P2 goal_point(Car, const Car::State& g, const Panel&) {
-  return {g[0], g[1]};
-}
-P2 goal_point(Quadrotor, const Quadrotor::State& g, const Panel& p) {
-  return {g[p.dims[0]], g[p.dims[1]]};
-}
-// Cart-pole's metric is in state space; the goal radius is not a workspace disc there.
-bool draw_goal_disc(CartPole) {
-  return false;
-}
+
+// The goal region drawn in a panel is its true projection: the points (u, v) of the panel that
+// some state of the region is drawn at. Each system gives, for a panel point, the state drawn
+// there that is nearest to the goal under its metric (none if no state is drawn there); the
+// point is in the region when that state is within the goal radius.
+
+// Workspace panels: states whose path point (path_point) is (u, v).
 template <class S>
-bool draw_goal_disc(S) {
-  return true;
+std::vector<typename S::State> drawn_at_workspace(const typename S::State& g, double u, double v,
+                                                  const Panel& p);
+template <>
+std::vector<Acrobot::State> drawn_at_workspace<Acrobot>(const Acrobot::State& g, double u, double v,
+                                                        const Panel&) {
+  // Two equal links: the tip at distance d from the pivot puts the elbow half an angle
+  // acos(d / 2L) to either side of the tip's direction.
+  const double L = Acrobot::kLinkDrawLength, d = std::hypot(u, v);
+  if (d > 2 * L) return {};
+  const double phi = std::atan2(u, -v), a = std::acos(std::min(1.0, d / (2 * L)));
+  return {{wrap_angle(phi - a), wrap_angle(2 * a), g[2], g[3]},
+          {wrap_angle(phi + a), wrap_angle(-2 * a), g[2], g[3]}};
+}
+template <>
+std::vector<CartPole::State> drawn_at_workspace<CartPole>(const CartPole::State& g, double u,
+                                                          double v, const Panel&) {
+  // The pole's free end is (x + L sin θ, H − L cos θ).
+  const double c = (CartPole::H - v) / CartPole::L;
+  if (std::fabs(c) > 1) return {};
+  const double th = std::acos(c);
+  return {{u - CartPole::L * std::sin(th), g[1], th, g[3]},
+          {u - CartPole::L * std::sin(-th), g[1], -th, g[3]}};
+}
+template <>
+std::vector<Car::State> drawn_at_workspace<Car>(const Car::State& g, double u, double v,
+                                                const Panel&) {
+  return {{u, v, g[2]}};
+}
+template <>
+std::vector<Quadrotor::State> drawn_at_workspace<Quadrotor>(const Quadrotor::State& g, double u,
+                                                            double v, const Panel& p) {
+  Quadrotor::State x = g;
+  x[p.dims[0]] = u;
+  x[p.dims[1]] = v;
+  return {x};
+}
+
+// The state panel (state_coords): the states drawn at (u, v), nearest to g.
+template <class S>
+typename S::State drawn_at_state_panel(const typename S::State& g, double u, double v) {
+  typename S::State x = g;
+  if constexpr (std::is_same_v<S, Acrobot>) {
+    x[0] = u;
+    x[1] = v;
+  } else if constexpr (std::is_same_v<S, CartPole>) {
+    x[0] = u;
+    x[2] = v;
+  } else {  // heading or height against time: time is free
+    x[2] = v;
+  }
+  return x;
+}
+
+// Fills the panel points where `inside(u, v)` holds, scanned in columns of 2 px (one path).
+template <class F>
+std::string region_path(const Panel& p, F&& inside, const std::string& style,
+                        const std::string& cls) {
+  std::string d;
+  const double col = 2.0;
+  const int cols = std::max(1, static_cast<int>(std::ceil(p.pw / col)));
+  const int rows = std::max(1, static_cast<int>(std::ceil(p.ph)));
+  for (int c = 0; c < cols; ++c) {
+    const double px0 = p.ox + c * col, w = std::min(col, p.ox + p.pw - px0);
+    const double u = p.ax.lo + (c + 0.5) * col / p.pw * (p.ax.hi - p.ax.lo);
+    int run = -1;
+    for (int r = 0; r <= rows; ++r) {
+      bool in = false;
+      if (r < rows) {
+        const double v = p.ay.hi - (r + 0.5) / p.ph * (p.ay.hi - p.ay.lo);
+        in = inside(u, v);
+      }
+      if (in && run < 0) run = r;
+      if (!in && run >= 0) {
+        d += "M" + num(px0) + " " + num(p.oy + run) + "h" + num(w) + "v" + num(r - run) + "h" +
+             num(-w) + "Z";
+        run = -1;
+      }
+    }
+  }
+  if (d.empty()) return "";
+  std::string out = "<path class=\"" + cls + "\" d=\"";
+  out += d;
+  out += "\" ";
+  out += style;
+  out += "/>";
+  return out;
+}
+
+std::string goal_region_style() {
+  return std::string("fill=\"") + kGoalColor + "\" fill-opacity=\"0.13\" stroke=\"none\"";
+}
+
+template <class S>
+std::string goal_region_workspace(const Panel& p, const typename S::State& g, double radius) {
+  return region_path(
+      p,
+      [&](double u, double v) {
+        for (const auto& x : drawn_at_workspace<S>(g, u, v, p))
+          if (S::distance(x, g) <= radius) return true;
+        return false;
+      },
+      goal_region_style(), "goal-region");
+}
+
+template <class S>
+std::string goal_region_state_panel(const Panel& p, const typename S::State& g, double radius) {
+  return region_path(
+      p,
+      [&](double u, double v) {
+        return S::distance(drawn_at_state_panel<S>(g, u, v), g) <= radius;
+      },
+      goal_region_style(), "goal-region");
 }
 
 // ------------------------------------------------------------------------------------------
@@ -662,6 +447,106 @@ P2 state_coords(const typename S::State& x, double t) {
 }
 
 // ------------------------------------------------------------------------------------------
+// The search tree (render --tree)
+// ------------------------------------------------------------------------------------------
+
+// Each edge is replayed from its parent's state and drawn through about this many points per
+// segment; trees larger than kMaxTreeNodesDrawn are drawn from the root up to that many nodes
+// (creation order: the drawn part stays connected).
+constexpr int kTreePointsPerSegment = 6;
+constexpr std::size_t kMaxTreeNodesDrawn = 30000;
+constexpr const char* kTreeColor = "#8fa3b8";
+
+template <class S>
+struct TreePoints {
+  using State = typename S::State;
+  std::vector<std::vector<std::pair<State, double>>> edges;  // (state, time from the start)
+  std::vector<std::pair<State, double>> nodes;
+  std::size_t total = 0;  // nodes in the tree
+};
+
+template <class S>
+TreePoints<S> tree_points(const PlanTree& t, const World& world, double dt) {
+  TreePoints<S> out;
+  out.total = t.nodes.size();
+  const std::size_t n = std::min(t.nodes.size(), kMaxTreeNodesDrawn);
+  for (std::size_t i = 0; i < n; ++i) {
+    const PlanTreeNode& node = t.nodes[i];
+    out.nodes.emplace_back(to_state<S>(node.state, "tree node"), node.cost);
+    if (node.parent < 0) continue;
+    const PlanTreeNode& parent = t.nodes[static_cast<std::size_t>(node.parent)];
+    typename S::State x = to_state<S>(parent.state, "tree node");
+    double time = parent.cost;
+    std::vector<std::pair<typename S::State, double>> pts{{x, time}};
+    for (const PlanSegment& seg : node.edge) {
+      typename S::Control u;
+      for (int k = 0; k < S::kControlDim; ++k) u[k] = seg.control[k];
+      const int steps = static_cast<int>(std::max(0LL, std::llround(seg.duration / dt)));
+      const int stride = std::max(1, steps / kTreePointsPerSegment);
+      int k = 0;
+      propagate_visit<S>(
+          x, u, steps, world,
+          [&](const typename S::State& s) {
+            ++k;
+            if (k % stride == 0 && k < steps) pts.emplace_back(s, time + k * dt);
+          },
+          dt);
+      x = to_state<S>(seg.state, "tree edge");
+      time += steps * dt;
+      pts.emplace_back(x, time);
+    }
+    out.edges.push_back(std::move(pts));
+  }
+  return out;
+}
+
+// The tree's edges as one path and its nodes as one path of dots, in panel coordinates given by
+// coords(state, time).
+template <class S, class Coords>
+std::string tree_lines(const Panel& p, const TreePoints<S>& tp, Coords&& coords,
+                       std::array<bool, 2> angle) {
+  std::string edges, nodes;
+  const auto put = [&p](std::string& d, char op, const P2& q) {
+    d += op;
+    d += num(p.X(q[0]), 1);
+    d += ' ';
+    d += num(p.Y(q[1]), 1);
+  };
+  std::vector<P2> pts;
+  for (const auto& e : tp.edges) {
+    pts.clear();
+    for (const auto& [x, t] : e) pts.push_back(coords(x, t));
+    for (const auto& piece : split_at_wraps(pts, angle)) {
+      if (piece.size() < 2) continue;
+      put(edges, 'M', piece[0]);
+      for (std::size_t i = 1; i < piece.size(); ++i) put(edges, 'L', piece[i]);
+    }
+  }
+  for (const auto& [x, t] : tp.nodes) {
+    put(nodes, 'M', coords(x, t));
+    nodes += "h0";
+  }
+  std::string out;
+  if (!edges.empty()) {
+    out += "<path class=\"tree-edges\" d=\"";
+    out += edges;
+    out += "\" fill=\"none\" stroke=\"";
+    out += kTreeColor;
+    out += "\" stroke-width=\"0.6\" stroke-opacity=\"0.8\"/>\n";
+  }
+  // Dots shrink as the tree grows so that a large tree stays readable.
+  const double w = tp.nodes.size() > 5000 ? 1.6 : tp.nodes.size() > 500 ? 2.2 : 3.0;
+  if (!nodes.empty()) {
+    out += "<path class=\"tree-nodes\" d=\"";
+    out += nodes;
+    out += "\" stroke=\"";
+    out += kTreeColor;
+    out += "\" stroke-width=\"" + num(w) + "\" stroke-linecap=\"round\"/>\n";
+  }
+  return out;
+}
+
+// ------------------------------------------------------------------------------------------
 // Legend
 // ------------------------------------------------------------------------------------------
 
@@ -675,7 +560,8 @@ enum class Swatch {
   Poses,
   SegmentEnd,
   Failure,
-  GoalRegion
+  GoalRegion,
+  Tree
 };
 
 const char* stage_path_color(SegmentStage stage) {
@@ -730,8 +616,7 @@ double draw_legend(std::string& out, const std::vector<LegendItem>& items, doubl
         break;
       case Swatch::GoalRegion:
         add(out, "<circle cx=\"" + num(x + sw / 2) + "\" cy=\"" + num(cy) + "\" r=\"7\" fill=\"" +
-                     kGoalColor + "\" fill-opacity=\"0.12\" stroke=\"" + kGoalColor +
-                     "\" stroke-width=\"1\" stroke-dasharray=\"3 2\"/>");
+                     kGoalColor + "\" fill-opacity=\"0.13\"/>");
         break;
       case Swatch::Path:
         hl(std::string("stroke=\"") + kPathColor + "\" stroke-width=\"1.6\"");
@@ -751,6 +636,11 @@ double draw_legend(std::string& out, const std::vector<LegendItem>& items, doubl
       case Swatch::SegmentEnd:
         add(out, "<circle cx=\"" + num(x + sw / 2) + "\" cy=\"" + num(cy) +
                      "\" r=\"2.6\" fill=\"#ffffff\" stroke=\"#333333\" stroke-width=\"1.2\"/>");
+        break;
+      case Swatch::Tree:
+        hl(std::string("stroke=\"") + kTreeColor + "\" stroke-width=\"1\"");
+        add(out, "<circle cx=\"" + num(x + sw / 2) + "\" cy=\"" + num(cy) + "\" r=\"1.8\" fill=\"" +
+                     kTreeColor + "\"/>");
         break;
       case Swatch::Failure: {
         const double cx = x + sw / 2, h = 5;
@@ -779,6 +669,12 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
 
   std::optional<Replay<S>> rp;
   if (plan) rp = replay<S>(*plan, world);
+  std::optional<TreePoints<S>> tree;
+  if (opt.tree) {
+    if (!plan || !plan->tree)
+      fail("render", "--tree needs a plan that carries its search tree (plan --save-tree)");
+    tree = tree_points<S>(*plan->tree, world, plan->dt > 0 ? plan->dt : S::kDt);
+  }
 
   // ---- panels and layout ----
   std::vector<Panel> ws = workspace_panels<S>();
@@ -840,6 +736,22 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
       x = right;
   }
   width += pad;
+  // Systems with a 3-D workspace: a 3-D view below the row, the legend beside it.
+  Panel p3;
+  const bool with_3d = S::kWorkspaceDim == 3;
+  if constexpr (S::kWorkspaceDim == 3) {
+    viz::P3 lo, hi;
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = S::kWorkspaceLo[k];
+      hi[k] = S::kWorkspaceHi[k];
+    }
+    p3 = viz::view3d_panel(lo, hi, 1.6 * P);
+    p3.title = "workspace, 3-D view (hidden path dashed)";
+    p3.ox = pad + kMarginL;
+    p3.oy = bottom + kMarginT;
+    p3.clip_id = "clip3d";
+    width = std::max(width, p3.ox + p3.pw + kMarginR + pad);
+  }
 
   // ---- legend items ----
   std::vector<LegendItem> legend;
@@ -848,7 +760,7 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
     legend.push_back({Swatch::Start, "start"});
     if (rp->goal) {
       legend.push_back({Swatch::Goal, "goal"});
-      if (draw_goal_disc(S{})) legend.push_back({Swatch::GoalRegion, "goal region"});
+      legend.push_back({Swatch::GoalRegion, "goal region"});
     }
     const std::string path_name = std::is_same_v<S, Acrobot>    ? "tip path"
                                   : std::is_same_v<S, CartPole> ? "pole-tip path"
@@ -865,6 +777,12 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
     } else {
       legend.push_back({Swatch::Path, path_name});
     }
+    if (tree)
+      legend.push_back(
+          {Swatch::Tree, "search tree (" + std::to_string(tree->total) + " nodes" +
+                             (tree->nodes.size() < tree->total
+                                  ? ", the first " + std::to_string(tree->nodes.size()) + " drawn)"
+                                  : ")")});
     if (opt.robot_poses > 0)
       legend.push_back({Swatch::Poses, "robot along the plan (light = early)"});
     if (!plan->segments.empty() && plan->segments.size() <= kMaxSegmentMarkers)
@@ -881,14 +799,11 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
     if (rp) {
       const Replay<S>& r = *rp;
       // goal region, under the obstacles so they stay grey
-      if (r.goal && draw_goal_disc(S{})) {
-        const P2 g = goal_point(S{}, *r.goal, p);
-        add(body,
-            data_circle(p, g[0], g[1], r.goal_radius,
-                        std::string("fill=\"") + kGoalColor + "\" fill-opacity=\"0.07\" stroke=\"" +
-                            kGoalColor + "\" stroke-width=\"1\" stroke-dasharray=\"3 2\"",
-                        "goal-region"));
-      }
+      if (r.goal) add(body, goal_region_workspace<S>(p, *r.goal, r.goal_radius));
+      if (tree)
+        body +=
+            tree_lines<S>(p, *tree, [&p](const State& x, double) { return path_point(S{}, x, p); },
+                          {false, false});
     }
     draw_obstacles(body, p, world, S::kWorkspaceDim == 3);
     if (rp) {
@@ -953,6 +868,10 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
     const Replay<S>& r = *rp;
     const Panel& p = sp;
     begin_panel(body, p);
+    if (r.goal) add(body, goal_region_state_panel<S>(p, *r.goal, r.goal_radius));
+    if (tree)
+      body += tree_lines<S>(
+          p, *tree, [](const State& x, double t) { return state_coords<S>(x, t); }, spec.angle);
     std::vector<P2> pts;
     pts.reserve(r.states.size());
     for (std::size_t i = 0; i < r.states.size(); ++i)
@@ -986,9 +905,73 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
     end_panel(body, p);
   }
 
-  // ---- legend and caption ----
+  // ---- 3-D view ----
   double yy = bottom + 2;
-  if (!legend.empty()) yy += draw_legend(body, legend, pad + 8, yy, width - pad) + 4;
+  if constexpr (S::kWorkspaceDim == 3) {
+    viz::View3dScene sc;
+    for (int k = 0; k < 3; ++k) {
+      sc.lo[k] = S::kWorkspaceLo[k];
+      sc.hi[k] = S::kWorkspaceHi[k];
+    }
+    const auto pos = [](const State& x) { return viz::P3{x[0], x[1], x[2]}; };
+    if (rp) {
+      const Replay<S>& r = *rp;
+      // Each state's colour: the stage of the segment whose step ends there.
+      std::vector<const char*> color(r.states.size(), kPathColor);
+      if (plan_has_stages(plan)) {
+        std::size_t from = 1;
+        for (std::size_t k = 0; k < r.segment_ends.size(); ++k) {
+          for (std::size_t i = from; i <= r.segment_ends[k]; ++i)
+            color[i] = stage_path_color(plan->segments[k].stage);
+          from = r.segment_ends[k] + 1;
+        }
+      }
+      const std::size_t stride = std::max<std::size_t>(1, r.states.size() / 1500);
+      for (std::size_t i = 0; i < r.states.size(); i += stride) {
+        sc.path.push_back(pos(r.states[i]));
+        sc.path_color.emplace_back(color[i]);
+      }
+      if (!r.states.empty() && (r.states.size() - 1) % stride != 0) {
+        sc.path.push_back(pos(r.states.back()));
+        sc.path_color.emplace_back(color.back());
+      }
+      const auto idx = pose_indices(r.states.size(), opt.robot_poses);
+      for (std::size_t k = 0; k < idx.size(); ++k) {
+        const double f =
+            idx.size() == 1 ? 1.0 : static_cast<double>(k) / static_cast<double>(idx.size() - 1);
+        sc.poses.push_back({pose_lines_3d(S{}, r.states[idx[k]]), pos(r.states[idx[k]]),
+                            fade_color(f), false, 0.9});
+      }
+      if (r.goal) {
+        sc.goal = pos(*r.goal);
+        sc.goal_radius = r.goal_radius;
+        sc.poses.push_back({pose_lines_3d(S{}, *r.goal), pos(*r.goal), kGoalColor, true, 0.8});
+      }
+      sc.start = pos(r.start);
+      sc.poses.push_back({pose_lines_3d(S{}, r.start), pos(r.start), kStartColor, false, 1.0});
+      if (r.failed && r.invalid) sc.failure = pos(*r.invalid);
+    }
+    begin_panel(body, p3);
+    viz::draw_view3d(body, p3, world, sc);
+    end_clip(body);
+    end_panel(body, p3);
+  }
+
+  // ---- legend and caption ----
+  if (with_3d) {
+    // Beside the 3-D view when there is room, else below it.
+    const double lx = p3.ox + p3.pw + kMarginR + 8;
+    const double ly = p3.oy;
+    double legend_bottom = ly;
+    if (!legend.empty() && width - pad - lx > 200)
+      legend_bottom = ly + draw_legend(body, legend, lx, ly, width - pad);
+    else if (!legend.empty())
+      legend_bottom = p3.oy + p3.ph + kMarginB +
+                      draw_legend(body, legend, pad + 8, p3.oy + p3.ph + kMarginB, width - pad);
+    yy = std::max(p3.oy + p3.ph + kMarginB / 2, legend_bottom) + 4;
+  } else if (!legend.empty()) {
+    yy += draw_legend(body, legend, pad + 8, yy, width - pad) + 4;
+  }
   std::string caption = std::string("system: ") + S::kName;
   if (world.id >= 0)
     caption += "  ·  world " + std::to_string(world.id) +

@@ -142,6 +142,16 @@ expect 0 "wrote" -- "$bin" render --plan "$tmp/plan.json" --out "$tmp/plan.svg"
 grep -q "</svg>" "$tmp/plan.svg" && ok || bad "render: not an SVG"
 expect 0 "wrote" -- "$bin" render --world "$W/quadrotor/world_03.json" --out "$tmp/q.png"
 [ "$(head -c 4 "$tmp/q.png" | od -An -c | tr -d ' ')" = "211PNG" ] && ok || bad "render: not a PNG"
+# The search tree: plan --save-tree writes it into the plan file, render --tree draws it.
+# (2000 iterations may not solve it: exit 1, the plan file and its tree are written all the same)
+"$bin" plan --world "$W/car/world_00.json" --problems "$tmp/p_car.jsonl" --id 1 --planner sst --max-iterations 2000 --anytime --save-tree --out "$tmp/plan_tree.json" >/dev/null 2>&1
+python3 -c 'import json,sys; p=json.load(open(sys.argv[1])); n=p["tree"]["nodes"]; sys.exit(0 if len(n)==p["stats"]["tree_size"] and n[0]["parent"]==-1 and all(0<=m["parent"]<i for i,m in enumerate(n) if i) else 1)' "$tmp/plan_tree.json" \
+  && ok || bad "plan --save-tree: tree missing or malformed"
+expect 0 "wrote" -- "$bin" render --plan "$tmp/plan_tree.json" --tree --out "$tmp/tree.svg"
+grep -q 'class="tree-edges"' "$tmp/tree.svg" && ok || bad "render --tree: no tree drawn"
+expect 2 "carries no search tree" -- "$bin" render --plan "$tmp/plan_stage.json" --tree --out "$tmp/x.svg"
+expect 2 "--save-tree: needs --out" -- "$bin" plan --world "$W/car/world_00.json" --problems "$tmp/p_car.jsonl" --id 1 --save-tree
+expect 2 "does not return its search tree" -- "$bin" plan --world "$W/car/world_00.json" --problems "$tmp/p_car.jsonl" --id 1 --planner ompl-rrt --time-limit 1 --save-tree --out "$tmp/x.json"
 
 # Report: tables and box plots from a results folder; a missing folder is one error line.
 expect 0 "wrote" -- "$bin" report "$root/tests/data/results_fixture" --out "$tmp/report/RESULTS.md"

@@ -42,7 +42,19 @@ TYPED_TEST(LearnedPlannerTest, UntrainedModelStillSolvesThroughStagewiseExplorat
   ts.stage1_iterations = 3;
   ts.stage2_iterations = 6;
   t.max_iterations = 50000;
-  expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, sampler, t, 1, ts), "mpnet-tree");
+  t.return_tree = true;  // and its tree: every live node, parents first, edges ending at nodes
+  const PlanResult r = solve_mpnet_tree<S>(w, a, b, sampler, t, 1, ts);
+  expect_verified_plan<S>(w, a, b, r, "mpnet-tree");
+  ASSERT_TRUE(r.tree.has_value());
+  ASSERT_EQ(static_cast<std::int64_t>(r.tree->nodes.size()), r.tree_size);
+  EXPECT_EQ(r.tree->nodes[0].state, std::vector<double>(a.begin(), a.end()));
+  for (std::size_t i = 1; i < r.tree->nodes.size(); ++i) {
+    const PlanTreeNode& n = r.tree->nodes[i];
+    ASSERT_TRUE(n.parent >= 0 && n.parent < static_cast<int>(i));
+    ASSERT_FALSE(n.edge.empty());
+    EXPECT_EQ(n.edge.back().state, n.state);
+    EXPECT_GT(n.cost, r.tree->nodes[n.parent].cost);
+  }
 }
 
 TEST(LearnedPlanner, ShippedAcrobotModelSolvesAStandardProblem) {

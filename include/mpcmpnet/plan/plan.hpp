@@ -29,6 +29,20 @@ struct PlanSegment {
   SegmentStage stage = SegmentStage::kUnknown;
 };
 
+// A planner's search tree, saved with a plan on request (`plan --save-tree`) and drawn by
+// `render --tree`. Node 0 is the start; every other node has a parent earlier in the list and
+// the edge from it: constant-control segments whose last state is the node's.
+struct PlanTreeNode {
+  int parent = -1;
+  double cost = 0;  // seconds from the start
+  std::vector<double> state;
+  std::vector<PlanSegment> edge;
+};
+
+struct PlanTree {
+  std::vector<PlanTreeNode> nodes;
+};
+
 struct PlannerStats {
   std::string planner;
   std::uint64_t seed = 0;
@@ -52,6 +66,7 @@ struct Plan {
   double cost = 0;  // sum of durations
   bool solved = false;
   PlannerStats stats;
+  std::optional<PlanTree> tree;  // the search tree, when the plan was made to carry it
 };
 
 Json plan_to_json(const Plan& p, bool inline_world);

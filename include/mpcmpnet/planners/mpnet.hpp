@@ -531,6 +531,7 @@ struct Search {
     result.iterations = iterations;
     result.tree_size = static_cast<std::int64_t>(tree.alive_count());
     result.time_s = clock.seconds();
+    if (term.return_tree) result.tree = export_tree(tree);
     return result;
   }
 };

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,9 @@ struct Termination {
   // Asked with the clock; true stops the query as the time limit would (e.g. an OMPL
   // PlannerTerminationCondition). Empty = never.
   std::function<bool()> stop_requested;
+  // Not a stopping rule: asks the planner to return its final search tree (PlanResult::tree).
+  // Our tree planners do; the OMPL baselines do not.
+  bool return_tree = false;
 };
 
 struct CostSample {
@@ -44,6 +48,7 @@ struct PlanResult {
   std::vector<CostSample> cost_history;  // every improvement of the best solution
   // Seconds of the first solution's duration made in each stage (PlannerStats has the same).
   std::array<double, kSegmentStages> first_solution_stage_time{};
+  std::optional<PlanTree> tree;  // the final tree, when Termination::return_tree asked for it
 };
 
 // The share of a solution's duration made in the learned stages (1 and 2) among the segments

@@ -103,6 +103,7 @@ PlanResult solve_sst(const World& world, const typename S::State& start,
     record_solution(result, term, 0.0, clock.seconds(), 0);
     result.time_s = clock.seconds();
     result.tree_size = 1;
+    if (term.return_tree) result.tree = export_tree(tree);
     return result;
   }
   double best_cost = std::numeric_limits<double>::infinity();
@@ -139,6 +140,7 @@ PlanResult solve_sst(const World& world, const typename S::State& start,
   result.iterations = it;
   result.tree_size = static_cast<std::int64_t>(tree.alive_count());
   result.time_s = clock.seconds();
+  if (term.return_tree) result.tree = export_tree(tree);
   return result;
 }
 

@@ -128,6 +128,11 @@ class SstTree {
   }
 
   const Node& node(int id) const { return nodes_[id]; }
+  // The segments of the edge that leads to node id (none for the root).
+  std::span<const Segment> edge(int id) const {
+    return {segments_.data() + nodes_[id].edge_begin,
+            static_cast<std::size_t>(nodes_[id].edge_count)};
+  }
   std::size_t alive_count() const { return alive_count_; }
   std::size_t active_count() const { return active_.size(); }
   std::size_t witness_count() const { return witnesses_.size(); }
@@ -205,6 +210,26 @@ std::vector<PlanSegment> to_plan_segments(std::span<const EdgeSegment<S>> segs, 
     p.state.assign(s.end.begin(), s.end.end());
     p.stage = s.stage;
     out.push_back(std::move(p));
+  }
+  return out;
+}
+
+// The nodes still in the tree, in creation order (so a parent comes before its children), as
+// the plan file's search tree.
+template <System S>
+PlanTree export_tree(const SstTree<S>& tree) {
+  PlanTree out;
+  std::vector<int> index(tree.created_count(), -1);
+  for (std::size_t id = 0; id < tree.created_count(); ++id) {
+    const auto& n = tree.node(static_cast<int>(id));
+    if (!n.alive) continue;
+    index[id] = static_cast<int>(out.nodes.size());
+    PlanTreeNode p;
+    p.parent = n.parent < 0 ? -1 : index[n.parent];
+    p.cost = n.cost;
+    p.state.assign(n.x.begin(), n.x.end());
+    p.edge = to_plan_segments<S>(tree.edge(static_cast<int>(id)), tree.dt());
+    out.nodes.push_back(std::move(p));
   }
   return out;
 }
