@@ -806,6 +806,44 @@ std::string examples_section(const Data& d, const ReportOptions& opt,
   return o.str();
 }
 
+// Plans that carry their search tree (`plan --save-tree`), found in DIR/trees/*.json: each drawn
+// with its tree, in file-name order.
+std::string trees_section(const Data& d, const ReportOptions& opt,
+                          std::vector<ReportImage>& images, std::vector<std::string>& warnings) {
+  const fs::path dir = fs::path(d.input->dir) / "trees";
+  if (!fs::is_directory(dir)) return "";
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  std::ostringstream o;
+  o << "## Search trees\n\n";
+  o << "Plans written with `mpcmpnet plan --save-tree` (" << dir.filename().string()
+    << "/*.json), drawn with `mpcmpnet render --tree`: every node of the planner's final tree "
+       "and its edges, under the plan.\n\n";
+  for (const auto& f : files) {
+    try {
+      const Plan plan = load_plan(f.string());
+      if (!plan.tree) fail(f.string(), "the plan carries no search tree");
+      RenderOptions ro;
+      ro.tree = true;
+      ro.title = system_label(plan.system) + ": " + planner_label(plan.stats.planner) +
+                 " and its search tree";
+      const std::string file = "tree_" + f.stem().string() + ".svg";
+      images.push_back({file, render_svg(*plan.world, &plan, ro)});
+      o << "![" << ro.title << "](" << opt.images_link << "/" << file << ")\n\n";
+      o << planner_label(plan.stats.planner) << ", seed " << plan.stats.seed << ", "
+        << plan.stats.iterations << " iterations, " << plan.tree->nodes.size()
+        << " nodes in the final tree, "
+        << (plan.solved ? "cost " + fmt_num(plan.cost) + " s" : std::string("not solved"))
+        << " (`trees/" << f.filename().string() << "`).\n\n";
+    } catch (const std::exception& e) {
+      warnings.push_back(std::string("could not render a tree: ") + e.what());
+    }
+  }
+  return o.str();
+}
+
 }  // namespace
 
 Report build_report(const ReportInput& input, const ReportOptions& options) {
@@ -831,7 +869,10 @@ Report build_report(const ReportInput& input, const ReportOptions& options) {
   o << table_two_section(d) << "\n";
   o << cost_section(d) << "\n";
   if (options.plots) o << plots_section(d, methods, options, report.images);
-  if (options.example_plans) o << examples_section(d, options, report.images, report.warnings);
+  if (options.example_plans) {
+    o << examples_section(d, options, report.images, report.warnings);
+    o << trees_section(d, options, report.images, report.warnings);
+  }
   report.markdown = o.str();
   while (report.markdown.size() > 1 && report.markdown.back() == '\n' &&
          report.markdown[report.markdown.size() - 2] == '\n')
