@@ -233,6 +233,32 @@ TEST_F(ReportFixture, BoxPlotsAndExamplePlanEmbedded) {
   EXPECT_NE(md().find("SST, world 0 (seen), problem 0, seed 1, cost 16.80 s"), std::string::npos);
 }
 
+// RESULTS_DIR/trees/*.json: plans that carry their search tree are drawn with it; a plan
+// without one is skipped with a warning.
+TEST(ResultsReport, SearchTreesSection) {
+  ReportTempDir tmp;
+  fs::copy(fixture_dir(), tmp.path, fs::copy_options::recursive);
+  const fs::path plan = tmp.path / "baselines" / "sst" / "plans" / "acrobot_sst_w00_p00000_s1.json";
+  Json j = Json::parse(read(plan));  // its world is inline
+  j["tree"] = {
+      {"nodes", {{{"parent", -1}, {"cost", 0}, {"state", j["start"]}, {"edge", Json::array()}}}}};
+  write(tmp.path / "trees" / "acrobot_sst.json", j.dump());
+  Json plain = Json::parse(read(plan));
+  write(tmp.path / "trees" / "b_no_tree.json", plain.dump());
+  const ReportInput in = load_results(tmp.path.string());
+  const Report r = build_report(in, ReportOptions{});
+  ASSERT_NE(r.markdown.find("## Search trees"), std::string::npos);
+  EXPECT_NE(r.markdown.find("](results/tree_acrobot_sst.svg)"), std::string::npos);
+  bool drawn = false;
+  for (const auto& i : r.images)
+    if (i.file_name == "tree_acrobot_sst.svg")
+      drawn = i.svg.find("tree-nodes") != std::string::npos;
+  EXPECT_TRUE(drawn);
+  int warned = 0;
+  for (const auto& w : r.warnings) warned += w.find("b_no_tree.json") != std::string::npos;
+  EXPECT_EQ(warned, 1);
+}
+
 TEST_F(ReportFixture, HandWrittenNotesGoAfterTheSetup) {
   ReportOptions o;
   o.example_plans = false;

@@ -808,8 +808,8 @@ std::string examples_section(const Data& d, const ReportOptions& opt,
 
 // Plans that carry their search tree (`plan --save-tree`), found in DIR/trees/*.json: each drawn
 // with its tree, in file-name order.
-std::string trees_section(const Data& d, const ReportOptions& opt,
-                          std::vector<ReportImage>& images, std::vector<std::string>& warnings) {
+std::string trees_section(const Data& d, const ReportOptions& opt, std::vector<ReportImage>& images,
+                          std::vector<std::string>& warnings) {
   const fs::path dir = fs::path(d.input->dir) / "trees";
   if (!fs::is_directory(dir)) return "";
   std::vector<fs::path> files;
