@@ -27,7 +27,7 @@ cd "$(dirname "$0")/.."
       state="complete: test sets 20 per seen world and 50 per unseen world, 300 training problems per world"
     fi
     echo "- made by: \`$made\` ($state)"
-    echo "- records: $(find "$d/records" -name '*.json' | wc -l) files, $(du -sh "$d/records" | cut -f1)"
+    echo "- records: $(find "$d/records" \( -name '*.jsonl' -o -name '*.json' \) -exec cat {} + | wc -l) in $(find "$d/records" -name '*.jsonl' | wc -l) packed shards (records/<role>/wXX.jsonl), $(find "$d/records" -name '*.json' | wc -l) unpacked files, $(du -sh "$d/records" | cut -f1)"
     python3 -c "import json;m=json.load(open('$d/manifest.json'));print('- paths packed: %d; train tried/solved %d/%d; test tried/solved %d/%d; expert CPU %.0f s'%(m['paths'],m['train']['tried'],m['train']['solved'],m['test']['tried'],m['test']['solved'],m['expert_cpu_seconds']))"
     echo "- configuration: \`$(tr -d '\n ' <"$d/config.json")\`"
     echo

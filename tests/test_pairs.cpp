@@ -1,6 +1,8 @@
 // Training pairs (docs/NETWORKS.md) on hand-made paths with hand-computed pairs and labels.
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <cmath>
 #include <filesystem>
 
@@ -301,7 +303,39 @@ TEST(Pairs, LoadPackedDatasetAndSplit) {
     fs::create_directories((dir / name).parent_path());
     write_file_atomic((dir / name).string(), r.dump());
   }
+  const std::vector<Json> before = load_records(dir.string());
   pack_dataset(dir.string());
+  // The records are packed into one shard per role and world, in problem order, and read back
+  // the same; the per-problem files and their folders are gone.
+  EXPECT_TRUE(fs::is_regular_file(dir / "records" / "train" / "w00.jsonl"));
+  EXPECT_TRUE(fs::is_regular_file(dir / "records" / "test" / "w00.jsonl"));
+  EXPECT_FALSE(fs::exists(dir / "records" / "train" / "w00"));
+  EXPECT_EQ(load_records(dir.string()), before);
+  const std::vector<Json> test_world = load_world_records(dir.string(), "test", 0);
+  ASSERT_EQ(test_world.size(), 2u);
+  EXPECT_EQ(test_world[0]["problem"], 1038);
+  // A per-problem file beside its shard: the same record is read once, a different one is an
+  // error naming both.
+  const fs::path again = dir / "records" / "test" / "w00" / "p01039.json";
+  fs::create_directories(again.parent_path());
+  write_file_atomic(again.string(), test_world[1].dump());
+  EXPECT_EQ(load_records(dir.string()).size(), 40u);
+  EXPECT_EQ(load_world_records(dir.string(), "test", 0).size(), 2u);
+  Json changed = test_world[1];
+  changed["cost"] = 9.0;
+  write_file_atomic(again.string(), changed.dump());
+  for (const auto& read :
+       {std::function<void()>([&] { load_records(dir.string()); }),
+        std::function<void()>([&] { load_world_records(dir.string(), "test", 0); })}) {
+    try {
+      read();
+      FAIL() << "no error";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("p01039.json"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("w00.jsonl"), std::string::npos) << e.what();
+    }
+  }
+  fs::remove_all(again.parent_path());
   const ExpertDataset d = load_expert_dataset(dir.string());
   EXPECT_EQ(d.system, "car");
   ASSERT_EQ(d.paths.size(), 40u);

@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "mpcmpnet/core/error.hpp"
+#include "mpcmpnet/data/expert.hpp"
 #include "mpcmpnet/plan/verify.hpp"
 #include "mpcmpnet/planning/planning.hpp"
 #include "mpcmpnet/problems/problems.hpp"
@@ -19,21 +20,13 @@ namespace mpcmpnet::cli {
 namespace {
 
 // The demo's default problem: the first test problem of world w that the expert solved (its
-// record in the shipped dataset, data/<system>/records/test/wXX), so the plan has a reference
+// record in the shipped dataset, data/<system>/records/test/wXX.jsonl), so the plan has a reference
 // cost; without the dataset, the world's first generated problem.
 Problem expert_solved_problem(const World& w, double& expert_cost) {
-  namespace fs = std::filesystem;
-  char wdir[16];
-  std::snprintf(wdir, sizeof wdir, "w%02d", w.id);
-  const fs::path dir = fs::path("data") / w.system / "records" / "test" / wdir;
+  const std::string dir = (std::filesystem::path("data") / w.system).string();
   std::error_code ec;
-  if (fs::is_directory(dir, ec)) {
-    std::vector<fs::path> files;
-    for (const auto& f : fs::directory_iterator(dir))
-      if (f.path().extension() == ".json") files.push_back(f.path());
-    std::sort(files.begin(), files.end());
-    for (const auto& f : files) {
-      const Json r = read_json_file(f.string());
+  if (std::filesystem::is_directory(std::filesystem::path(dir) / "records", ec))
+    for (const Json& r : load_world_records(dir, "test", w.id)) {
       if (!r.value("solved", false)) continue;
       Problem p;
       p.id = r.at("problem").get<int>();
@@ -42,7 +35,6 @@ Problem expert_solved_problem(const World& w, double& expert_cost) {
       expert_cost = r.at("cost").get<double>();
       return p;
     }
-  }
   return generate_problems(w, 1, kDefaultProblemSeed).front();
 }
 

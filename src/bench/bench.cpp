@@ -29,6 +29,7 @@
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/core/progress.hpp"
 #include "mpcmpnet/core/timer.hpp"
+#include "mpcmpnet/data/expert.hpp"
 #include "mpcmpnet/data/pairs.hpp"
 #include "mpcmpnet/problems/problems.hpp"
 
@@ -301,23 +302,14 @@ struct RefProblem {
   double reference = kMissing;
 };
 
-// Solved records of one role: data/<system>/records/<role>/wXX/pYYYYY.json.
+// Solved records of one role and world of a dataset (its packed shard and per-problem files).
 std::vector<RefProblem> dataset_problems(const std::string& dir, const std::string& role, int world,
                                          std::size_t state_dim) {
-  char wdir[16];
-  std::snprintf(wdir, sizeof wdir, "w%02d", world);
-  const fs::path folder = fs::path(dir) / "records" / role / wdir;
   std::vector<RefProblem> out;
-  std::error_code ec;
-  if (!fs::is_directory(folder, ec)) return out;
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(folder))
-    if (e.path().extension() == ".json") files.push_back(e.path());
-  std::sort(files.begin(), files.end());
-  for (const auto& f : files) {
-    const std::string where = f.string();
-    const Json j = read_json_file(where);
+  for (const Json& j : load_world_records(dir, role, world)) {
     if (!j.value("solved", false)) continue;
+    const std::string where = dir + ": record of " + role + " world " + std::to_string(world) +
+                              " problem " + j.value("problem", Json()).dump();
     RefProblem rp;
     rp.p.id = require_key(j, "problem", where).get<int>();
     rp.p.start = require_number_array(require_key(j, "start", where), "start", where, state_dim);

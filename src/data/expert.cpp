@@ -9,7 +9,9 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
+#include <tuple>
 
 #include "mpcmpnet/core/checked.hpp"
 #include "mpcmpnet/core/error.hpp"
@@ -118,6 +120,176 @@ std::string record_path(const std::string& dir, const ExpertTask& t) {
   return (fs::path(dir) / "records" / t.role / buf).string();
 }
 
+std::string record_shard_path(const std::string& dir, const std::string& role, int world) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "w%02d.jsonl", world);
+  return (fs::path(dir) / "records" / role / buf).string();
+}
+
+namespace {
+
+// A record read from the store, and where it came from (a file, or a shard's file:line).
+struct StoredRecord {
+  Json record;
+  std::string where;
+};
+using RecordKey = std::tuple<std::string, int, int>;  // role, world, problem
+using RecordStore = std::map<RecordKey, StoredRecord>;
+
+RecordKey record_key(const Json& j, const std::string& where) {
+  const Json& role = require_key(j, "role", where);
+  if (!role.is_string()) fail(where, "\"role\" must be a string");
+  return {role.get<std::string>(),
+          static_cast<int>(
+              json_integer(require_key(j, "world", where), where + ": \"world\"", 0, 1000000)),
+          static_cast<int>(json_integer(require_key(j, "problem", where), where + ": \"problem\"",
+                                        0, 2147483647))};
+}
+
+// The records of one packed shard, one JSON object per line.
+std::vector<StoredRecord> read_shard(const std::string& path) {
+  std::vector<StoredRecord> out;
+  const std::string text = read_text_file(path);
+  std::size_t begin = 0;
+  for (int line = 1; begin < text.size(); ++line) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    const std::string where = path + ":" + std::to_string(line);
+    if (end > begin) {
+      try {
+        out.push_back({Json::parse(text.begin() + static_cast<std::ptrdiff_t>(begin),
+                                   text.begin() + static_cast<std::ptrdiff_t>(end)),
+                       where});
+      } catch (const Json::parse_error& e) {
+        fail(where, std::string("not a JSON record: ") + e.what());
+      }
+    }
+    begin = end + 1;
+  }
+  return out;
+}
+
+// Adds a record; the same problem twice must be the same record.
+void add_record(RecordStore& store, StoredRecord r) {
+  const RecordKey key = record_key(r.record, r.where);
+  auto [it, inserted] = store.try_emplace(key, std::move(r));
+  if (!inserted && it->second.record != r.record)
+    fail(r.where,
+         "differs from " + it->second.where + " (the same problem with a different result)");
+}
+
+// Every record under root: per-problem files (*.json) and packed shards (*.jsonl) at any depth,
+// checked against the state and control sizes. `files` (if given) collects the per-problem
+// files read.
+RecordStore read_store(const fs::path& root, std::size_t nx, std::size_t nu,
+                       std::vector<fs::path>* files = nullptr) {
+  std::vector<fs::path> paths;
+  for (const auto& e : fs::recursive_directory_iterator(root))
+    if (e.is_regular_file() &&
+        (e.path().extension() == ".json" || e.path().extension() == ".jsonl"))
+      paths.push_back(e.path());
+  std::sort(paths.begin(), paths.end());
+  RecordStore store;
+  for (const auto& path : paths) {
+    if (path.extension() == ".jsonl") {
+      for (StoredRecord& r : read_shard(path.string())) {
+        check_record(r.record, nx, nu, r.where);
+        add_record(store, std::move(r));
+      }
+    } else {
+      StoredRecord r{read_json_file(path.string()), path.string()};
+      check_record(r.record, nx, nu, r.where);
+      add_record(store, std::move(r));
+      if (files) files->push_back(path);
+    }
+  }
+  return store;
+}
+
+std::pair<std::size_t, std::size_t> dataset_dims(const std::string& dir) {
+  const std::string config_path = (fs::path(dir) / "config.json").string();
+  const Json config = read_json_file(config_path);
+  const Json& system = require_key(config, "system", config_path);
+  if (!system.is_string() || !is_known_system(system.get<std::string>()))
+    fail(config_path, "\"system\" is not a known system (got " + system.dump() + ")");
+  return visit_system(system.get<std::string>(), [](auto s) {
+    return std::pair<std::size_t, std::size_t>(decltype(s)::kStateDim, decltype(s)::kControlDim);
+  });
+}
+
+// Writes the store as one shard per (role, world) under dir/records, each atomically, then
+// removes the per-problem files that were read into it (and folders left empty).
+void write_shards(const std::string& dir, const RecordStore& store,
+                  const std::vector<fs::path>& files_read) {
+  std::map<std::pair<std::string, int>, std::string> shards;
+  for (const auto& [key, r] : store) {
+    std::string& text = shards[{std::get<0>(key), std::get<1>(key)}];
+    text += r.record.dump();
+    text += '\n';
+  }
+  for (const auto& [group, text] : shards) {
+    const std::string path = record_shard_path(dir, group.first, group.second);
+    fs::create_directories(fs::path(path).parent_path());
+    std::error_code ec;
+    if (fs::exists(path, ec) && read_text_file(path) == text) continue;
+    write_file_atomic(path, text);
+  }
+  for (const auto& f : files_read) {
+    std::error_code ec;
+    fs::remove(f, ec);
+    if (fs::is_empty(f.parent_path(), ec)) fs::remove(f.parent_path(), ec);
+  }
+}
+
+}  // namespace
+
+void pack_record_shards(const std::string& dir) {
+  const fs::path root = fs::path(dir) / "records";
+  if (!fs::exists(root)) fail(dir, "no records/ folder: not a dataset");
+  const auto [nx, nu] = dataset_dims(dir);
+  std::vector<fs::path> files;
+  const RecordStore store = read_store(root, nx, nu, &files);
+  if (!files.empty()) write_shards(dir, store, files);
+}
+
+std::vector<Json> load_world_records(const std::string& dir, const std::string& role, int world) {
+  std::vector<std::pair<int, StoredRecord>> found;
+  std::error_code ec;
+  const std::string shard = record_shard_path(dir, role, world);
+  if (fs::is_regular_file(shard, ec))
+    for (StoredRecord& r : read_shard(shard)) {
+      const int problem = std::get<2>(record_key(r.record, r.where));
+      found.emplace_back(problem, std::move(r));
+    }
+  char wdir[16];
+  std::snprintf(wdir, sizeof wdir, "w%02d", world);
+  const fs::path folder = fs::path(dir) / "records" / role / wdir;
+  if (fs::is_directory(folder, ec)) {
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(folder))
+      if (e.path().extension() == ".json") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) {
+      StoredRecord r{read_json_file(f.string()), f.string()};
+      const int problem = std::get<2>(record_key(r.record, r.where));
+      found.emplace_back(problem, std::move(r));
+    }
+  }
+  std::stable_sort(found.begin(), found.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Json> out;
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    if (i > 0 && found[i].first == found[i - 1].first) {
+      if (found[i].second.record != out.back())
+        fail(found[i].second.where, "differs from " + found[i - 1].second.where +
+                                        " (the same problem with a different result)");
+      continue;
+    }
+    out.push_back(std::move(found[i].second.record));
+  }
+  return out;
+}
+
 std::vector<ExpertTask> expert_tasks(const GenerateOptions& o) {
   if (o.split != "seen" && o.split != "unseen" && o.split != "heldout")
     fail("--split", "must be seen, unseen or heldout (got '" + o.split + "')");
@@ -198,14 +370,28 @@ GenerateSummary generate_expert_data(const GenerateOptions& o) {
   GenerateSummary summary;
   summary.tasks = static_cast<int>(tasks.size());
   std::vector<ExpertTask> todo;
+  // Done: a per-problem record file, or the problem's line in its world's packed shard.
+  std::map<std::pair<std::string, int>, std::map<int, Json>> shards;
+  const auto packed = [&](const ExpertTask& t) -> const Json* {
+    auto [it, fresh] = shards.try_emplace({t.role, t.world_id});
+    if (fresh)
+      for (Json& r : load_world_records(o.out_dir, t.role, t.world_id))
+        it->second.emplace(r.value("problem", -1), std::move(r));
+    const auto f = it->second.find(t.problem_id);
+    return f == it->second.end() ? nullptr : &f->second;
+  };
   for (const auto& t : tasks) {
     const std::string path = record_path(o.out_dir, t);
-    if (fs::exists(path)) {
-      const Json j = read_json_file(path);  // a corrupt record is reported, not overwritten
-      if (j.value("config", Json()) != config.to_json())
-        fail(path, "record was made with a different configuration");
+    std::optional<Json> file;
+    if (fs::exists(path)) file = read_json_file(path);  // a corrupt record is reported
+    const Json* j = file ? &*file : packed(t);
+    if (j) {
+      if (j->value("config", Json()) != config.to_json())
+        fail(file ? path : record_shard_path(o.out_dir, t.role, t.world_id),
+             "record of problem " + std::to_string(t.problem_id) +
+                 " was made with a different configuration");
       ++summary.already_done;
-      if (j.value("solved", false)) ++summary.solved;
+      if (j->value("solved", false)) ++summary.solved;
     } else {
       todo.push_back(t);
     }
@@ -279,30 +465,16 @@ void check_record(const Json& j, std::size_t nx, std::size_t nu, const std::stri
 }
 
 std::vector<Json> load_records(const std::string& dir) {
-  std::vector<std::string> files;
   const fs::path root = fs::path(dir) / "records";
   if (!fs::exists(root)) fail(dir, "no records/ folder: not a dataset");
-  for (const auto& e : fs::recursive_directory_iterator(root))
-    if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path().string());
-  std::sort(files.begin(), files.end());
-  const std::string config_path = (fs::path(dir) / "config.json").string();
-  const Json config = read_json_file(config_path);
-  const Json& system = require_key(config, "system", config_path);
-  if (!system.is_string() || !is_known_system(system.get<std::string>()))
-    fail(config_path, "\"system\" is not a known system (got " + system.dump() + ")");
-  const auto [nx, nu] = visit_system(system.get<std::string>(), [](auto s) {
-    return std::pair<std::size_t, std::size_t>(decltype(s)::kStateDim, decltype(s)::kControlDim);
-  });
+  const auto [nx, nu] = dataset_dims(dir);
   std::vector<Json> out;
-  for (const auto& f : files) {
-    Json j = read_json_file(f);
-    check_record(j, nx, nu, f);
-    out.push_back(std::move(j));
-  }
+  for (auto& [key, r] : read_store(root, nx, nu)) out.push_back(std::move(r.record));
   return out;
 }
 
 void pack_dataset(const std::string& dir) {
+  pack_record_shards(dir);
   const auto records = load_records(dir);
   const Json config = read_json_file((fs::path(dir) / "config.json").string());
   const std::string system = config.at("system").get<std::string>();
@@ -377,23 +549,30 @@ void merge_datasets(const std::vector<std::string>& inputs, const std::string& o
   }
   fs::create_directories(out);
   write_file_atomic((fs::path(out) / "config.json").string(), config.dump(1) + "\n");
+  const auto [nx, nu] = dataset_dims(out);
+  std::vector<fs::path> out_files;
+  RecordStore merged;
+  if (fs::exists(fs::path(out) / "records"))
+    merged = read_store(fs::path(out) / "records", nx, nu, &out_files);
   for (const auto& in : inputs) {
     if (fs::equivalent(fs::path(in), fs::path(out))) continue;
-    for (const auto& e : fs::recursive_directory_iterator(in)) {
+    if (!fs::exists(fs::path(in) / "records")) fail(in, "no records/ folder: not a dataset");
+    for (auto& [key, r] : read_store(fs::path(in) / "records", nx, nu)) {
+      auto [it, inserted] = merged.try_emplace(key, r);
+      if (!inserted && it->second.record != r.record)
+        fail(r.where,
+             "differs between shards (same problem, different result): " + it->second.where);
+    }
+    const fs::path worlds = fs::path(in) / "worlds";
+    if (!fs::exists(worlds)) continue;
+    for (const auto& e : fs::recursive_directory_iterator(worlds)) {
       if (!e.is_regular_file()) continue;
-      const fs::path rel = fs::relative(e.path(), in);
-      const std::string first = rel.begin()->string();
-      if (first != "records" && first != "worlds") continue;
-      const fs::path dst = fs::path(out) / rel;
-      const std::string contents = read_text_file(e.path().string());
-      if (fs::exists(dst)) {
-        if (read_text_file(dst.string()) != contents && first == "records")
-          fail(dst.string(), "differs between shards (same problem, different result)");
-        continue;
-      }
-      write_file_atomic(dst.string(), contents);
+      const fs::path dst = fs::path(out) / fs::relative(e.path(), in);
+      if (fs::exists(dst)) continue;
+      write_file_atomic(dst.string(), read_text_file(e.path().string()));
     }
   }
+  write_shards(out, merged, out_files);
   pack_dataset(out);
 }
 

@@ -220,16 +220,29 @@ pid=$!; sleep 0.3; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
 gen --out "$tmp/d_killed" --threads 1 >/dev/null 2>&1 && ok || bad "resume failed"
 gen --out "$tmp/d_s0" --shard 0/3 >/dev/null 2>&1; gen --out "$tmp/d_s1" --shard 1/3 >/dev/null 2>&1; gen --out "$tmp/d_s2" --shard 2/3 >/dev/null 2>&1
 "$bin" data merge --inputs "$tmp/d_s0" "$tmp/d_s1" "$tmp/d_s2" --out "$tmp/d_merged" >/dev/null 2>&1 && ok || bad "merge failed"
-strip_time() { find "$1/records" -name '*.json' | sort | while read -r f; do sed 's/"time_s":[^,}]*//' "$f"; done | sha256sum; }
+# Every record, from the packed shards (records/<role>/wXX.jsonl) and any per-problem files.
+strip_time() { find "$1/records" \( -name '*.json' -o -name '*.jsonl' \) -exec cat {} + | sed 's/"time_s":[^,}]*//' | sort | sha256sum; }
+records_in() { find "$1/records" \( -name '*.json' -o -name '*.jsonl' \) -exec cat {} + | wc -l; }
+[ "$(records_in "$tmp/d_full")" = 20 ] && ok || bad "d_full: expected 20 records, got $(records_in "$tmp/d_full")"
+# Packed: one shard per world, no per-problem files left.
+[ "$(find "$tmp/d_full/records" -name '*.jsonl' | wc -l)" = 10 ] && [ "$(find "$tmp/d_full/records" -name 'p*.json' | wc -l)" = 0 ] && ok || bad "records not packed into one shard per world"
 [ "$(strip_time "$tmp/d_full")" = "$(strip_time "$tmp/d_killed")" ] && ok || bad "resumed records differ"
 [ "$(strip_time "$tmp/d_full")" = "$(strip_time "$tmp/d_merged")" ] && ok || bad "merged shards differ"
 for a in states controls durations path_offsets path_world path_problem path_cost; do
   cmp -s "$tmp/d_full/arrays/$a.npy" "$tmp/d_merged/arrays/$a.npy" && ok || bad "array $a differs after merge"
 done
 expect 0 "total" -- "$bin" data stats --data "$tmp/d_full"
-first=$(find "$tmp/d_full/records" -name '*.json' | sort | head -1)
+first=$(find "$tmp/d_full/records" -name '*.jsonl' | sort | head -1)
 head -c 100 "$first" >"$first.cut" && mv "$first.cut" "$first"
-expect 2 "$(basename "$first")" -- "$bin" data stats --data "$tmp/d_full"
+expect 2 "$(basename "$first"):1" -- "$bin" data stats --data "$tmp/d_full"
+# A killed run leaves per-problem files beside the shards; the resumed run uses both.
+gen --out "$tmp/d_more" --threads 1 >/dev/null 2>&1
+rm "$tmp/d_more/records/train/w03.jsonl"
+gen3() { "$bin" data generate --system car --worlds "$W/car" --split seen --role train --problems-per-world 3 --iterations 3000 "$@"; }
+gen3 --out "$tmp/d_more" --threads 1 >/dev/null 2>&1 &
+pid=$!; sleep 0.4; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
+expect 0 "" -- gen3 --out "$tmp/d_more" --threads 1
+[ "$(records_in "$tmp/d_more")" = 30 ] && [ "$(find "$tmp/d_more/records" -name 'p*.json' | wc -l)" = 0 ] && ok || bad "resume over packed shards: $(records_in "$tmp/d_more") records"
 expect 2 "different configuration" -- gen --out "$tmp/d_killed" --seed 9
 
 echo "$passed passed, $failed failed"

@@ -60,18 +60,28 @@ struct GenerateSummary {
 std::vector<ExpertTask> expert_tasks(const GenerateOptions& o);
 GenerateSummary generate_expert_data(const GenerateOptions& o);
 
-// Path of the record file for one problem inside a dataset folder.
+// The record store (docs/DATA.md): while the expert runs, one file per problem,
+// records/<role>/wXX/pYYYYY.json, written atomically (the resumable working format); packed, one
+// shard per world, records/<role>/wXX.jsonl, one record per line in problem order (what is
+// committed). A problem may be in both only with the same record; readers merge them.
 std::string record_path(const std::string& dir, const ExpertTask& t);
+std::string record_shard_path(const std::string& dir, const std::string& role, int world);
+// Moves the per-problem files into their shards (each shard written atomically before the
+// files it holds are removed). pack_dataset calls it.
+void pack_record_shards(const std::string& dir);
+// The records of one role and world from both forms, in problem order (not checked beyond
+// their role, world and problem: see check_record).
+std::vector<Json> load_world_records(const std::string& dir, const std::string& role, int world);
 
 // Reads every record under dir/records (errors name the file), sorted by (role, world, problem).
 // Checks one expert record (types, ranges, shapes for state and control sizes nx, nu); errors
 // name `where`. load_records applies it to every record it reads.
 void check_record(const Json& j, std::size_t nx, std::size_t nu, const std::string& where);
 std::vector<Json> load_records(const std::string& dir);
-// Writes dir/arrays/*.npy and dir/manifest.json from the records.
+// Packs the record shards, then writes dir/arrays/*.npy and dir/manifest.json from the records.
 void pack_dataset(const std::string& dir);
-// Copies the records of several dataset folders (shards) into out, checking configurations
-// match, then packs.
+// Joins the records (and worlds) of several dataset folders (shards) into out's record shards,
+// checking configurations match and that a problem in two inputs has the same record, then packs.
 void merge_datasets(const std::vector<std::string>& inputs, const std::string& out);
 std::string dataset_stats(const std::string& dir);
 
