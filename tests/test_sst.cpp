@@ -190,7 +190,7 @@ TYPED_TEST(SstTest, NearestWithinUpdatedAfterInsertionsEqualsAFreshQuery) {
     const int updated =
         nn.nearest_within_update(x, radius, before, before_d, first_new, &updated_d);
     ASSERT_EQ(updated, fresh) << "round " << round;
-    EXPECT_EQ(updated_d, fresh_d);
+    EXPECT_EQ(updated_d, fresh_d) << "round " << round;
   }
 }
 

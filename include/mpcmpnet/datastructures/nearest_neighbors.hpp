@@ -51,8 +51,7 @@ class NearestNeighbors {
     if (static_cast<std::size_t>(id) >= slot_of_id_.size()) slot_of_id_.resize(id + 1, -1);
     const std::size_t slot = points_.size();
     slot_of_id_[id] = static_cast<int>(slot);
-    std::array<double, kDim> e;
-    S::embed(x, e.data());
+    const std::array<double, kDim> e = embedding(x);
     points_.push_back(e);
     states_.push_back(x);
     ids_.push_back(id);
@@ -82,8 +81,7 @@ class NearestNeighbors {
   // within δ_drain, and most new states have none.
   int nearest_within(const State& x, double radius, double* distance = nullptr) const {
     if (live_ == 0) return -1;
-    std::array<double, kDim> e;
-    S::embed(x, e.data());
+    const std::array<double, kDim> e = embedding(x);
     NearestResult r{this, &x, radius, inflate(radius)};
     search(r, e);
     if (distance) *distance = r.best_d;
@@ -99,8 +97,7 @@ class NearestNeighbors {
     const double best = id >= 0 ? distance : radius;
     NearestResult r{this, &x, best, inflate(best), id};
     if (first_new_id < static_cast<int>(slot_of_id_.size())) {
-      std::array<double, kDim> e;
-      S::embed(x, e.data());
+      const std::array<double, kDim> e = embedding(x);
       for (int i = std::max(first_new_id, 0); i < static_cast<int>(slot_of_id_.size()); ++i) {
         const int slot = slot_of_id_[i];
         if (slot < 0) continue;
@@ -118,8 +115,7 @@ class NearestNeighbors {
   template <class Key>
   int least_key_within_or_nearest(const State& x, double radius, Key&& key) const {
     if (live_ == 0) return -1;
-    std::array<double, kDim> e;
-    S::embed(x, e.data());
+    const std::array<double, kDim> e = embedding(x);
     BestNearResult<Key> r{this, &x, radius, inflate(radius), key};
     search(r, e);
     return r.within_id >= 0 ? r.within_id : r.near.best_id;
@@ -129,8 +125,7 @@ class NearestNeighbors {
   template <class Visit>
   void within(const State& x, double radius, Visit&& visit) const {
     if (live_ == 0) return;
-    std::array<double, kDim> e;
-    S::embed(x, e.data());
+    const std::array<double, kDim> e = embedding(x);
     WithinResult<Visit> r{this, &x, radius, inflate(radius), visit};
     search(r, e);
   }
@@ -191,6 +186,16 @@ class NearestNeighbors {
       const double d2 = embedded_d2(slot, e);
       if (d2 <= r.worstDist()) r.addPoint(d2, slot);
     }
+  }
+
+  // One out-of-line copy of the embedding for stored points and queries alike: inlined into
+  // different callers, GCC may turn an embedding's sin and cos into one sincos call in some of
+  // them and not in others, and the two can round differently — then a linear scan and a tree
+  // query would see different distances to the same state.
+  [[gnu::noinline]] static std::array<double, kDim> embedding(const State& x) {
+    std::array<double, kDim> e;
+    S::embed(x, e.data());
+    return e;
   }
 
   // Squared embedded distance of a slot's point to e, summed in nanoflann's L2 order so a
