@@ -21,8 +21,10 @@ void register_plan(CLI::App& app) {
   static double time_limit = 10.0, cost_bound = 0.0;
   static std::int64_t max_iterations = 0;
   static std::uint64_t seed = 1;
-  static bool anytime = false, inline_world = false, list_params = false, save_tree = false;
-  c->add_option("--world", world_path, "world JSON")->required();
+  static bool anytime = false, inline_world = false, list_params = false, save_tree = false,
+              markdown = false;
+  static std::string list_system;
+  c->add_option("--world", world_path, "world JSON (required, but for --list-params)");
   c->add_option("--start", start_text, "start state, comma-separated");
   c->add_option("--goal", goal_text, "goal state, comma-separated");
   c->add_option("--problems", problems_path, "problems .jsonl (instead of --start/--goal)");
@@ -45,16 +47,29 @@ void register_plan(CLI::App& app) {
               "also write the planner's final search tree into the plan file (for render "
               "--tree; docs/FORMATS.md)");
   c->add_flag("--list-params", list_params,
-              "print --planner's --params keys with their defaults on the world's system, then "
-              "exit (docs/PLANNERS.md explains each)");
+              "print --planner's parameters (type, range, default on the system of --world or "
+              "--system, what it does), then exit");
+  c->add_option("--system", list_system, "with --list-params: the system (instead of --world)");
+  c->add_flag("--markdown", markdown,
+              "with --list-params: one markdown table with the defaults of every system (the "
+              "parameter reference of docs/PLANNERS.md)");
   c->callback([] {
-    const World w = load_world(world_path);
     if (list_params) {
-      const Json d = planner_parameter_defaults(planner, w.system);
-      for (auto it = d.begin(); it != d.end(); ++it)
-        std::printf("%-24s %s\n", it.key().c_str(), it.value().dump().c_str());
+      if (markdown) {
+        std::fputs(parameter_reference_markdown(planner).c_str(), stdout);
+        return;
+      }
+      if (list_system.empty() && world_path.empty())
+        fail("--list-params", "give --world or --system (or --markdown for every system)");
+      const std::string system = list_system.empty() ? load_world(world_path).system : list_system;
+      if (!is_known_system(system)) fail("--system", "unknown system '" + system + "'");
+      for (const ParamInfo& p : planner_parameters(planner, system))
+        std::printf("%-24s %-13s %-17s %-14s %s\n", p.key.c_str(), p.type.c_str(),
+                    param_range_text(p).c_str(), p.default_value.dump().c_str(), p.doc.c_str());
       return;
     }
+    if (world_path.empty()) fail("--world", "required: the world JSON to plan in");
+    const World w = load_world(world_path);
     PlanQuery q;
     q.world = &w;
     if (!problems_path.empty()) {

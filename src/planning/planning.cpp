@@ -30,22 +30,29 @@ namespace mpcmpnet {
 
 namespace {
 
+constexpr const char* kModelDoc =
+    "model folder or TorchScript file (empty: the shipped models/<system>)";
+
 // The parameters our SST and OMPL's planners share (same names, same meaning).
 template <class Settings>
 Settings sst_like_settings_from(ParamReader& r) {
   Settings s;
-  r.read("min_steps", s.min_steps, 1, 1e6);
-  r.read("max_steps", s.max_steps, 1, 1e6);
-  r.read("delta_near", s.delta_near, 0, 1e6);
-  r.read("delta_drain", s.delta_drain, 0, 1e6);
-  r.read("goal_bias", s.goal_bias, 0, 1);
+  r.read("min_steps", s.min_steps, 1, 1e6,
+         "shortest edge in integration steps (durations uniform in [min, max] steps)");
+  r.read("max_steps", s.max_steps, 1, 1e6, "longest edge in integration steps");
+  r.read("delta_near", s.delta_near, 0, 1e6, "BestNear radius δ_near (RRT: unused)");
+  r.read("delta_drain", s.delta_drain, 0, 1e6, "witness radius δ_drain (RRT: unused)");
+  r.read("goal_bias", s.goal_bias, 0, 1,
+         "probability of sampling the goal instead of a uniform state");
   return s;
 }
 
 SstSettings sst_settings_from(ParamReader& r) {
   SstSettings s = sst_like_settings_from<SstSettings>(r);
-  r.read("prune_displaced", s.prune_displaced);
-  r.read("goal_check_steps", s.goal_check_steps);
+  r.read("prune_displaced", s.prune_displaced,
+         "a displaced representative becomes inactive and is pruned as a leaf (false: OMPL 1.5)");
+  r.read("goal_check_steps", s.goal_check_steps,
+         "test the goal after every step and end the edge there (false: end states only)");
   return s;
 }
 
@@ -214,7 +221,7 @@ void check_planner_params(const std::string& planner, const Json& params) {
     if (planner.ends_with("-nolearn")) {
       if (params.contains("model")) fail("--params", "\"model\": " + planner + " uses no network");
     } else {
-      r.read("model", model);
+      r.read("model", model, kModelDoc);
     }
     mpnet_settings_from<Acrobot>(planner, r);  // the keys are the same for every system
   } else {
@@ -223,7 +230,7 @@ void check_planner_params(const std::string& planner, const Json& params) {
   r.require_all_read(planner);
 }
 
-Json planner_parameter_defaults(const std::string& planner, const std::string& system) {
+std::vector<ParamInfo> planner_parameters(const std::string& planner, const std::string& system) {
   if (!is_known_planner(planner)) fail("planner", "unknown planner '" + planner + "'");
   const Json none = Json::object();
   ParamReader r(none, true);
@@ -234,7 +241,7 @@ Json planner_parameter_defaults(const std::string& planner, const std::string& s
     } else if (is_mpnet_planner(planner)) {
       if (!planner.ends_with("-nolearn")) {
         std::string model;
-        r.read("model", model);
+        r.read("model", model, kModelDoc);
       }
       mpnet_settings_from<S>(planner, r);
 #ifdef MPCMPNET_HAVE_OMPL
@@ -244,8 +251,7 @@ Json planner_parameter_defaults(const std::string& planner, const std::string& s
     }
     return 0;
   });
-  Json out = Json::object();
-  for (const auto& [key, value] : r.defaults()) out[key] = value;
+  std::vector<ParamInfo> out = r.declared();
   // −1 stands for "the system's SST value" in these settings; show the value itself.
   visit_system(system, [&](auto sys) {
     using S = decltype(sys);
@@ -253,11 +259,49 @@ Json planner_parameter_defaults(const std::string& planner, const std::string& s
         {"min_steps", S::kSstMinSteps},         {"max_steps", S::kSstMaxSteps},
         {"delta_near", S::kSstDeltaNear},       {"delta_drain", S::kSstDeltaDrain},
         {"explore_min_steps", S::kSstMinSteps}, {"explore_max_steps", S::kSstMaxSteps}};
-    for (const auto& [key, value] : sst)
-      if (out.contains(key) && out[key].is_number() && out[key].template get<double>() < 0)
-        out[key] = out[key].is_number_integer() ? Json(static_cast<int>(value)) : Json(value);
+    for (ParamInfo& p : out)
+      for (const auto& [key, value] : sst)
+        if (p.key == key && p.default_value.is_number() &&
+            p.default_value.template get<double>() < 0)
+          p.default_value =
+              p.default_value.is_number_integer() ? Json(static_cast<int>(value)) : Json(value);
     return 0;
   });
+  return out;
+}
+
+std::string param_range_text(const ParamInfo& p) {
+  if (!p.ranged) return "-";
+  return "[" + format_number(p.lo) + ", " + format_number(p.hi) + "]";
+}
+
+std::string parameter_reference_markdown(const std::string& planner) {
+  std::vector<std::vector<ParamInfo>> per_system;
+  for (const char* system : kSystemNames) per_system.push_back(planner_parameters(planner, system));
+  std::string out = "| key | type | range |";
+  for (const char* system : kSystemNames) out += std::string(" ") + system + " |";
+  out += " meaning |\n|---|---|---|";
+  for (std::size_t k = 0; k < std::size(kSystemNames); ++k) out += "---|";
+  out += "---|\n";
+  const auto cell = [](const Json& v) {
+    std::string t =
+        v.is_string() ? (v.get<std::string>().empty() ? "\"\"" : v.get<std::string>()) : v.dump();
+    std::string escaped;
+    for (char c : t) escaped += c == '|' ? std::string("\\|") : std::string(1, c);
+    return "`" + escaped + "`";
+  };
+  for (std::size_t i = 0; i < per_system.front().size(); ++i) {
+    const ParamInfo& p = per_system.front()[i];
+    out += "| `" + p.key + "` | " + p.type + " | " + param_range_text(p) + " |";
+    for (const auto& sys : per_system) out += " " + cell(sys.at(i).default_value) + " |";
+    out += " " + p.doc + " |\n";
+  }
+  return out;
+}
+
+Json planner_parameter_defaults(const std::string& planner, const std::string& system) {
+  Json out = Json::object();
+  for (const ParamInfo& p : planner_parameters(planner, system)) out[p.key] = p.default_value;
   return out;
 }
 
@@ -310,7 +354,7 @@ PlanResult run_planner(const std::string& name, const PlanQuery& q) {
     // bench records in its configuration), or is the shipped one.
     ParamReader r(q.params);
     std::string model;
-    r.read("model", model);
+    r.read("model", model, kModelDoc);
     if (!q.model.empty()) model = q.model;
     NeuralModels& models =
         cached_models(resolve_model_path(q.world->system, model), q.world->system);

@@ -93,8 +93,15 @@ expect 2 '"explore_min_steps": must be a whole number in \[1, 1000000\] (got 0)'
 expect 2 '"goal_connect_radius": must be in \[0, 1e+09\]' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"goal_connect_radius":-1}'
 expect 2 '"polish_nodes": must be a whole number in \[0, 1000000000\] (got -3)' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --params '{"polish_nodes":-3}'
 expect 2 '"improve_ratio": must be in \[0, 1e+09\] (got -1)' -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --params '{"improve_ratio":-1}'
-# --list-params: every key with its default on the world's system (SST's steps resolved).
-expect 0 "min_steps                5" -- "$bin" plan --world "$W/acrobot/world_00.json" --planner sst --list-params
+# --list-params: every declared parameter with its type, range, default on the world's system
+# (SST's steps resolved) and doc; the reference in docs/PLANNERS.md is generated from the same.
+expect 0 "min_steps                int           \[1, 1e+06\]        5              shortest edge" -- "$bin" plan --world "$W/acrobot/world_00.json" --planner sst --list-params
+expect 0 "goal_check_steps" -- "$bin" plan --system car --planner sst --list-params
+expect 0 "| \`n_sample\` | int |" -- "$bin" plan --planner mpnet-tree --list-params --markdown
+expect 2 "unknown system 'boat'" -- "$bin" plan --system boat --planner sst --list-params
+expect 2 "give --world or --system" -- "$bin" plan --planner sst --list-params
+expect 2 "--world: required" -- "$bin" plan --planner sst --start 0,0,0,0 --goal 1,1,0,0
+(cd "$root" && scripts/params_reference.sh --check "$bin") && ok || bad "docs/PLANNERS.md: the parameter reference is not the generated one"
 expect 0 "stage1_iterations" -- "$bin" plan --world "$W/car/world_00.json" --planner mpnet-tree --list-params
 # One parser for --params (plan, bench's PLANNER=JSON, evaluate): malformed JSON or a non-object
 # is one line, naming bench's planner.
@@ -204,8 +211,11 @@ expect 2 "--shard: expected k/K" -- "$bin" "${B[@]}" --shard 2/2 --out "$tmp/b_x
 # Demo on every system: the first test problem of world 0 the expert solved, verified, drawn.
 for s in acrobot cartpole car quadrotor; do
   expect 0 "the expert's cost on this problem" -- env -C "$root" "$bin" demo --system "$s" --out "$tmp/demo_$s"
-  [ -s "$tmp/demo_$s/plan.png" ] && ok || bad "demo $s: no picture"
+  [ -s "$tmp/demo_$s/plan.svg" ] && [ ! -e "$tmp/demo_$s/plan.png" ] && ok || bad "demo $s: no picture (or a PNG not asked for)"
 done
+
+expect 0 "plan.png" -- env -C "$root" "$bin" demo --system car --png --out "$tmp/demo_png"
+[ "$(head -c 4 "$tmp/demo_png/plan.png" | od -An -c | tr -d ' ')" = "211PNG" ] && ok || bad "demo --png: not a PNG"
 
 # Steering.
 expect 0 '"valid"' -- "$bin" steer --world "$W/acrobot/world_00.json" --start 0,0,0,0 --target 0.5,0.3,2,1 --seed 3

@@ -20,19 +20,19 @@ namespace mpcmpnet {
 // list of known keys is the builders' own, not a copy of it.
 class ParamReader {
  public:
-  // record_defaults: also keep each key's default (planner_parameter_defaults); off for the
-  // readers that build a query's settings.
+  // record: also keep each key's declaration with its default (planner_parameters); off for
+  // the readers that build a query's settings.
   // `where` names the source in errors ("--params", or a preset).
-  explicit ParamReader(const Json& params, bool record_defaults = false,
-                       std::string where = "--params")
-      : params_(params), record_defaults_(record_defaults), where_(std::move(where)) {}
+  explicit ParamReader(const Json& params, bool record = false, std::string where = "--params")
+      : params_(params), record_(record), where_(std::move(where)) {}
 
-  // Numbers are checked by the shared validation layer (core/checked.hpp): type, whole-ness and
-  // [lo, hi]; counts default to [0, 10^9] and reals to [0, 10^9] unless a key says otherwise.
+  // Declares the parameter `key` (its type is the field's, its default the field's value) and
+  // reads it if given. Numbers are checked by the shared validation layer (core/checked.hpp):
+  // type, whole-ness and [lo, hi].
   template <class T>
-  void read(const char* key, T& field, double lo = 0, double hi = 1e9) {
+  void read(const char* key, T& field, double lo, double hi, const char* doc) {
     keys_.push_back(key);
-    if (record_defaults_) defaults_.emplace_back(key, Json(field));
+    if (record_) infos_.push_back(declare(key, field, lo, hi, doc));
     if (!params_.is_object()) return;
     auto it = params_.find(key);
     if (it == params_.end()) return;
@@ -47,11 +47,16 @@ class ParamReader {
       }
     }
   }
+  // Counts and reals in [0, 10^9]; booleans, strings and lists unranged.
+  template <class T>
+  void read(const char* key, T& field, const char* doc) {
+    read(key, field, 0, 1e9, doc);
+  }
 
   const std::string& where() const { return where_; }
 
-  // Every key read so far with the value its field held before reading (the default).
-  const std::vector<std::pair<std::string, Json>>& defaults() const { return defaults_; }
+  // Every parameter declared so far, with the value its field held before reading (the default).
+  const std::vector<ParamInfo>& declared() const { return infos_; }
 
   void require_all_read(const std::string& planner) const {
     if (!params_.is_object()) return;
@@ -65,58 +70,109 @@ class ParamReader {
   }
 
  private:
+  template <class T>
+  static ParamInfo declare(const char* key, const T& field, double lo, double hi, const char* doc) {
+    ParamInfo i;
+    i.key = key;
+    i.doc = doc;
+    i.default_value = Json(field);
+    if constexpr (std::is_same_v<T, bool>) {
+      i.type = "bool";
+    } else if constexpr (std::is_integral_v<T>) {
+      i.type = "int";
+    } else if constexpr (std::is_floating_point_v<T>) {
+      i.type = "real";
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      i.type = "string";
+    } else {
+      i.type = "list of reals";
+    }
+    i.ranged = std::is_arithmetic_v<T> && !std::is_same_v<T, bool>;
+    i.lo = lo;
+    i.hi = hi;
+    return i;
+  }
+
   const Json& params_;
   std::vector<std::string> keys_;
-  bool record_defaults_;
+  bool record_;
   std::string where_;
-  std::vector<std::pair<std::string, Json>> defaults_;
+  std::vector<ParamInfo> infos_;
 };
 
 // Every key of the MPC-MPNet planners (docs/PLANNERS.md, "Parameter reference") into `m`,
 // checked; the keys the planners do not have are left to the caller (require_all_read).
 template <System S>
 void read_mpnet_params(ParamReader& r, MpnetSettings& m) {
-  r.read("delta_near", m.delta_near, 0, 1e6);
-  r.read("delta_drain", m.delta_drain, 0, 1e6);
-  r.read("goal_bias", m.goal_bias, 0, 1);
-  r.read("generator_samples", m.generator_samples, 1, 1e5);
-  r.read("use_discriminator", m.use_discriminator);
-  r.read("restart_after", m.restart_after);
-  r.read("batch", m.batch, 1, 1e5);
-  r.read("greedy_parents", m.greedy_parents);
-  r.read("goal_bias_nearest", m.goal_bias_nearest);
-  r.read("stage1_iterations", m.stage1_iterations);
-  r.read("stage2_iterations", m.stage2_iterations);
-  r.read("shooting_rollouts", m.shooting_rollouts, 1, 1e5);
-  r.read("explore_shrink_every", m.explore_shrink_every);
-  r.read("explore_shrink", m.explore_shrink, 1e-9, 1);
-  r.read("explore_shrink_stalled", m.explore_shrink_stalled);
-  r.read("explore_batch", m.explore_batch, 1, 1e5);
-  r.read("explore_learned_every", m.explore_learned_every);
-  r.read("goal_check_steps", m.exploration.goal_check_steps);
-  r.read("explore_goal_bias", m.exploration.goal_bias, 0, 1);
-  r.read("explore_min_steps", m.exploration.min_steps, 1, 1e6);
-  r.read("explore_max_steps", m.exploration.max_steps, 1, 1e6);
-  r.read("steer_goal_check_steps", m.steer_goal_check_steps);
-  r.read("threads", m.threads, 0, 1024);
-  r.read("goal_steer_samples", m.goal_steer_samples, 1, 1e5);
-  r.read("goal_steer_segments", m.goal_steer_segments, 1, 100);
-  r.read("goal_steer_t_max", m.goal_steer_t_max, 1e-9, 1e3);
-  r.read("goal_connect_radius", m.goal_connect_radius);
-  r.read("goal_connect_batch", m.goal_connect_batch, 1, 1e5);
-  r.read("polish_nodes", m.polish_nodes);
-  r.read("polish_candidates", m.polish_candidates, 1, 1e6);
-  r.read("improve_ratio", m.improve_ratio);
-  r.read("improve_iterations", m.improve_iterations);
-  r.read("n_sample", m.cem.n_sample, 1, 1e5);
-  r.read("n_elite", m.cem.n_elite, 1, 1e5);
-  r.read("n_t", m.cem.n_t, 1, 100);
-  r.read("max_it", m.cem.max_it, 1, 1e4);
-  r.read("converge_r", m.cem.converge_r);
-  r.read("t_max", m.cem.t_max, 1e-9, 1e4);
-  r.read("step_size", m.cem.step_size, 0, 1);
-  r.read("mu_t", m.cem.mu_t, 0, 1e3);
-  r.read("sigma_t", m.cem.sigma_t, 0, 1e3);
+  r.read("delta_near", m.delta_near, 0, 1e6, "the tree's BestNear radius δ_near (all stages)");
+  r.read("delta_drain", m.delta_drain, 0, 1e6, "the tree's witness radius δ_drain (all stages)");
+  r.read("goal_bias", m.goal_bias, 0, 1, "probability that a learned target is the goal itself");
+  r.read("generator_samples", m.generator_samples, 1, 1e5,
+         "Path: G samples per step, ranked by D (1 without D)");
+  r.read("use_discriminator", m.use_discriminator,
+         "use D to rank targets and polishing candidates and for the improvement");
+  r.read("restart_after", m.restart_after,
+         "Path: jump to a random state's BestNear after this many advances in a row");
+  r.read("batch", m.batch, 1, 1e5,
+         "Tree: NP, (parent, target) pairs per iteration (and stage-3 iterations per batch)");
+  r.read("greedy_parents", m.greedy_parents,
+         "Tree: how many of the NP parents are the active node nearest the goal");
+  r.read("goal_bias_nearest", m.goal_bias_nearest,
+         "Tree: a goal-targeted pair starts from the active node nearest the goal");
+  r.read("stage1_iterations", m.stage1_iterations,
+         "N1: CEM towards G's targets while the iteration < N1");
+  r.read("stage2_iterations", m.stage2_iterations,
+         "N2: random shooting towards G's targets while the iteration < N2");
+  r.read("shooting_rollouts", m.shooting_rollouts, 1, 1e5,
+         "rollouts per random-shooting steer (stage 2)");
+  r.read("explore_shrink_every", m.explore_shrink_every,
+         "stage 3: shrink both radii every this many iterations (0 = never)");
+  r.read("explore_shrink", m.explore_shrink, 1e-9, 1, "factor of a stage-3 radius shrink");
+  r.read("explore_shrink_stalled", m.explore_shrink_stalled,
+         "stage 3: shrink after this many iterations in a row without a new node (0 = never)");
+  r.read("explore_batch", m.explore_batch, 1, 1e5,
+         "Path: stage-3 iterations per batch (the Tree uses batch)");
+  r.read("explore_learned_every", m.explore_learned_every,
+         "stage 3: every N-th iteration is a stage-1 iteration instead (0 = never)");
+  r.read("goal_check_steps", m.exploration.goal_check_steps,
+         "stage 3: test the goal after every step and end the edge there");
+  r.read("explore_goal_bias", m.exploration.goal_bias, 0, 1,
+         "stage 3: probability that a sample is the goal (0 draws no extra random number)");
+  r.read("explore_min_steps", m.exploration.min_steps, 1, 1e6,
+         "stage 3: shortest edge in steps (need 1 <= min <= max)");
+  r.read("explore_max_steps", m.exploration.max_steps, 1, 1e6, "stage 3: longest edge in steps");
+  r.read("steer_goal_check_steps", m.steer_goal_check_steps,
+         "stages 1-2: an edge that crosses the goal region is cut at its first state there");
+  r.read("threads", m.threads, 0, 1024,
+         "steering threads (0 = all cores); results do not depend on it");
+  r.read("goal_steer_samples", m.goal_steer_samples, 1, 1e5,
+         "CEM samples of a goal-connection steer");
+  r.read("goal_steer_segments", m.goal_steer_segments, 1, 100,
+         "segments of a goal-connection steer");
+  r.read("goal_steer_t_max", m.goal_steer_t_max, 1e-9, 1e3, "longest goal-steer segment, s");
+  r.read("goal_connect_radius", m.goal_connect_radius,
+         "goal-steer the nodes added within this distance of the goal (0 = off)");
+  r.read("goal_connect_batch", m.goal_connect_batch, 1, 1e5,
+         "goal-connection steers per iteration, newest nodes first");
+  r.read("polish_nodes", m.polish_nodes,
+         "nodes goal-steered when polishing a first solution (0 = off)");
+  r.read("polish_candidates", m.polish_candidates, 1, 1e6,
+         "the alive nodes nearest the goal that polishing ranks by D");
+  r.read("improve_ratio", m.improve_ratio,
+         "improve a first solution dearer than this × D(start) (0 = off)");
+  r.read("improve_iterations", m.improve_iterations, "the improvement's iteration budget");
+  r.read("n_sample", m.cem.n_sample, 1, 1e5, "CEM: control sequences per iteration");
+  r.read("n_elite", m.cem.n_elite, 1, 1e5, "CEM: elites per update (at most n_sample)");
+  r.read("n_t", m.cem.n_t, 1, 100, "CEM: segments per sequence");
+  r.read("max_it", m.cem.max_it, 1, 1e4,
+         "CEM: stop after this many iterations without a better best loss");
+  r.read("converge_r", m.cem.converge_r,
+         "CEM: stop (and end a rollout) when the loss is below this");
+  r.read("t_max", m.cem.t_max, 1e-9, 1e4, "CEM: longest segment, s");
+  r.read("step_size", m.cem.step_size, 0, 1, "CEM: smoothing of the Gaussian update");
+  r.read("mu_t", m.cem.mu_t, 0, 1e3, "CEM: mean of the initial duration Gaussian, s");
+  r.read("sigma_t", m.cem.sigma_t, 0, 1e3,
+         "CEM: standard deviation of the initial duration Gaussian, s");
   if (!(m.explore_shrink > 0 && m.explore_shrink <= 1))
     fail(r.where(),
          "explore_shrink must be in (0, 1] (got " + std::to_string(m.explore_shrink) + ")");
@@ -141,12 +197,13 @@ void read_mpnet_params(ParamReader& r, MpnetSettings& m) {
   if (!(m.improve_ratio >= 0)) fail(r.where(), "improve_ratio must be at least 0");
   if (m.improve_iterations < 0) fail(r.where(), "improve_iterations must be at least 0");
   // The CEM table's per-system entries: the control Gaussian, the loss and its weights.
-  r.read("mu_u", m.cem.mu_u);
-  r.read("sigma_u", m.cem.sigma_u);
+  r.read("mu_u", m.cem.mu_u, "CEM: initial control Gaussian's mean (one per control)");
+  r.read("sigma_u", m.cem.sigma_u,
+         "CEM: initial control Gaussian's standard deviation (one per control)");
   std::string loss = loss_kind_name(m.cem.loss);
-  r.read("loss", loss);
+  r.read("loss", loss, "CEM's terminal loss: metric, weighted_l1 or weighted_l2");
   m.cem.loss = parse_loss_kind(loss, r.where() + ": \"loss\"");
-  r.read("weights", m.cem.weights);
+  r.read("weights", m.cem.weights, "the weighted losses' per-state weights ([] = all ones)");
   constexpr auto nu = static_cast<std::size_t>(S::kControlDim);
   constexpr auto nx = static_cast<std::size_t>(S::kStateDim);
   if (m.cem.mu_u.size() != nu || m.cem.sigma_u.size() != nu)

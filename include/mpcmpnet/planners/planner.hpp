@@ -51,6 +51,18 @@ struct PlanResult {
   std::optional<PlanTree> tree;  // the final tree, when Termination::return_tree asked for it
 };
 
+// One declared planner parameter (a `--params` key, an OMPL ParamSet entry): its type, the range
+// the reader accepts, its default on a system and one line of what it does. `plan
+// --list-params` and docs/PLANNERS.md's parameter reference are generated from these.
+struct ParamInfo {
+  std::string key;
+  std::string type;       // bool, int, real, string, list of reals
+  bool ranged = false;    // numbers: lo and hi apply
+  double lo = 0, hi = 0;  // inclusive
+  Json default_value;     // on the system asked for
+  std::string doc;
+};
+
 // The share of a solution's duration made in the learned stages (1 and 2) among the segments
 // whose stage is known; NaN when none is.
 double learned_share(const std::array<double, kSegmentStages>& stage_time);

@@ -48,9 +48,17 @@ Json parse_planner_params(const std::string& text, const std::string& what = "")
 // ignored silently. Fails naming the key and listing the known ones.
 void check_planner_params(const std::string& planner, const Json& params);
 
-// Every --params key of `planner` with the value it takes on `system` when not given (the
-// shipped defaults), e.g. {"goal_bias": 0.05, "min_steps": 5, …}. Backs OMPL's ParamSet view
-// of our planners (ompl/mpnet_planner.hpp) and `plan --list-params`.
+// Every parameter `planner` declares, in the order it reads them: type, accepted range, the
+// default on `system` (the shipped defaults, presets included) and one line of doc. Backs
+// `plan --list-params`, the generated reference in docs/PLANNERS.md and OMPL's ParamSet view of
+// our planners (ompl/mpnet_planner.hpp).
+std::vector<ParamInfo> planner_parameters(const std::string& planner, const std::string& system);
+// "[lo, hi]" for a ranged parameter, "-" otherwise.
+std::string param_range_text(const ParamInfo& p);
+// The planner's parameter reference as one markdown table: key, type, range, the default on
+// every system, meaning (docs/PLANNERS.md is generated from it).
+std::string parameter_reference_markdown(const std::string& planner);
+// The same as {key: default}, e.g. {"goal_bias": 0.05, "min_steps": 5, …}.
 Json planner_parameter_defaults(const std::string& planner, const std::string& system);
 
 #ifdef MPCMPNET_HAVE_NN
