@@ -45,7 +45,10 @@ void register_demo(CLI::App& app) {
   static int world_id = 0, problem_id = -1;
   static double time_limit = 30;
   static std::uint64_t seed = 1;
+  static bool png = false;
   c->add_option("--out", out, "output folder")->capture_default_str();
+  c->add_flag("--png", png,
+              "also write plan.png (rsvg-convert; adds about a third of a second)");
   c->add_option("--system", system, "system")->capture_default_str();
   add_number(c, "--world-id", world_id, "standard world id (0-11)", 0, 11)->capture_default_str();
   add_number(c, "--problem", problem_id,
@@ -99,10 +102,14 @@ void register_demo(CLI::App& app) {
     o.title = planner + " — " + system + ", world " + std::to_string(world_id) + ", problem " +
               std::to_string(problem_id);
     const std::string svg = (fs::path(out) / "plan.svg").string();
-    const std::string png = (fs::path(out) / "plan.png").string();
     render_to_file(w, &plan, svg, o);
-    render_to_file(w, &plan, png, o);
-    std::printf("wrote %s, %s, %s\n", plan_path.c_str(), svg.c_str(), png.c_str());
+    std::printf("wrote %s, %s", plan_path.c_str(), svg.c_str());
+    if (png) {
+      const std::string png_path = (fs::path(out) / "plan.png").string();
+      render_to_file(w, &plan, png_path, o);
+      std::printf(", %s", png_path.c_str());
+    }
+    std::printf("\n");
   });
 }
 
