@@ -140,7 +140,7 @@ Array plan_states(const PyPlan& p) {
 PyPlan plan(const World& w, const Array& start, const Array& goal, const std::string& planner,
             double time_limit, std::uint64_t seed, const py::object& params,
             const std::string& model, bool anytime, double cost_bound, std::int64_t max_iterations,
-            int threads) {
+            int threads, bool save_tree) {
   PlanQuery q;
   q.world = &w;
   q.start = to_vector(start, "start");
@@ -154,6 +154,7 @@ PyPlan plan(const World& w, const Array& start, const Array& goal, const std::st
   q.model = model;
   q.threads = static_cast<int>(check_integer(threads, "threads", 0, 1024));
   q.params = params.is_none() ? Json::object() : to_json(params);  // run_planner checks them
+  q.termination.return_tree = save_tree;
   PlanResult r;
   {
     py::gil_scoped_release release;  // other Python threads run while we plan
@@ -299,6 +300,26 @@ PYBIND11_MODULE(mpcmpnet, m) {
                                for (const auto& s : p.plan.segments) d.push_back(s.duration);
                                return to_array(d);
                              })
+      .def_property_readonly(
+          "tree",
+          [](const PyPlan& p) -> py::object {
+            if (!p.plan.tree) return py::none();
+            const PlanTree& t = *p.plan.tree;
+            std::vector<std::vector<double>> states;
+            std::vector<double> parent, cost;
+            for (const PlanTreeNode& n : t.nodes) {
+              states.push_back(n.state);
+              parent.push_back(n.parent);
+              cost.push_back(n.cost);
+            }
+            py::dict d;
+            d["state"] = to_matrix(states, p.plan.start.size());
+            d["parent"] = to_array(parent).attr("astype")("int64");
+            d["cost"] = to_array(cost);
+            return d;
+          },
+          "The search tree (plan(..., save_tree=True)) as {'state': nodes × state, 'parent': "
+          "int64 (-1 for the root), 'cost': s from the start}, else None.")
       .def_property_readonly("stats",
                              [](const PyPlan& p) {
                                Json j = plan_to_json(p.plan, false)["stats"];
@@ -332,8 +353,10 @@ PYBIND11_MODULE(mpcmpnet, m) {
         py::arg("planner") = "sst", py::arg("time_limit") = 10.0, py::arg("seed") = 1,
         py::arg("params") = py::none(), py::arg("model") = "", py::arg("anytime") = false,
         py::arg("cost_bound") = 0.0, py::arg("max_iterations") = 0, py::arg("threads") = 0,
+        py::arg("save_tree") = false,
         "Plans from start to goal in world (as `mpcmpnet plan`); params are the planner's "
-        "--params keys (docs/PLANNERS.md); model a model folder (default: the shipped one).");
+        "--params keys (docs/PLANNERS.md); model a model folder (default: the shipped one); "
+        "save_tree keeps the planner's final search tree (Plan.tree, as plan --save-tree).");
   m.def(
       "load_plan",
       [](const std::string& path) {

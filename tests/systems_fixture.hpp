@@ -1,11 +1,17 @@
 #pragma once
-// The generic suite: every typed test runs over all four systems (Crocoddyl-style factory).
+// The generic suite: every typed test runs over every registered system (Crocoddyl-style
+// factory), the list taken from the registry's one type list.
 #include <gtest/gtest.h>
 
 #include "mpcmpnet/systems/registry.hpp"
 
-using AllSystems =
-    ::testing::Types<mpcmpnet::Acrobot, mpcmpnet::CartPole, mpcmpnet::Car, mpcmpnet::Quadrotor>;
+template <class List>
+struct AsTestTypes;
+template <class... S>
+struct AsTestTypes<mpcmpnet::SystemList<S...>> {
+  using type = ::testing::Types<S...>;
+};
+using AllSystems = AsTestTypes<mpcmpnet::Systems>::type;
 
 struct SystemNames {
   template <class S>

@@ -144,8 +144,7 @@ Plan plan_from_json(const Json& j, const std::string& where) {
   if (!sys.is_string()) fail(where, "\"system\" must be a string");
   p.system = sys.get<std::string>();
   if (!is_known_system(p.system))
-    fail(where,
-         "unknown system '" + p.system + "' (expected one of: acrobot, cartpole, car, quadrotor)");
+    fail(where, "unknown system '" + p.system + "' (expected one of: " + system_names_text() + ")");
   const auto [nx, nu, dt_default, radius_default] = visit_system(p.system, [](auto s) {
     using S = decltype(s);
     return std::tuple<std::size_t, std::size_t, double, double>(S::kStateDim, S::kControlDim,

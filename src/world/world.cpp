@@ -58,8 +58,7 @@ World world_from_json(const Json& j, const std::string& where) {
   if (!sys.is_string()) fail(where, "\"system\" must be a string");
   const std::string system = sys.get<std::string>();
   if (!is_known_system(system))
-    fail(where,
-         "unknown system '" + system + "' (expected one of: acrobot, cartpole, car, quadrotor)");
+    fail(where, "unknown system '" + system + "' (expected one of: " + system_names_text() + ")");
   // Worlds span tens of units; far larger numbers are a corrupt file, not a world.
   constexpr double kMaxCoordinate = 1e6;
   const double width = json_field<double>(require_key(j, "obstacle_width", where),

@@ -60,6 +60,23 @@ def test_plan_verify_save_and_the_cli_file_format(tmp_path):
     assert np.array_equal(again.states, plan.states)  # same seed, same plan
 
 
+def test_search_tree(tmp_path):
+    w = mpcmpnet.load_world(os.path.join(ROOT, "data/worlds/acrobot/world_00.json"))
+    p = mpcmpnet.generate_problems(w, 1, seed=1)[0]
+    plan = mpcmpnet.plan(w, p["start"], p["goal"], planner="sst", time_limit=20, seed=1,
+                         save_tree=True)
+    t = plan.tree
+    n = plan.stats["tree_size"]
+    assert t["state"].shape == (n, 4) and t["parent"].dtype == np.int64
+    assert t["parent"][0] == -1 and np.all(t["parent"][1:] < np.arange(1, n))
+    assert np.array_equal(t["state"][0], p["start"]) and np.all(t["cost"][1:] > 0)
+    path = str(tmp_path / "tree.json")
+    plan.save(path)
+    assert len(json.load(open(path))["tree"]["nodes"]) == n
+    assert mpcmpnet.load_plan(path).tree["parent"].shape == (n,)
+    assert mpcmpnet.plan(w, p["start"], p["goal"], planner="sst", seed=1).tree is None
+
+
 def test_ablation_planner_with_params():
     w = mpcmpnet.generate_world("acrobot", 0)
     p = mpcmpnet.generate_problems(w, 1, seed=1)[0]

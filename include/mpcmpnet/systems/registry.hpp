@@ -1,8 +1,10 @@
 #pragma once
 // Runtime name → system. `visit_system(name, f)` calls f(S{}) with the system's type, so a
 // generic template is instantiated once per system and the hot loops stay fully inlined.
+#include <array>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/systems/acrobot.hpp"
@@ -13,16 +15,43 @@
 
 namespace mpcmpnet {
 
-inline constexpr const char* kSystemNames[] = {"acrobot", "cartpole", "car", "quadrotor"};
+// The one list of systems. Appending keeps every earlier system's world seeds (they derive
+// from the position in this list); everything else here is derived from it.
+template <class... S>
+struct SystemList {};
+using Systems = SystemList<Acrobot, CartPole, Car, Quadrotor>;
+
+namespace detail {
+template <class... S>
+constexpr auto system_names(SystemList<S...>) {
+  return std::array<const char*, sizeof...(S)>{S::kName...};
+}
+}  // namespace detail
+
+inline constexpr auto kSystemNames = detail::system_names(Systems{});
+
+// "acrobot, cartpole, car, quadrotor": for help and error texts.
+inline std::string system_names_text() {
+  std::string out;
+  for (const char* n : kSystemNames) out += (out.empty() ? "" : ", ") + std::string(n);
+  return out;
+}
+
+namespace detail {
+template <class F, class First, class... Rest>
+decltype(auto) visit_in(std::string_view name, F&& f, SystemList<First, Rest...>) {
+  if (name == First::kName) return f(First{});
+  if constexpr (sizeof...(Rest) > 0)
+    return visit_in(name, std::forward<F>(f), SystemList<Rest...>{});
+  else
+    fail("", "unknown system '" + std::string(name) + "' (expected one of: " + system_names_text() +
+                 ")");
+}
+}  // namespace detail
 
 template <class F>
 decltype(auto) visit_system(std::string_view name, F&& f) {
-  if (name == Acrobot::kName) return f(Acrobot{});
-  if (name == CartPole::kName) return f(CartPole{});
-  if (name == Car::kName) return f(Car{});
-  if (name == Quadrotor::kName) return f(Quadrotor{});
-  fail("", "unknown system '" + std::string(name) +
-               "' (expected one of: acrobot, cartpole, car, quadrotor)");
+  return detail::visit_in(name, std::forward<F>(f), Systems{});
 }
 
 inline bool is_known_system(std::string_view name) {
