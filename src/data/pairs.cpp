@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 
 #include "mpcmpnet/core/checked.hpp"
 #include "mpcmpnet/core/error.hpp"
@@ -198,15 +199,16 @@ PairOptions PairOptions::from_json(const Json& j, const std::string& where) {
 
 PairOptions resolve_pair_options(const std::string& system, PairOptions o) {
   if (!is_known_system(system)) fail("", "unknown system '" + system + "'");
-  if (o.generator_interval < 0)
-    o.generator_interval = system == "cartpole" ? 0.4 : system == "car" ? 1.0 : 0.0;
-  if (o.discriminator_interval < 0) o.discriminator_interval = system == "quadrotor" ? 0.1 : 0.2;
+  // The system's defaults (its file states them).
+  const auto [g_interval, d_interval, far] = visit_system(system, [](auto s) {
+    using S = decltype(s);
+    return std::tuple<double, double, double>(
+        S::kGeneratorPairInterval, S::kDiscriminatorPairInterval, S::kMinStartGoalSeparation);
+  });
+  if (o.generator_interval < 0) o.generator_interval = g_interval;
+  if (o.discriminator_interval < 0) o.discriminator_interval = d_interval;
   if (o.discriminator_interval <= 0) fail("discriminator_interval", "must be positive");
-  if (o.far_distance < 0)
-    o.far_distance = system == "acrobot"    ? 32.0
-                     : system == "cartpole" ? 24.0
-                     : system == "car"      ? 27.5
-                                            : 3.0;
+  if (o.far_distance < 0) o.far_distance = far;
   if (o.val_fraction < 0 || o.val_fraction >= 1) fail("val_fraction", "must be in [0, 1)");
   if (o.goals_per_state < 0) fail("goals_per_state", "must be >= 0");
   if (o.generator_goals_per_state < 0) fail("generator_goals_per_state", "must be >= 0");

@@ -21,39 +21,10 @@ using namespace nnimpl;
 
 Json default_architecture(const std::string& system) {
   if (!is_known_system(system)) fail("", "unknown system '" + system + "'");
-  Json enc, gen;
-  const Json disc = {
-      {"type", "residual"}, {"hidden", {512, 256, 128, 32}}, {"activation", "leaky_relu"}};
-  if (system == "acrobot") {
-    enc = {{"convs",
-            {{{"out", 128}, {"kernel", 5}, {"stride", 2}},
-             {{"out", 64}, {"kernel", 3}, {"stride", 1}}}},
-           {"fc", {256, 32}}};
-    gen = {{"type", "residual"},
-           {"hidden", {512, 256, 128, 32}},
-           {"activation", "leaky_relu"},
-           {"dropout", 0.5},
-           {"dropout_layers", {0, 1, 2, 3}}};
-  } else if (system == "quadrotor") {
-    enc = {{"convs",
-            {{{"out", 32}, {"kernel", 3}, {"stride", 1}},
-             {{"out", 128}, {"kernel", 3}, {"stride", 1}}}},
-           {"fc", {64, 64}}};
-    gen = {{"type", "mlp"},
-           {"hidden", {1024, 512, 256, 128, 64, 32}},
-           {"activation", "prelu"},
-           {"dropout", 0.5},
-           {"dropout_layers", {0, 4}}};
-  } else {  // cartpole, car
-    enc = {{"convs", {{{"out", 7}, {"kernel", 6}, {"stride", 2}}}}, {"fc", {64, 32}}};
-    gen = {{"type", "mlp"},
-           {"hidden", {512, 256, 128, 64}},
-           {"activation", "prelu"},
-           {"dropout", 0.5},
-           {"dropout_layers", {0, 1, 2}}};
-  }
-  gen["predict_delta"] = true;
-  return Json{{"encoder", enc}, {"generator", gen}, {"discriminator", disc}};
+  return visit_system(system, [](auto s) {
+    using S = decltype(s);
+    return Json::parse(S::kNetworkArchitecture);  // the system's file states it
+  });
 }
 
 Json resolve_architecture(const std::string& system, const Json& overrides) {
@@ -320,7 +291,10 @@ void probe(NeuralModels& m, const std::string& where) {
   const int nx = m.state_dim();
   std::vector<double> x(static_cast<std::size_t>(nx) * 2, 0.0),
       out(static_cast<std::size_t>(nx) * 2);
-  if (m.system() == "quadrotor") x[6] = x[13 + 6] = 1.0;
+  visit_system(m.system(), [&](auto s) {
+    const auto rest = decltype(s)::rest_state();
+    for (int i = 0; i < nx; ++i) x[i] = x[nx + i] = rest[i];
+  });
   std::vector<double> s(2);
   try {
     m.set_world(std::vector<float>(m.voxel_cells(), 0.0f));

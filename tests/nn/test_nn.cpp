@@ -129,6 +129,18 @@ TEST(Networks, DefaultArchitecturesBuildWithSpecShapes) {
             std::string::npos);
 }
 
+// The default architecture each system's file states is the one its shipped model was trained
+// with (models trained with --arch overrides are skipped).
+TEST(Networks, DefaultArchitectureIsTheShippedModels) {
+  for (const char* s : kSystemNames) {
+    const std::string mj = std::string(MPCMPNET_SOURCE_DIR) + "/models/" + s + "/model.json";
+    if (!std::filesystem::exists(mj)) continue;
+    const Json m = read_json_file(mj);
+    if (m["training"].value("command", std::string()).find("--arch") != std::string::npos) continue;
+    EXPECT_EQ(default_architecture(s), m["architecture"]) << s;
+  }
+}
+
 TEST(Networks, NormalisationRoundTripAndVoxelLayout) {
   for (const char* s : kSystemNames) {
     visit_system(s, [&](auto sys) {

@@ -246,6 +246,8 @@ struct Acrobot {
       return true;
     });
   }
+  // The least start–goal separation the problem rule below asks for, in its own distance.
+  static constexpr double kMinStartGoalSeparation = 32.0;
   // Start hanging at rest; goal at rest with the tip above y = 20 (mirrored if below) and at
   // least 32 from the start's tip.
   static bool sample_problem(Rng& r, State& start, State& goal) {
@@ -254,10 +256,28 @@ struct Acrobot {
     goal = {t1, t2, 0, 0};
     if (joints(goal).ty < 0) goal = {wrap_angle(kPi - t1), -t2, 0, 0};
     const auto jg = joints(goal), js = joints(start);
-    return jg.ty > 20.0 && std::hypot(jg.tx - js.tx, jg.ty - js.ty) >= 32.0;
+    return jg.ty > 20.0 && std::hypot(jg.tx - js.tx, jg.ty - js.ty) >= kMinStartGoalSeparation;
   }
   // The expert: SST iterations per problem (docs/DATA.md, cost versus budget).
   static constexpr std::int64_t kExpertIterations = 300000;
+
+  // Its networks (docs/NETWORKS.md): the default architecture (JSON, merged under `train
+  // --arch`) and the training pairs' defaults: G's re-sampling interval in seconds (0 = the
+  // expert's raw nodes) and D's interval. A state farther than kMinStartGoalSeparation from
+  // a goal is a pair "unreachable from the goal".
+  static constexpr const char* kNetworkArchitecture = R"json(
+          {"encoder": {"convs": [{"out": 128, "kernel": 5, "stride": 2},
+                                 {"out": 64, "kernel": 3, "stride": 1}],
+                       "fc": [256, 32]},
+           "generator": {"type": "residual", "hidden": [512, 256, 128, 32],
+                         "activation": "leaky_relu", "dropout": 0.5,
+                         "dropout_layers": [0, 1, 2, 3], "predict_delta": true},
+           "discriminator": {"type": "residual", "hidden": [512, 256, 128, 32],
+                             "activation": "leaky_relu"}})json";
+  static constexpr double kGeneratorPairInterval = 0.0;
+  static constexpr double kDiscriminatorPairInterval = 0.2;
+  // A valid state to probe a model with: hanging at rest.
+  static State rest_state() { return {0, 0, 0, 0}; }
 };
 
 }  // namespace mpcmpnet

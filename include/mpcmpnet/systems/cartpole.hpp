@@ -183,14 +183,31 @@ struct CartPole {
       return true;
     });
   }
+  // The least start–goal separation the problem rule below asks for, in its own distance.
+  static constexpr double kMinStartGoalSeparation = 24.0;
   // Start at rest with the pole at any angle; goal anywhere on the track, at least 24 away.
   static bool sample_problem(Rng& r, State& start, State& goal) {
     start = {r.uniform(-24.0, 24.0), 0.0, r.uniform(-kPi, kPi), 0.0};
     goal = {r.uniform(-24.0, 24.0), r.uniform(-40.0, 40.0), r.uniform(-kPi, kPi),
             r.uniform(-2.0, 2.0)};
-    return std::fabs(start[0] - goal[0]) >= 24.0;
+    return std::fabs(start[0] - goal[0]) >= kMinStartGoalSeparation;
   }
   static constexpr std::int64_t kExpertIterations = 300000;
+
+  // Its networks (docs/NETWORKS.md): the default architecture (JSON, merged under `train
+  // --arch`) and the training pairs' defaults: G's re-sampling interval in seconds (0 = the
+  // expert's raw nodes) and D's interval. A state farther than kMinStartGoalSeparation from
+  // a goal is a pair "unreachable from the goal".
+  static constexpr const char* kNetworkArchitecture = R"json(
+          {"encoder": {"convs": [{"out": 7, "kernel": 6, "stride": 2}], "fc": [64, 32]},
+           "generator": {"type": "mlp", "hidden": [512, 256, 128, 64], "activation": "prelu",
+                         "dropout": 0.5, "dropout_layers": [0, 1, 2], "predict_delta": true},
+           "discriminator": {"type": "residual", "hidden": [512, 256, 128, 32],
+                             "activation": "leaky_relu"}})json";
+  static constexpr double kGeneratorPairInterval = 0.4;
+  static constexpr double kDiscriminatorPairInterval = 0.2;
+  // A valid state to probe a model with: at the centre of the track, at rest.
+  static State rest_state() { return {0, 0, 0, 0}; }
 };
 
 }  // namespace mpcmpnet

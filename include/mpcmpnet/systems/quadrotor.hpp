@@ -262,6 +262,8 @@ struct Quadrotor {
       return true;
     });
   }
+  // The least start–goal separation the problem rule below asks for, in its own distance.
+  static constexpr double kMinStartGoalSeparation = 3.0;
   // Start and goal at rest and level (identity attitude), positions ~ U([−5, 5]³), more than 3
   // apart in the horizontal plane.
   static bool sample_problem(Rng& r, State& start, State& goal) {
@@ -270,10 +272,32 @@ struct Quadrotor {
     for (int i = 0; i < 3; ++i) start[i] = r.uniform(-5.0, 5.0);
     for (int i = 0; i < 3; ++i) goal[i] = r.uniform(-5.0, 5.0);
     start[6] = goal[6] = 1.0;  // identity quaternion, zero velocities
-    return std::hypot(start[0] - goal[0], start[1] - goal[1]) > 3.0;
+    return std::hypot(start[0] - goal[0], start[1] - goal[1]) > kMinStartGoalSeparation;
   }
   // 160 000: 4–7× cheaper than 640 000 at 1.09× its cost (docs/DATA.md).
   static constexpr std::int64_t kExpertIterations = 160000;
+
+  // Its networks (docs/NETWORKS.md): the default architecture (JSON, merged under `train
+  // --arch`) and the training pairs' defaults: G's re-sampling interval in seconds (0 = the
+  // expert's raw nodes) and D's interval. A state farther than kMinStartGoalSeparation from
+  // a goal is a pair "unreachable from the goal".
+  static constexpr const char* kNetworkArchitecture = R"json(
+          {"encoder": {"convs": [{"out": 32, "kernel": 3, "stride": 1},
+                                 {"out": 128, "kernel": 3, "stride": 1}],
+                       "fc": [64, 64]},
+           "generator": {"type": "mlp", "hidden": [1024, 512, 256, 128, 64, 32],
+                         "activation": "prelu", "dropout": 0.5, "dropout_layers": [0, 4],
+                         "predict_delta": true},
+           "discriminator": {"type": "residual", "hidden": [512, 256, 128, 32],
+                             "activation": "leaky_relu"}})json";
+  static constexpr double kGeneratorPairInterval = 0.0;
+  static constexpr double kDiscriminatorPairInterval = 0.1;
+  // A valid state to probe a model with: at the origin, level (identity attitude), at rest.
+  static State rest_state() {
+    State x{};
+    x[6] = 1.0;  // qw
+    return x;
+  }
 };
 
 }  // namespace mpcmpnet

@@ -37,6 +37,12 @@ concept System = requires(typename S::State x, typename S::Control u, const Worl
   { S::sample_obstacles(r) } -> std::same_as<std::vector<ObstacleCenter>>;
   { S::sample_problem(r, x, x) } -> std::same_as<bool>;
   { S::kExpertIterations } -> std::convertible_to<std::int64_t>;
+  { S::kMinStartGoalSeparation } -> std::convertible_to<double>;
+  // Its networks (docs/NETWORKS.md): the default architecture and the pairs' intervals.
+  { S::kNetworkArchitecture } -> std::convertible_to<const char*>;
+  { S::kGeneratorPairInterval } -> std::convertible_to<double>;
+  { S::kDiscriminatorPairInterval } -> std::convertible_to<double>;
+  { S::rest_state() } -> std::same_as<typename S::State>;
 };
 
 // Valid = inside the state bounds and collision-free.
