@@ -1,7 +1,7 @@
 #pragma once
 // Private to src/nn: the libtorch modules (docs/NETWORKS.md). Architectures come from JSON
-// (default_architecture in models.cpp); every module can also emit TorchScript source for the
-// same computation (export to a torch::jit module made in C++).
+// (each system's kNetworkArchitecture, read by default_architecture); every module can also emit
+// TorchScript source for the same computation (export to a torch::jit module made in C++).
 #include <torch/torch.h>
 
 #include <string>
