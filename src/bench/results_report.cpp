@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "../viz/svg.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/plan/plan.hpp"
 #include "mpcmpnet/viz/render.hpp"
@@ -151,29 +152,6 @@ std::string md_table(const std::vector<std::string>& header,
 
 std::string json_text(const Json& j) {
   return j.is_string() ? j.get<std::string>() : j.dump();
-}
-
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
 }
 
 // ---- labels and orders -------------------------------------------------------------------------
@@ -1073,7 +1051,7 @@ std::string box_plot_svg(const BoxPlot& p) {
   o << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   o << "<text x=\"" << num(width / 2)
     << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">"
-    << xml_escape(p.title) << "</text>\n";
+    << viz::escape_xml(p.title) << "</text>\n";
   // Grid and y ticks.
   for (const auto& tick : axis.ticks) {
     const double y = y_of(tick.value);
@@ -1084,14 +1062,14 @@ std::string box_plot_svg(const BoxPlot& p) {
     o << "<line x1=\"" << num(left - 5) << "\" y1=\"" << num(y) << "\" x2=\"" << num(left)
       << "\" y2=\"" << num(y) << "\" stroke=\"black\"/>\n";
     o << "<text x=\"" << num(left - 8) << "\" y=\"" << num(y + 4) << "\" text-anchor=\"end\">"
-      << xml_escape(tick.label) << "</text>\n";
+      << viz::escape_xml(tick.label) << "</text>\n";
   }
   o << "<line x1=\"" << num(left) << "\" y1=\"" << num(top) << "\" x2=\"" << num(left) << "\" y2=\""
     << num(plot_bottom) << "\" stroke=\"black\"/>\n";
   o << "<line x1=\"" << num(left) << "\" y1=\"" << num(plot_bottom) << "\" x2=\""
     << num(width - right) << "\" y2=\"" << num(plot_bottom) << "\" stroke=\"black\"/>\n";
   o << "<text transform=\"translate(18," << num(top + plot_h / 2)
-    << ") rotate(-90)\" text-anchor=\"middle\">" << xml_escape(p.y_label)
+    << ") rotate(-90)\" text-anchor=\"middle\">" << viz::escape_xml(p.y_label)
     << (p.log_y ? " — log scale" : "") << "</text>\n";
 
   for (std::size_t g = 0; g < p.groups.size(); ++g) {
@@ -1110,7 +1088,8 @@ std::string box_plot_svg(const BoxPlot& p) {
         << (b.n ? "n=" + std::to_string(b.n) : kDash) << "</text>\n";
       if (b.n == 0) continue;
       const std::string series_name = s < p.series.size() ? p.series[s].name : "";
-      o << "<g><title>" << xml_escape(group.label + (series_name.empty() ? "" : ", " + series_name))
+      o << "<g><title>"
+        << viz::escape_xml(group.label + (series_name.empty() ? "" : ", " + series_name))
         << ": n=" << b.n << ", median " << fmt_num(b.median) << "</title>\n";
       for (const auto& [from, to] :
            {std::pair(b.q3, b.whisker_high), std::pair(b.q1, b.whisker_low)}) {
@@ -1138,7 +1117,7 @@ std::string box_plot_svg(const BoxPlot& p) {
     for (std::size_t i = 0; i < lines.size(); ++i)
       o << "<text class=\"group-label\" x=\"" << num(cx) << "\" y=\""
         << num(plot_bottom + 32 + 14 * i) << "\" text-anchor=\"middle\""
-        << (i ? " font-size=\"11\"" : "") << ">" << xml_escape(lines[i]) << "</text>\n";
+        << (i ? " font-size=\"11\"" : "") << ">" << viz::escape_xml(lines[i]) << "</text>\n";
   }
   if (p.groups.empty())
     o << "<text x=\"" << num(left + group_w / 2) << "\" y=\"" << num(top + plot_h / 2)
@@ -1150,12 +1129,12 @@ std::string box_plot_svg(const BoxPlot& p) {
     o << "<rect x=\"" << num(lx) << "\" y=\"" << num(ly - 10)
       << "\" width=\"12\" height=\"12\" fill=\"" << s.color
       << "\" fill-opacity=\"0.6\" stroke=\"#333\"/>\n";
-    o << "<text x=\"" << num(lx + 17) << "\" y=\"" << num(ly) << "\">" << xml_escape(s.name)
+    o << "<text x=\"" << num(lx + 17) << "\" y=\"" << num(ly) << "\">" << viz::escape_xml(s.name)
       << "</text>\n";
     lx += 24 + 7.0 * s.name.size();
   }
   o << "<text x=\"" << num(left) << "\" y=\"" << num(height - 10)
-    << "\" font-size=\"10\" fill=\"#555\">" << xml_escape(p.note) << "</text>\n";
+    << "\" font-size=\"10\" fill=\"#555\">" << viz::escape_xml(p.note) << "</text>\n";
   o << "</svg>\n";
   return o.str();
 }

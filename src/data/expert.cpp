@@ -243,24 +243,31 @@ void write_shards(const std::string& dir, const RecordStore& store,
 
 }  // namespace
 
-void pack_record_shards(const std::string& dir) {
+namespace {
+
+// Reads every record once, moves the per-problem files into their shards, and returns the store.
+RecordStore pack_store(const std::string& dir) {
   const fs::path root = fs::path(dir) / "records";
   if (!fs::exists(root)) fail(dir, "no records/ folder: not a dataset");
   const auto [nx, nu] = dataset_dims(dir);
   std::vector<fs::path> files;
-  const RecordStore store = read_store(root, nx, nu, &files);
+  RecordStore store = read_store(root, nx, nu, &files);
   if (!files.empty()) write_shards(dir, store, files);
+  return store;
+}
+
+}  // namespace
+
+void pack_record_shards(const std::string& dir) {
+  pack_store(dir);
 }
 
 std::vector<Json> load_world_records(const std::string& dir, const std::string& role, int world) {
-  std::vector<std::pair<int, StoredRecord>> found;
+  RecordStore store;  // one role and world: in problem order
   std::error_code ec;
   const std::string shard = record_shard_path(dir, role, world);
   if (fs::is_regular_file(shard, ec))
-    for (StoredRecord& r : read_shard(shard)) {
-      const int problem = std::get<2>(record_key(r.record, r.where));
-      found.emplace_back(problem, std::move(r));
-    }
+    for (StoredRecord& r : read_shard(shard)) add_record(store, std::move(r));
   char wdir[16];
   std::snprintf(wdir, sizeof wdir, "w%02d", world);
   const fs::path folder = fs::path(dir) / "records" / role / wdir;
@@ -269,24 +276,10 @@ std::vector<Json> load_world_records(const std::string& dir, const std::string& 
     for (const auto& e : fs::directory_iterator(folder))
       if (e.path().extension() == ".json") files.push_back(e.path());
     std::sort(files.begin(), files.end());
-    for (const auto& f : files) {
-      StoredRecord r{read_json_file(f.string()), f.string()};
-      const int problem = std::get<2>(record_key(r.record, r.where));
-      found.emplace_back(problem, std::move(r));
-    }
+    for (const auto& f : files) add_record(store, {read_json_file(f.string()), f.string()});
   }
-  std::stable_sort(found.begin(), found.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<Json> out;
-  for (std::size_t i = 0; i < found.size(); ++i) {
-    if (i > 0 && found[i].first == found[i - 1].first) {
-      if (found[i].second.record != out.back())
-        fail(found[i].second.where, "differs from " + found[i - 1].second.where +
-                                        " (the same problem with a different result)");
-      continue;
-    }
-    out.push_back(std::move(found[i].second.record));
-  }
+  for (auto& [key, r] : store) out.push_back(std::move(r.record));
   return out;
 }
 
@@ -474,8 +467,8 @@ std::vector<Json> load_records(const std::string& dir) {
 }
 
 void pack_dataset(const std::string& dir) {
-  pack_record_shards(dir);
-  const auto records = load_records(dir);
+  std::vector<Json> records;
+  for (auto& [key, r] : pack_store(dir)) records.push_back(std::move(r.record));
   const Json config = read_json_file((fs::path(dir) / "config.json").string());
   const std::string system = config.at("system").get<std::string>();
   const auto [nx, nu] = visit_system(system, [](auto s) {
@@ -557,12 +550,8 @@ void merge_datasets(const std::vector<std::string>& inputs, const std::string& o
   for (const auto& in : inputs) {
     if (fs::equivalent(fs::path(in), fs::path(out))) continue;
     if (!fs::exists(fs::path(in) / "records")) fail(in, "no records/ folder: not a dataset");
-    for (auto& [key, r] : read_store(fs::path(in) / "records", nx, nu)) {
-      auto [it, inserted] = merged.try_emplace(key, r);
-      if (!inserted && it->second.record != r.record)
-        fail(r.where,
-             "differs between shards (same problem, different result): " + it->second.where);
-    }
+    for (auto& [key, r] : read_store(fs::path(in) / "records", nx, nu))
+      add_record(merged, std::move(r));
     const fs::path worlds = fs::path(in) / "worlds";
     if (!fs::exists(worlds)) continue;
     for (const auto& e : fs::recursive_directory_iterator(worlds)) {

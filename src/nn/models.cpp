@@ -21,10 +21,15 @@ using namespace nnimpl;
 
 Json default_architecture(const std::string& system) {
   if (!is_known_system(system)) fail("", "unknown system '" + system + "'");
-  return visit_system(system, [](auto s) {
-    using S = decltype(s);
-    return Json::parse(S::kNetworkArchitecture);  // the system's file states it
-  });
+  // Every system's discriminator and a generator that predicts a step from the current state;
+  // the system's file states its encoder and generator on top.
+  Json a = {
+      {"generator", {{"predict_delta", true}}},
+      {"discriminator",
+       {{"type", "residual"}, {"hidden", {512, 256, 128, 32}}, {"activation", "leaky_relu"}}}};
+  a.merge_patch(
+      visit_system(system, [](auto s) { return Json::parse(decltype(s)::kNetworkArchitecture); }));
+  return a;
 }
 
 Json resolve_architecture(const std::string& system, const Json& overrides) {

@@ -1,7 +1,8 @@
 #pragma once
 // Private to src/nn: the libtorch modules (docs/NETWORKS.md). Architectures come from JSON
-// (each system's kNetworkArchitecture, read by default_architecture); every module can also emit
-// TorchScript source for the same computation (export to a torch::jit module made in C++).
+// (default_architecture: each system's kNetworkArchitecture on a shared discriminator); every
+// module can also emit TorchScript source for the same computation (export to a torch::jit module
+// made in C++).
 #include <torch/torch.h>
 
 #include <string>

@@ -257,43 +257,50 @@ std::vector<std::array<viz::P3, 2>> pose_lines_3d(Quadrotor, const Quadrotor::St
 // there that is nearest to the goal under its metric (none if no state is drawn there); the
 // point is in the region when that state is within the goal radius.
 
-// Workspace panels: states whose path point (path_point) is (u, v).
+// Workspace panels: the states nearest to g whose path point (path_point) is (u, v); at most
+// two (a fixed array: the scan asks at every pixel).
 template <class S>
-std::vector<typename S::State> drawn_at_workspace(const typename S::State& g, double u, double v,
-                                                  const Panel& p);
+struct DrawnAt {
+  std::array<typename S::State, 2> x{};
+  int n = 0;
+};
+
+template <class S>
+DrawnAt<S> drawn_at_workspace(const typename S::State& g, double u, double v, const Panel& p);
 template <>
-std::vector<Acrobot::State> drawn_at_workspace<Acrobot>(const Acrobot::State& g, double u, double v,
-                                                        const Panel&) {
+DrawnAt<Acrobot> drawn_at_workspace<Acrobot>(const Acrobot::State& g, double u, double v,
+                                             const Panel&) {
   // Two equal links: the tip at distance d from the pivot puts the elbow half an angle
   // acos(d / 2L) to either side of the tip's direction.
   const double L = Acrobot::kLinkDrawLength, d = std::hypot(u, v);
   if (d > 2 * L) return {};
   const double phi = std::atan2(u, -v), a = std::acos(std::min(1.0, d / (2 * L)));
-  return {{wrap_angle(phi - a), wrap_angle(2 * a), g[2], g[3]},
-          {wrap_angle(phi + a), wrap_angle(-2 * a), g[2], g[3]}};
+  return {{{{wrap_angle(phi - a), wrap_angle(2 * a), g[2], g[3]},
+            {wrap_angle(phi + a), wrap_angle(-2 * a), g[2], g[3]}}},
+          2};
 }
 template <>
-std::vector<CartPole::State> drawn_at_workspace<CartPole>(const CartPole::State& g, double u,
-                                                          double v, const Panel&) {
+DrawnAt<CartPole> drawn_at_workspace<CartPole>(const CartPole::State& g, double u, double v,
+                                               const Panel&) {
   // The pole's free end is (x + L sin θ, H − L cos θ).
   const double c = (CartPole::H - v) / CartPole::L;
   if (std::fabs(c) > 1) return {};
   const double th = std::acos(c);
-  return {{u - CartPole::L * std::sin(th), g[1], th, g[3]},
-          {u - CartPole::L * std::sin(-th), g[1], -th, g[3]}};
+  return {{{{u - CartPole::L * std::sin(th), g[1], th, g[3]},
+            {u - CartPole::L * std::sin(-th), g[1], -th, g[3]}}},
+          2};
 }
 template <>
-std::vector<Car::State> drawn_at_workspace<Car>(const Car::State& g, double u, double v,
-                                                const Panel&) {
-  return {{u, v, g[2]}};
+DrawnAt<Car> drawn_at_workspace<Car>(const Car::State& g, double u, double v, const Panel&) {
+  return {{{{u, v, g[2]}}}, 1};
 }
 template <>
-std::vector<Quadrotor::State> drawn_at_workspace<Quadrotor>(const Quadrotor::State& g, double u,
-                                                            double v, const Panel& p) {
-  Quadrotor::State x = g;
-  x[p.dims[0]] = u;
-  x[p.dims[1]] = v;
-  return {x};
+DrawnAt<Quadrotor> drawn_at_workspace<Quadrotor>(const Quadrotor::State& g, double u, double v,
+                                                 const Panel& p) {
+  DrawnAt<Quadrotor> out{{g}, 1};
+  out.x[0][p.dims[0]] = u;
+  out.x[0][p.dims[1]] = v;
+  return out;
 }
 
 // The state panel (state_coords): the states drawn at (u, v), nearest to g.
@@ -356,8 +363,9 @@ std::string goal_region_workspace(const Panel& p, const typename S::State& g, do
   return region_path(
       p,
       [&](double u, double v) {
-        for (const auto& x : drawn_at_workspace<S>(g, u, v, p))
-          if (S::distance(x, g) <= radius) return true;
+        const DrawnAt<S> at = drawn_at_workspace<S>(g, u, v, p);
+        for (int i = 0; i < at.n; ++i)
+          if (S::distance(at.x[i], g) <= radius) return true;
         return false;
       },
       goal_region_style(), "goal-region");

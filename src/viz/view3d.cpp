@@ -10,8 +10,8 @@ namespace {
 // The camera looks at the box from azimuth −60° and elevation 30°: from +x, −y and above, so
 // the faces x = hi, y = lo and z = hi of every box face it. `c` points from the scene towards
 // the camera; (r, w) are the screen's right and up directions (r × w = c).
-constexpr double kAzimuth = -60.0 * 3.14159265358979323846 / 180.0;
-constexpr double kElevation = 30.0 * 3.14159265358979323846 / 180.0;
+constexpr double kAzimuth = -60.0 * kPi / 180.0;
+constexpr double kElevation = 30.0 * kPi / 180.0;
 
 struct Camera {
   P3 c, r, w;

@@ -261,8 +261,9 @@ struct Acrobot {
   // The expert: SST iterations per problem (docs/DATA.md, cost versus budget).
   static constexpr std::int64_t kExpertIterations = 300000;
 
-  // Its networks (docs/NETWORKS.md): the default architecture (JSON, merged under `train
-  // --arch`) and the training pairs' defaults: G's re-sampling interval in seconds (0 = the
+  // Its networks (docs/NETWORKS.md): the encoder and generator of the default architecture
+  // (JSON; the discriminator is every system's, and `train --arch` merges on top) and the
+  // training pairs' defaults: G's re-sampling interval in seconds (0 = the
   // expert's raw nodes) and D's interval. A state farther than kMinStartGoalSeparation from
   // a goal is a pair "unreachable from the goal".
   static constexpr const char* kNetworkArchitecture = R"json(
@@ -271,9 +272,7 @@ struct Acrobot {
                        "fc": [256, 32]},
            "generator": {"type": "residual", "hidden": [512, 256, 128, 32],
                          "activation": "leaky_relu", "dropout": 0.5,
-                         "dropout_layers": [0, 1, 2, 3], "predict_delta": true},
-           "discriminator": {"type": "residual", "hidden": [512, 256, 128, 32],
-                             "activation": "leaky_relu"}})json";
+                         "dropout_layers": [0, 1, 2, 3]}})json";
   static constexpr double kGeneratorPairInterval = 0.0;
   static constexpr double kDiscriminatorPairInterval = 0.2;
   // A valid state to probe a model with: hanging at rest.

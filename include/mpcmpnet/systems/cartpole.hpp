@@ -194,16 +194,15 @@ struct CartPole {
   }
   static constexpr std::int64_t kExpertIterations = 300000;
 
-  // Its networks (docs/NETWORKS.md): the default architecture (JSON, merged under `train
-  // --arch`) and the training pairs' defaults: G's re-sampling interval in seconds (0 = the
+  // Its networks (docs/NETWORKS.md): the encoder and generator of the default architecture
+  // (JSON; the discriminator is every system's, and `train --arch` merges on top) and the
+  // training pairs' defaults: G's re-sampling interval in seconds (0 = the
   // expert's raw nodes) and D's interval. A state farther than kMinStartGoalSeparation from
   // a goal is a pair "unreachable from the goal".
   static constexpr const char* kNetworkArchitecture = R"json(
           {"encoder": {"convs": [{"out": 7, "kernel": 6, "stride": 2}], "fc": [64, 32]},
            "generator": {"type": "mlp", "hidden": [512, 256, 128, 64], "activation": "prelu",
-                         "dropout": 0.5, "dropout_layers": [0, 1, 2], "predict_delta": true},
-           "discriminator": {"type": "residual", "hidden": [512, 256, 128, 32],
-                             "activation": "leaky_relu"}})json";
+                         "dropout": 0.5, "dropout_layers": [0, 1, 2]}})json";
   static constexpr double kGeneratorPairInterval = 0.4;
   static constexpr double kDiscriminatorPairInterval = 0.2;
   // A valid state to probe a model with: at the centre of the track, at rest.

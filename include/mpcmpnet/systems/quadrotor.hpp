@@ -267,18 +267,17 @@ struct Quadrotor {
   // Start and goal at rest and level (identity attitude), positions ~ U([−5, 5]³), more than 3
   // apart in the horizontal plane.
   static bool sample_problem(Rng& r, State& start, State& goal) {
-    start = {};
-    goal = {};
+    start = goal = rest_state();
     for (int i = 0; i < 3; ++i) start[i] = r.uniform(-5.0, 5.0);
     for (int i = 0; i < 3; ++i) goal[i] = r.uniform(-5.0, 5.0);
-    start[6] = goal[6] = 1.0;  // identity quaternion, zero velocities
     return std::hypot(start[0] - goal[0], start[1] - goal[1]) > kMinStartGoalSeparation;
   }
   // 160 000: 4–7× cheaper than 640 000 at 1.09× its cost (docs/DATA.md).
   static constexpr std::int64_t kExpertIterations = 160000;
 
-  // Its networks (docs/NETWORKS.md): the default architecture (JSON, merged under `train
-  // --arch`) and the training pairs' defaults: G's re-sampling interval in seconds (0 = the
+  // Its networks (docs/NETWORKS.md): the encoder and generator of the default architecture
+  // (JSON; the discriminator is every system's, and `train --arch` merges on top) and the
+  // training pairs' defaults: G's re-sampling interval in seconds (0 = the
   // expert's raw nodes) and D's interval. A state farther than kMinStartGoalSeparation from
   // a goal is a pair "unreachable from the goal".
   static constexpr const char* kNetworkArchitecture = R"json(
@@ -286,10 +285,7 @@ struct Quadrotor {
                                  {"out": 128, "kernel": 3, "stride": 1}],
                        "fc": [64, 64]},
            "generator": {"type": "mlp", "hidden": [1024, 512, 256, 128, 64, 32],
-                         "activation": "prelu", "dropout": 0.5, "dropout_layers": [0, 4],
-                         "predict_delta": true},
-           "discriminator": {"type": "residual", "hidden": [512, 256, 128, 32],
-                             "activation": "leaky_relu"}})json";
+                         "activation": "prelu", "dropout": 0.5, "dropout_layers": [0, 4]}})json";
   static constexpr double kGeneratorPairInterval = 0.0;
   static constexpr double kDiscriminatorPairInterval = 0.1;
   // A valid state to probe a model with: at the origin, level (identity attitude), at rest.
