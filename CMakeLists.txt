@@ -115,19 +115,24 @@ if(NOT MPCMPNET_CORE_ONLY)
     target_link_libraries(mpcmpnet_ompl PUBLIC mpcmpnet ${OMPL_LIBRARIES})
     list(APPEND MPCMPNET_EXPORTED mpcmpnet_ompl)
   endif()
-  # ---- networks (mpcmpnet::nn; libtorch kept behind src/nn) ----
+  # ---- networks (mpcmpnet::nn): model files and planning inference, without libtorch ----
   file(GLOB MPCMPNET_NN_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/nn/*.cpp)
   if(MPCMPNET_NN_SOURCES)
-    find_package(Torch REQUIRED)
     find_package(Eigen3 3.3 REQUIRED NO_MODULE)
     add_library(mpcmpnet_nn ${MPCMPNET_NN_SOURCES})
     mpcmpnet_library(mpcmpnet_nn nn)
-    target_link_libraries(mpcmpnet_nn PUBLIC mpcmpnet ${TORCH_LIBRARIES}
-                                      PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen>)
+    target_link_libraries(mpcmpnet_nn PUBLIC mpcmpnet PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen>)
     # Planning-time network inference (src/nn/inference.cpp): FMAs allowed, nothing there has
     # to match another translation unit bit for bit.
     set_source_files_properties(${PROJECT_SOURCE_DIR}/src/nn/inference.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
     list(APPEND MPCMPNET_EXPORTED mpcmpnet_nn)
+    # ---- libtorch's side (mpcmpnet::torch): training, TorchScript, weights.pt ----
+    file(GLOB MPCMPNET_TORCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/nn/torch/*.cpp)
+    find_package(Torch REQUIRED)
+    add_library(mpcmpnet_torch ${MPCMPNET_TORCH_SOURCES})
+    mpcmpnet_library(mpcmpnet_torch torch)
+    target_link_libraries(mpcmpnet_torch PUBLIC mpcmpnet_nn ${TORCH_LIBRARIES})
+    list(APPEND MPCMPNET_EXPORTED mpcmpnet_torch)
   endif()
 endif()
 
@@ -149,11 +154,28 @@ endif()
 list(APPEND MPCMPNET_EXPORTED mpcmpnet_planning)
 
 if(MPCMPNET_BUILD_CLI)
+  # Two programs from one set of commands: `mpcmpnet` without libtorch (it starts in
+  # milliseconds and hands train/export to the other) and `mpcmpnet-torch` with it.
   find_package(CLI11 REQUIRED)
   file(GLOB MPCMPNET_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/mpcmpnet/*.cpp)
-  add_executable(mpcmpnet_cli ${MPCMPNET_APP_SOURCES})
+  set(MPCMPNET_TORCH_APP_SOURCES ${PROJECT_SOURCE_DIR}/apps/mpcmpnet/cmd_train.cpp
+                                 ${PROJECT_SOURCE_DIR}/apps/mpcmpnet/cmd_export.cpp)
+  set(MPCMPNET_FORWARD_APP_SOURCE ${PROJECT_SOURCE_DIR}/apps/mpcmpnet/cmd_forward.cpp)
+  list(REMOVE_ITEM MPCMPNET_APP_SOURCES ${MPCMPNET_TORCH_APP_SOURCES} ${MPCMPNET_FORWARD_APP_SOURCE})
+  # The commands both programs have, compiled once.
+  add_library(mpcmpnet_cli_commands OBJECT ${MPCMPNET_APP_SOURCES})
+  target_link_libraries(mpcmpnet_cli_commands PUBLIC mpcmpnet_planning CLI11::CLI11
+                                              PRIVATE mpcmpnet_warnings)
+  add_executable(mpcmpnet_cli ${MPCMPNET_FORWARD_APP_SOURCE})
   set_target_properties(mpcmpnet_cli PROPERTIES OUTPUT_NAME mpcmpnet)
-  target_link_libraries(mpcmpnet_cli PRIVATE mpcmpnet_planning CLI11::CLI11 mpcmpnet_warnings)
+  target_link_libraries(mpcmpnet_cli PRIVATE mpcmpnet_cli_commands mpcmpnet_warnings)
+  if(TARGET mpcmpnet_torch)
+    add_executable(mpcmpnet_torch_cli ${MPCMPNET_TORCH_APP_SOURCES})
+    set_target_properties(mpcmpnet_torch_cli PROPERTIES OUTPUT_NAME mpcmpnet-torch)
+    target_link_libraries(mpcmpnet_torch_cli PRIVATE mpcmpnet_cli_commands mpcmpnet_torch
+                                                     mpcmpnet_warnings)
+    add_dependencies(mpcmpnet_cli mpcmpnet_torch_cli)  # `mpcmpnet train` runs it
+  endif()
 endif()
 
 if(MPCMPNET_PYTHON AND NOT MPCMPNET_CORE_ONLY AND NOT MPCMPNET_SANITIZE AND NOT MPCMPNET_FUZZ)
@@ -179,6 +201,9 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/mpcmpnet ${PROJECT_BINARY_DIR}/i
 if(TARGET mpcmpnet_cli)
   install(TARGETS mpcmpnet_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
+if(TARGET mpcmpnet_torch_cli)
+  install(TARGETS mpcmpnet_torch_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mpcmpnet/models
         PATTERN "candidates" EXCLUDE PATTERN "checkpoint.pt" EXCLUDE)
 set(MPCMPNET_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/mpcmpnet)
@@ -188,6 +213,9 @@ if(TARGET mpcmpnet_ompl)
 endif()
 if(TARGET mpcmpnet_nn)
   set(MPCMPNET_WITH_NN ON)
+endif()
+if(TARGET mpcmpnet_torch)
+  set(MPCMPNET_WITH_TORCH ON)
 endif()
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/mpcmpnetConfig.cmake.in
                               ${PROJECT_BINARY_DIR}/mpcmpnetConfig.cmake

@@ -80,68 +80,89 @@ TEST(Worlds, GenerationIsDeterministicAndFollowsTheRules) {
   EXPECT_EQ(quad[0].dim, 3);
 }
 
-// The held-out family: ids 100–119, split "heldout", the same rules as the standard worlds
-// (counts, widths, spacing) from a seed of its own, and no world equal to a standard one.
-TEST(HeldoutWorlds, DrawnByTheRulesFromTheirOwnSeedAndNotStandard) {
-  EXPECT_NE(kHeldoutWorldSeed, kDefaultWorldSeed);
+// The world families (held-out 100–119, validation 200–219, training 1000–1199): split = the
+// family's name, the
+// same rules as the standard worlds (counts, widths, spacing) from seeds of their own, and no
+// world equal to a standard one or to another family's.
+TEST(WorldFamilies, DrawnByTheRulesFromTheirOwnSeedAndNotStandard) {
+  EXPECT_EQ(world_family("heldout").seed, kHeldoutWorldSeed);
+  EXPECT_THROW(world_family("standard"), Error);
   const std::map<std::string, double> spacing = {
       {"acrobot", 24.0}, {"cartpole", 4.8}, {"car", 16.0}, {"quadrotor", 1.5}};
   for (const char* sys : kSystemNames) {
-    const auto h = generate_heldout_worlds(sys), again = generate_heldout_worlds(sys);
     const auto standard = generate_standard_worlds(sys);
-    ASSERT_EQ(h.size(), static_cast<std::size_t>(kHeldoutWorlds));
-    for (int i = 0; i < kHeldoutWorlds; ++i) {
-      const World& w = h[i];
-      EXPECT_EQ(w.id, kHeldoutFirstWorldId + i);
-      EXPECT_TRUE(is_heldout_world_id(w.id));
-      EXPECT_EQ(w.split, "heldout");
-      EXPECT_EQ(w.seed, kHeldoutWorldSeed);
-      EXPECT_EQ(w.centers, again[i].centers) << sys << " " << w.id;
-      EXPECT_EQ(w.centers.size(), standard[0].centers.size()) << sys;
-      EXPECT_EQ(w.obstacle_width, standard[0].obstacle_width) << sys;
-      EXPECT_GE(min_pair_distance(w), spacing.at(sys)) << sys << " " << w.id;
-      for (const World& s : standard) EXPECT_NE(w.centers, s.centers) << sys << " " << w.id;
+    std::vector<World> seen_in_families;
+    for (const WorldFamily& f : kWorldFamilies) {
+      SCOPED_TRACE(f.name);
+      EXPECT_NE(f.seed, kDefaultWorldSeed);
+      const auto h = generate_family_worlds(sys, f), again = generate_family_worlds(sys, f);
+      ASSERT_EQ(h.size(), static_cast<std::size_t>(f.count));
+      for (int i = 0; i < f.count; ++i) {
+        const World& w = h[i];
+        EXPECT_EQ(w.id, f.first_id + i);
+        EXPECT_EQ(world_family_of_id(w.id), &f);
+        EXPECT_EQ(w.split, f.name);
+        EXPECT_EQ(w.seed, f.seed);
+        EXPECT_EQ(w.centers, again[i].centers) << sys << " " << w.id;
+        EXPECT_EQ(w.centers.size(), standard[0].centers.size()) << sys;
+        EXPECT_EQ(w.obstacle_width, standard[0].obstacle_width) << sys;
+        EXPECT_GE(min_pair_distance(w), spacing.at(sys)) << sys << " " << w.id;
+        for (const World& s : standard) EXPECT_NE(w.centers, s.centers) << sys << " " << w.id;
+        for (const World& o : seen_in_families) EXPECT_NE(w.centers, o.centers) << sys;
+        if (std::string(sys) == "quadrotor")
+          for (const auto& c : w.centers)
+            for (double v : c) EXPECT_LE(std::fabs(v), 5.0);
+      }
+      seen_in_families.insert(seen_in_families.end(), h.begin(), h.end());
     }
-    for (const World& s : standard) EXPECT_FALSE(is_heldout_world_id(s.id));
+    for (const World& s : standard) EXPECT_EQ(world_family_of_id(s.id), nullptr);
   }
-  for (const World& w : generate_heldout_worlds("quadrotor"))
-    for (const auto& c : w.centers)
-      for (double v : c) EXPECT_LE(std::fabs(v), 5.0);
+  EXPECT_EQ(generate_heldout_worlds("car")[3].centers,
+            generate_world("car", 103, kHeldoutWorldSeed).centers);
   EXPECT_THROW(generate_world("car", 12), Error);
   EXPECT_THROW(generate_world("car", 120), Error);
+  EXPECT_THROW(generate_world("car", 220), Error);
+  EXPECT_THROW(generate_world("car", 1200), Error);
 }
 
-// The shipped held-out family (data/heldout) is the generated one, its problems are test
-// problems of held-out worlds only, and no standard dataset holds a held-out world: nothing
-// trains, tunes or selects on it.
-TEST(HeldoutWorlds, ShippedFamilySharesNothingWithTheStandardDatasets) {
+// The shipped families (data/heldout, data/validation, data/training) are the generated ones,
+// their problems are problems of their own worlds (test problems only for the families nothing
+// trains on), and no standard dataset holds a family's world.
+TEST(WorldFamilies, ShippedFamiliesShareNothingWithTheStandardDatasets) {
   namespace fs = std::filesystem;
   const fs::path root = fs::path(MPCMPNET_SOURCE_DIR) / "data";
-  if (!fs::exists(root / "heldout")) GTEST_SKIP() << "no data/heldout in this checkout";
-  for (const char* sys : kSystemNames) {
-    const fs::path worlds = root / "heldout" / "worlds" / sys;
-    ASSERT_TRUE(fs::exists(worlds)) << worlds;
-    for (const World& g : generate_heldout_worlds(sys)) {
-      const World w = load_world(world_base(worlds.string(), g.id) + ".json");
-      EXPECT_EQ(w.centers, g.centers) << sys << " " << g.id;
-      EXPECT_EQ(w.split, "heldout");
-    }
-    const fs::path heldout = root / "heldout" / sys;
-    if (fs::exists(heldout / "records")) {
-      for (const Json& r : load_records(heldout.string())) {
-        EXPECT_TRUE(is_heldout_world_id(r.at("world").get<int>())) << sys;
-        EXPECT_EQ(r.at("role").get<std::string>(), "test") << sys;
+  int checked = 0;
+  for (const WorldFamily& f : kWorldFamilies) {
+    if (!fs::exists(root / f.name)) continue;
+    for (const char* sys : kSystemNames) {
+      const fs::path worlds = root / f.name / "worlds" / sys;
+      if (!fs::exists(worlds)) continue;
+      for (const World& g : generate_family_worlds(sys, f)) {
+        const World w = load_world(world_base(worlds.string(), g.id) + ".json");
+        EXPECT_EQ(w.centers, g.centers) << sys << " " << g.id;
+        EXPECT_EQ(w.split, f.name);
+      }
+      ++checked;
+      const fs::path data = root / f.name / sys;
+      if (fs::exists(data / "records")) {
+        for (const Json& r : load_records(data.string())) {
+          EXPECT_EQ(world_family_of_id(r.at("world").get<int>()), &f) << sys;
+          if (!f.trained_on) EXPECT_EQ(r.at("role").get<std::string>(), "test") << sys;
+        }
       }
     }
+  }
+  if (checked == 0) GTEST_SKIP() << "no world family shipped in this checkout";
+  for (const char* sys : kSystemNames) {
     const fs::path standard = root / sys;
     if (!fs::exists(standard)) continue;
     for (const auto& e : fs::directory_iterator(standard / "worlds")) {
       if (e.path().extension() != ".json") continue;
-      EXPECT_FALSE(is_heldout_world_id(load_world(e.path().string()).id)) << e.path();
+      EXPECT_EQ(world_family_of_id(load_world(e.path().string()).id), nullptr) << e.path();
     }
     const NpyArray ids = read_npy((standard / "arrays" / "path_world.npy").string());
     for (const std::int64_t id : ids.as_int64())
-      EXPECT_FALSE(is_heldout_world_id(static_cast<int>(id))) << sys;
+      EXPECT_EQ(world_family_of_id(static_cast<int>(id)), nullptr) << sys;
   }
 }
 

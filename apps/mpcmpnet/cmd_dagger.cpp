@@ -55,7 +55,6 @@ void register_dagger(CLI::App& app) {
         learned_planner_settings(d.system, planner, parse_planner_params(params));
     o.goal_bias = settings.goal_bias;
     model_dir = resolve_model_path(d.system, model_dir);
-    set_torch_threads(1);
     NeuralModels models = NeuralModels::load(model_dir, d.system);
     const PairOptions pairs = trained_generator_pair_options(models, d.system, model_dir);
     const DaggerResult r = aggregate_generator_pairs(d, models, pairs, settings.cem, o);

@@ -111,10 +111,11 @@ void register_data(CLI::App& app) {
                                    "Run SST as the expert on every problem (resumable, sharded)");
   static GenerateOptions o;
   static std::string shard;
-  gen->add_option("--system", o.config.system, "acrobot | cartpole | car | quadrotor")->required();
+  gen->add_option("--system", o.config.system, "one of: " + system_names_text())->required();
   gen->add_option("--worlds", o.worlds_dir, "folder with world_XX.json")->required();
   gen->add_option("--split", o.split,
-                  "seen (worlds 0-9) | unseen (10-11) | heldout (100-119, test role only)")
+                  "seen (worlds 0-9) | unseen (10-11) | heldout (100-119) | validation (200-219) | "
+                  "training (1000-1199); heldout and validation: test role only")
       ->capture_default_str();
   gen->add_option("--role", o.role, "train | test (default: train for seen, test for unseen)");
   add_number(gen, "--problems-per-world", o.problems_per_world, "problems per world", 1, 1e4)

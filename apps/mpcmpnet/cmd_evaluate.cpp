@@ -89,7 +89,6 @@ void register_evaluate(CLI::App& app) {
                                  parse_planner_params(o.params));
     o.eval.goal_bias = planner.goal_bias;
     o.model_dir = resolve_model_path(d.system, o.model_dir);
-    set_torch_threads(1);
     NeuralModels models = NeuralModels::load(o.model_dir, d.system);
     const PairOptions pairs = trained_generator_pair_options(models, d.system, o.model_dir);
     const ModelEvaluation r = evaluate_model(d, models, pairs, planner.cem, o.eval);

@@ -10,6 +10,7 @@
 #include "mpcmpnet/core/timer.hpp"
 #include "mpcmpnet/data/pairs.hpp"
 #include "mpcmpnet/nn/models.hpp"
+#include "mpcmpnet/nn/torch.hpp"
 #include "mpcmpnet/nn/train.hpp"
 #include "mpcmpnet/systems/registry.hpp"
 
@@ -84,8 +85,8 @@ void register_train(CLI::App& app) {
       std::printf("  speed: G %.1f steps/s, D %.1f steps/s (batch %d, %d threads)\n",
                   last["g_steps_per_s"].get<double>(), last["d_steps_per_s"].get<double>(), o.batch,
                   o.threads);
-    std::printf("wrote %s/{model.json,weights.pt,metrics.json,loss.svg,checkpoint.pt}\n",
-                o.out_dir.c_str());
+    std::printf("wrote %s/{model.json,%s,metrics.json,loss.svg,checkpoint.pt}\n", o.out_dir.c_str(),
+                kWeightsFile);
   });
 }
 
@@ -106,8 +107,11 @@ void register_nn_bench(CLI::App& app) {
         model.empty() ? NeuralModels::create_untrained(system) : NeuralModels::load(model, system);
     const int nx = m.state_dim();
     m.set_world(std::vector<float>(m.voxel_cells(), 0.0f));
-    std::vector<double> goal(static_cast<std::size_t>(nx), 0.1);
-    if (system == "quadrotor") goal[3] = goal[4] = goal[5] = 0, goal[6] = 1;
+    std::vector<double> goal(static_cast<std::size_t>(nx));
+    visit_system(system, [&](auto s) {
+      const auto rest = decltype(s)::rest_state();
+      std::copy(rest.begin(), rest.end(), goal.begin());
+    });
     // Both inference paths side by side in one run (libtorch-backend models; TorchScript
     // models only have the libtorch one).
     const bool has_fast = m.fast_inference();
@@ -148,6 +152,7 @@ void register_nn_bench(CLI::App& app) {
 }
 
 void register_all_nn(CLI::App& app) {
+  enable_libtorch_models();
   register_train(app);
   register_nn_bench(app);
 }

@@ -19,26 +19,33 @@ void register_worlds(CLI::App& app) {
 
   auto* gen = worlds->add_subcommand(
       "generate",
-      "Write the 12 standard worlds of a system (ids 0-9 seen, 10-11 unseen), or its 20 "
-      "held-out worlds (ids 100-119, --family heldout), and their voxel grids");
+      "Write the 12 standard worlds of a system (ids 0-9 seen, 10-11 unseen), or the 20 worlds "
+      "of a family (--family heldout: ids 100-119, validation: 200-219; training: the 200 "
+      "worlds 1000-1199), and their voxel grids");
   static std::string system, out, family = "standard";
   static std::uint64_t seed = 0;
-  gen->add_option("--system", system, "acrobot | cartpole | car | quadrotor")->required();
+  gen->add_option("--system", system, "one of: " + system_names_text())->required();
   gen->add_option("--out", out, "output folder")->required();
   gen->add_option("--family", family,
-                  "standard (ids 0-11) | heldout (ids 100-119, for final reporting only)")
+                  "standard (ids 0-11) | training (ids 1000-1199, more worlds to train on) | "
+                  "validation (ids 200-219, for model selection and tuning) | heldout (ids "
+                  "100-119, for final reporting only)")
       ->capture_default_str();
   add_number(gen, "--seed", seed,
-             "generator seed (default: " + std::to_string(kDefaultWorldSeed) + " standard, " +
-                 std::to_string(kHeldoutWorldSeed) + " heldout)",
+             "generator seed (default: " + std::to_string(kDefaultWorldSeed) +
+                 " standard, the family's own otherwise: docs/DATA.md)",
              0, 9.2e18);
   gen->callback([] {
-    if (family != "standard" && family != "heldout")
-      fail("--family", "must be standard or heldout (got '" + family + "')");
-    const bool heldout = family == "heldout";
-    const std::uint64_t s = seed != 0 ? seed : heldout ? kHeldoutWorldSeed : kDefaultWorldSeed;
-    const auto worlds =
-        heldout ? generate_heldout_worlds(system, s) : generate_standard_worlds(system, s);
+    std::string known = "standard";
+    bool found = family == "standard";
+    for (const WorldFamily& f : kWorldFamilies) {
+      known += std::string(", ") + f.name;
+      found |= family == f.name;
+    }
+    if (!found) fail("--family", "must be one of " + known + " (got '" + family + "')");
+    const auto worlds = family == "standard"
+                            ? generate_standard_worlds(system, seed != 0 ? seed : kDefaultWorldSeed)
+                            : generate_family_worlds(system, world_family(family), seed);
     const VoxelSpec spec = voxel_spec_for(system);
     for (const World& w : worlds) {
       const std::string base = world_base(out, w.id);

@@ -24,6 +24,9 @@ struct Registrar {
   Registrar(int order, RegisterFn fn);
 };
 void register_all(CLI::App& app);
+// Runs before the command line is parsed (null: nothing); `mpcmpnet` hands the commands that
+// need libtorch to `mpcmpnet-torch` here (cmd_forward.cpp).
+extern void (*before_parse)(int argc, char** argv);
 
 // A numeric flag checked by the shared validation layer (core/checked.hpp): the value must be a
 // number of T's kind (whole for integers) in [lo, hi], or the flag fails with one line naming

@@ -11,6 +11,7 @@ namespace mpcmpnet::cli {
 
 int exit_code = 0;
 std::string command_line;
+void (*before_parse)(int argc, char** argv) = nullptr;
 
 namespace {
 std::vector<std::pair<int, RegisterFn>>& registry() {
@@ -82,6 +83,7 @@ std::string one_line(const char* what) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (mpcmpnet::cli::before_parse) mpcmpnet::cli::before_parse(argc, argv);
   CLI::App app{"mpcmpnet: near-optimal kinodynamic motion planning with MPC-MPNet"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "mpcmpnet 0.1.0");

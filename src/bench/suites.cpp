@@ -11,13 +11,18 @@ namespace mpcmpnet::bench {
 namespace fs = std::filesystem;
 
 std::vector<std::string> suite_names() {
-  return {"paper", "quick", "heldout"};
+  return {"paper", "quick", "heldout", "validation"};
 }
 
 std::vector<std::string> suite_planners(const std::string& suite) {
   if (suite == "heldout")
     return {"mpnet-tree",         "mpnet-path", "mpnet-path-nod", "mpnet-tree-nolearn",
             "mpnet-path-nolearn", "sst",        "ompl-sst"};
+  // Model selection compares the learned planners with their ablations; the search baselines
+  // are measured once, on the held-out family.
+  if (suite == "validation")
+    return {"mpnet-tree", "mpnet-path", "mpnet-path-nod", "mpnet-tree-nolearn",
+            "mpnet-path-nolearn"};
   return {"mpnet-path", "mpnet-path-nod", "mpnet-tree", "sst", "ompl-sst"};
 }
 
@@ -51,26 +56,31 @@ std::vector<SuitePart> make_suite(const std::string& suite, const std::vector<st
                                   const SuiteRoots& roots) {
   bool known = false;
   for (const auto& n : suite_names()) known |= n == suite;
-  if (!known) fail("--suite", "unknown suite '" + suite + "' (known: paper, quick, heldout)");
+  if (!known)
+    fail("--suite", "unknown suite '" + suite + "' (known: paper, quick, heldout, validation)");
   std::vector<SuitePart> parts;
-  if (suite == "heldout") {
+  if (suite == "heldout" || suite == "validation") {
+    const WorldFamily& family = world_family(suite, "--suite");
+    const std::string root = suite == "heldout" ? roots.heldout : roots.validation;
     for (const auto& system : systems)
       for (const auto& planner : suite_planners(suite))
         for (const int threads : {2, 1}) {
-          // The threads comparison: MP-Tree and MP-Path also run on one thread each, two runs
-          // at a time; SST and OMPL's planners are single-threaded.
+          // The held-out threads comparison: MP-Tree and MP-Path also run on one thread each,
+          // two runs at a time; SST and OMPL's planners are single-threaded.
           const bool mpnet = planner.starts_with("mpnet");
-          if (threads == 1 && planner != "mpnet-tree" && planner != "mpnet-path") continue;
+          if (threads == 1 &&
+              (suite != "heldout" || (planner != "mpnet-tree" && planner != "mpnet-path")))
+            continue;
           SuitePart part;
           part.system = system;
           part.planner = planner;
           part.subdir = (fs::path(system) / (threads == 1 ? planner + "@1" : planner)).string();
           SuiteSpec& s = part.spec;
-          s.worlds_dirs = {(fs::path(roots.heldout) / "worlds" / system).string()};
-          s.datasets = {(fs::path(roots.heldout) / system).string()};
+          s.worlds_dirs = {(fs::path(root) / "worlds" / system).string()};
+          s.datasets = {(fs::path(root) / system).string()};
           s.role = "test";
           s.world_ids.clear();
-          for (int id = kHeldoutFirstWorldId; id < kHeldoutFirstWorldId + kHeldoutWorlds; ++id)
+          for (int id = family.first_id; id < family.first_id + family.count; ++id)
             s.world_ids.push_back(id);
           s.problems_per_world = heldout_problems_per_world(system);
           s.planners = {planner};

@@ -284,12 +284,20 @@ std::vector<Json> load_world_records(const std::string& dir, const std::string& 
 }
 
 std::vector<ExpertTask> expert_tasks(const GenerateOptions& o) {
-  if (o.split != "seen" && o.split != "unseen" && o.split != "heldout")
-    fail("--split", "must be seen, unseen or heldout (got '" + o.split + "')");
+  const WorldFamily* family = nullptr;
+  if (o.split != "seen" && o.split != "unseen") {
+    std::string known = "seen, unseen";
+    for (const WorldFamily& f : kWorldFamilies) {
+      if (o.split == f.name) family = &f;
+      known += std::string(", ") + f.name;
+    }
+    if (!family) fail("--split", "must be one of " + known + " (got '" + o.split + "')");
+  }
   const std::string role = resolved_role(o);
   if (role != "train" && role != "test") fail("--role", "must be train or test");
-  if (o.split == "heldout" && role != "test")
-    fail("--role", "held-out worlds are for final reporting only: their role is test");
+  // The measuring families' problems are references, never training data.
+  if (family && !family->trained_on && role != "test")
+    fail("--role", std::string(family->name) + " worlds are never trained on: their role is test");
   if (o.problems_per_world <= 0) fail("--problems-per-world", "must be positive");
   if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
     fail("--shard", "must be k/K with 0 <= k < K");
@@ -301,10 +309,10 @@ std::vector<ExpertTask> expert_tasks(const GenerateOptions& o) {
   if (role == "train" && first < kFirstTrainingProblemId)
     fail("--first-problem",
          "training problem ids start at " + std::to_string(kFirstTrainingProblemId));
-  const int w0 = o.split == "seen" ? 0 : o.split == "unseen" ? kSeenWorlds : kHeldoutFirstWorldId;
-  const int w1 = o.split == "seen"     ? kSeenWorlds
-                 : o.split == "unseen" ? kWorldsPerSystem
-                                       : kHeldoutFirstWorldId + kHeldoutWorlds;
+  const int w0 = family ? family->first_id : o.split == "seen" ? 0 : kSeenWorlds;
+  const int w1 = family              ? family->first_id + family->count
+                 : o.split == "seen" ? kSeenWorlds
+                                     : kWorldsPerSystem;
   std::vector<ExpertTask> all;
   // Problem-major: any prefix of the run (a job stopped early) covers every world evenly.
   for (int p = first; p < first + o.problems_per_world; ++p)
@@ -337,7 +345,9 @@ GenerateSummary generate_expert_data(const GenerateOptions& o) {
            "world is for '" + w.system + "', dataset is for '" + config.system + "'");
     if (w.centers.empty())
       fail(base + ".json", "standard worlds need obstacles; this one has none");
-    if ((o.split == "heldout") != (w.split == "heldout"))
+    bool family = false;  // a family's worlds are generated for, and only for, its split
+    for (const WorldFamily& f : kWorldFamilies) family |= w.split == f.name || o.split == f.name;
+    if (family && w.split != o.split)
       fail(base + ".json", "world's split is '" + w.split + "', asked for --split " + o.split);
     const std::string out_base = world_base((fs::path(o.out_dir) / "worlds").string(), t.world_id);
     write_file_atomic(out_base + ".json", read_text_file(base + ".json"));

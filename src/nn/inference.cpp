@@ -8,6 +8,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "mpcmpnet/core/error.hpp"
+
 namespace mpcmpnet::nnimpl {
 
 namespace {
@@ -264,6 +266,192 @@ void InferenceMlp::forward(const float* x, int n, const float* constant, Rng* rn
     std::copy(o + static_cast<std::size_t>(r) * PO, o + static_cast<std::size_t>(r) * PO + no,
               y + static_cast<std::size_t>(r) * no);
   if (quat_ >= 0) normalize_quaternions(y, n, no, quat_);
+}
+
+namespace {
+
+std::string shape_text(const std::vector<std::int64_t>& s) {
+  std::string t = "[";
+  for (std::size_t i = 0; i < s.size(); ++i) t += (i ? ", " : "") + std::to_string(s[i]);
+  return t + "]";
+}
+
+// The parameter `name` of `w`, which must have `shape`.
+const std::vector<float>& param(const Weights& w, const std::string& name,
+                                const std::vector<std::int64_t>& shape, const std::string& where) {
+  const auto it = w.find(name);
+  if (it == w.end()) fail(where, "no parameter '" + name + "' (the architecture needs it)");
+  if (it->second.shape != shape)
+    fail(where, "parameter '" + name + "' has shape " + shape_text(it->second.shape) +
+                    ", the architecture needs " + shape_text(shape));
+  return it->second.data;
+}
+
+std::vector<int> iota(int begin, int end) {
+  std::vector<int> v;
+  for (int i = begin; i < end; ++i) v.push_back(i);
+  return v;
+}
+
+inline float prelu(float v, float slope) {
+  return v > 0.0f ? v : slope * v;
+}
+
+}  // namespace
+
+InferenceMlp build_mlp(const Json& cfg, const Weights& w, const std::string& prefix, int prefix_dim,
+                       int var, int suffix, int out, int quat_offset, const std::string& where) {
+  const std::string type = cfg.value("type", std::string("mlp"));
+  const std::string act = cfg.value("activation", std::string("prelu"));
+  if (type != "mlp" && type != "residual") fail(where, "type must be mlp or residual");
+  if (act != "prelu" && act != "leaky_relu") fail(where, "activation must be prelu or leaky_relu");
+  const bool residual = type == "residual", prelu_act = act == "prelu";
+  const double p = cfg.value("dropout", 0.0);
+  std::vector<int> dl;
+  if (cfg.contains("dropout_layers")) dl = cfg.at("dropout_layers").get<std::vector<int>>();
+  const auto hidden = cfg.at("hidden").get<std::vector<int>>();
+  if (hidden.empty()) fail(where, prefix + ": inference needs at least one hidden layer");
+  const int in0 = prefix_dim + var + suffix;
+  const std::vector<int> var_cols = iota(prefix_dim, prefix_dim + var);
+  std::vector<int> const_cols = iota(0, prefix_dim);
+  for (int i = prefix_dim + var; i < in0; ++i) const_cols.push_back(i);
+  auto slope = [&](const std::string& name) {
+    return prelu_act ? param(w, prefix + name + ".weight", {1}, where)[0] : 0.01f;
+  };
+  std::vector<InferenceMlp::Block> blocks;
+  int d = in0;
+  for (std::size_t i = 0; i < hidden.size(); ++i) {
+    const int h = hidden[i];
+    const std::string n = std::to_string(i);
+    InferenceMlp::Block b;
+    const auto& w1 = param(w, prefix + "l" + n + ".weight", {h, d}, where);
+    const auto& b1 = param(w, prefix + "l" + n + ".bias", {h}, where);
+    if (i == 0) {
+      b.l1_var = DenseLayer(w1.data(), d, var_cols, nullptr, h);
+      b.l1_const = DenseLayer(w1.data(), d, const_cols, b1.data(), h);
+    } else {
+      b.l1_var = DenseLayer(w1.data(), d, iota(0, d), b1.data(), h);
+    }
+    b.slope1 = slope("a" + n);
+    if (residual) {
+      const auto& w2 = param(w, prefix + "m" + n + ".weight", {h, h}, where);
+      const auto& b2 = param(w, prefix + "m" + n + ".bias", {h}, where);
+      b.l2 = DenseLayer(w2.data(), h, iota(0, h), b2.data(), h);
+      b.slope2 = slope("b" + n);
+      if (d != h) {
+        const auto& ws = param(w, prefix + "s" + n + ".weight", {h, d}, where);
+        if (i == 0) {
+          b.skip_var = DenseLayer(ws.data(), d, var_cols, nullptr, h);
+          b.skip_const = DenseLayer(ws.data(), d, const_cols, nullptr, h);
+        } else {
+          b.skip_var = DenseLayer(ws.data(), d, iota(0, d), nullptr, h);
+        }
+      } else {
+        b.identity_skip = true;
+      }
+    }
+    b.dropout = p > 0 && std::find(dl.begin(), dl.end(), static_cast<int>(i)) != dl.end();
+    blocks.push_back(std::move(b));
+    d = h;
+  }
+  const auto& wo = param(w, prefix + "out.weight", {out, d}, where);
+  const auto& bo = param(w, prefix + "out.bias", {out}, where);
+  DenseLayer last(wo.data(), d, iota(0, d), bo.data(), out);
+  return InferenceMlp(std::move(blocks), std::move(last), residual, p, quat_offset, prefix_dim, var,
+                      suffix);
+}
+
+InferenceEncoder::InferenceEncoder(const Json& cfg, const Weights& w, const std::string& prefix,
+                                   int channels, int height, int width, const std::string& where) {
+  int c = channels, h = height, wd = width, i = 0;
+  for (const Json& l : cfg.at("convs")) {
+    Conv cv;
+    cv.in = c;
+    cv.out = l.at("out").get<int>();
+    cv.k = l.at("kernel").get<int>();
+    cv.stride = l.value("stride", 1);
+    cv.h = h;
+    cv.w = wd;
+    const std::string n = prefix + "conv" + std::to_string(i);
+    cv.weight = param(w, n + ".weight", {cv.out, c, cv.k, cv.k}, where);
+    cv.bias = param(w, n + ".bias", {cv.out}, where);
+    cv.slope = param(w, prefix + "cact" + std::to_string(i) + ".weight", {1}, where)[0];
+    h = ((h - cv.k) / cv.stride + 1) / 2;
+    wd = ((wd - cv.k) / cv.stride + 1) / 2;
+    if (h < 1 || wd < 1) fail(where, "encoder layers shrink the grid to nothing");
+    c = cv.out;
+    convs_.push_back(std::move(cv));
+    ++i;
+  }
+  int in = c * h * wd;
+  const auto fc = cfg.at("fc").get<std::vector<int>>();
+  if (fc.empty()) fail(where, "encoder needs at least one fc layer");
+  for (std::size_t j = 0; j < fc.size(); ++j) {
+    Fc f;
+    f.in = in;
+    f.out = fc[j];
+    const std::string n = prefix + "fc" + std::to_string(j);
+    f.weight = param(w, n + ".weight", {f.out, in}, where);
+    f.bias = param(w, n + ".bias", {f.out}, where);
+    if (j + 1 < fc.size())
+      f.slope = param(w, prefix + "fact" + std::to_string(j) + ".weight", {1}, where)[0];
+    in = f.out;
+    fcs_.push_back(std::move(f));
+  }
+  out_dim_ = in;
+}
+
+std::vector<float> InferenceEncoder::encode(const std::vector<float>& chw) const {
+  using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  std::vector<float> x = chw, cols, y;
+  for (const Conv& cv : convs_) {
+    const int oh = (cv.h - cv.k) / cv.stride + 1, ow = (cv.w - cv.k) / cv.stride + 1;
+    const int kk = cv.in * cv.k * cv.k, np = oh * ow;
+    // im2col: row (c, ky, kx), column (oy, ox); then one GEMM for every output channel.
+    cols.assign(static_cast<std::size_t>(kk) * np, 0.0f);
+    for (int c = 0; c < cv.in; ++c)
+      for (int ky = 0; ky < cv.k; ++ky)
+        for (int kx = 0; kx < cv.k; ++kx) {
+          float* row = cols.data() + static_cast<std::size_t>((c * cv.k + ky) * cv.k + kx) * np;
+          for (int oy = 0; oy < oh; ++oy)
+            for (int ox = 0; ox < ow; ++ox)
+              row[oy * ow + ox] =
+                  x[(static_cast<std::size_t>(c) * cv.h + oy * cv.stride + ky) * cv.w +
+                    ox * cv.stride + kx];
+        }
+    y.assign(static_cast<std::size_t>(cv.out) * np, 0.0f);
+    Eigen::Map<const RowMajor> W(cv.weight.data(), cv.out, kk), X(cols.data(), kk, np);
+    Eigen::Map<RowMajor> Y(y.data(), cv.out, np);
+    Y.noalias() = W * X;
+    const int ph = oh / 2, pw = ow / 2;
+    std::vector<float> pooled(static_cast<std::size_t>(cv.out) * ph * pw);
+    for (int o = 0; o < cv.out; ++o) {
+      const float* m = y.data() + static_cast<std::size_t>(o) * np;
+      for (int py = 0; py < ph; ++py)
+        for (int px = 0; px < pw; ++px) {
+          // (a learned PReLU slope may be negative: activate, then take the maximum)
+          const float b = cv.bias[o], a = cv.slope;
+          const int i0 = (2 * py) * ow + 2 * px, i1 = i0 + ow;
+          pooled[(static_cast<std::size_t>(o) * ph + py) * pw + px] =
+              std::max(std::max(prelu(m[i0] + b, a), prelu(m[i0 + 1] + b, a)),
+                       std::max(prelu(m[i1] + b, a), prelu(m[i1 + 1] + b, a)));
+        }
+    }
+    x = std::move(pooled);
+  }
+  for (std::size_t j = 0; j < fcs_.size(); ++j) {
+    const Fc& f = fcs_[j];
+    std::vector<float> o(static_cast<std::size_t>(f.out));
+    Eigen::Map<const RowMajor> W(f.weight.data(), f.out, f.in);
+    Eigen::Map<const Eigen::VectorXf> X(x.data(), f.in), B(f.bias.data(), f.out);
+    Eigen::Map<Eigen::VectorXf> Y(o.data(), f.out);
+    Y.noalias() = W * X;
+    Y += B;
+    if (j + 1 < fcs_.size())
+      for (float& v : o) v = prelu(v, f.slope);
+    x = std::move(o);
+  }
+  return x;
 }
 
 }  // namespace mpcmpnet::nnimpl

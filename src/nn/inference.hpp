@@ -7,9 +7,12 @@
 // rounding; dropout draws the same masks from the same seed (rng_mask's order). For more than
 // 16 rows Eigen's GEMM on a plain copy of the weights is faster.
 #include <cstdint>
+#include <string>
 #include <vector>
 
+#include "mpcmpnet/core/io.hpp"
 #include "mpcmpnet/core/rng.hpp"
+#include "mpcmpnet/nn/weights.hpp"
 
 namespace mpcmpnet::nnimpl {
 
@@ -80,6 +83,41 @@ class InferenceMlp {
   double p_ = 0;
   int quat_ = -1, prefix_ = 0, var_ = 0, suffix_ = 0;
   int max_padded_ = 0;  // widest layer output, padded
+};
+
+// The MLP described by `cfg` (an architecture part: type, activation, hidden, dropout,
+// dropout_layers) with the parameters `prefix` + "l0.weight" … "out.bias" of `w`, the names
+// libtorch's modules give them (src/nn/torch/networks.hpp). Input [prefix | var | suffix].
+// Throws Error naming `where` for a missing parameter or a shape that does not fit.
+InferenceMlp build_mlp(const Json& cfg, const Weights& w, const std::string& prefix, int prefix_dim,
+                       int var, int suffix, int out, int quat_offset, const std::string& where);
+
+// The world encoder: per conv layer Conv2d(k, stride) → PReLU → MaxPool(2), then flatten
+// (channel-major) and Linear → PReLU … → Linear. Runs once per world.
+class InferenceEncoder {
+ public:
+  InferenceEncoder() = default;
+  // `cfg`: the architecture's encoder part; parameters prefix + "conv0.weight" … "fcN.bias".
+  InferenceEncoder(const Json& cfg, const Weights& w, const std::string& prefix, int channels,
+                   int height, int width, const std::string& where);
+  int out_dim() const { return out_dim_; }
+  // `chw`: channels × height × width values → out_dim values.
+  std::vector<float> encode(const std::vector<float>& chw) const;
+
+ private:
+  struct Conv {
+    int in = 0, out = 0, k = 0, stride = 1, h = 0, w = 0;  // h, w: the layer's input size
+    std::vector<float> weight, bias;                       // out × (in·k·k), out
+    float slope = 0.25f;
+  };
+  struct Fc {
+    std::vector<float> weight, bias;  // out × in, out
+    int in = 0, out = 0;
+    float slope = 0.25f;
+  };
+  std::vector<Conv> convs_;
+  std::vector<Fc> fcs_;
+  int out_dim_ = 0;
 };
 
 }  // namespace mpcmpnet::nnimpl

@@ -1,16 +1,14 @@
-// The networks' model wrapper: architecture defaults, model files, TorchScript, inference.
+// The networks' model wrapper without libtorch: architecture defaults, model files, planning
+// inference. libtorch's side (training, TorchScript, weights.pt) is src/nn/torch/.
 #include "mpcmpnet/nn/models.hpp"
 
-#include <dlfcn.h>
-#include <torch/script.h>
-
+#include <cmath>
 #include <filesystem>
-#include <sstream>
 
+#include "model_impl.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/systems/registry.hpp"
 #include "mpcmpnet/world/voxel.hpp"
-#include "networks.hpp"
 
 namespace mpcmpnet {
 
@@ -47,15 +45,14 @@ Json resolve_architecture(const std::string& system, const Json& overrides) {
   return a;
 }
 
-void set_torch_threads(int n) {
-  if (n > 0) at::set_num_threads(n);
-  using Fn = void (*)(int);
-  if (auto f = reinterpret_cast<Fn>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(1);
-}
-
-// ---------------------------------------------------------------- helpers (networks.hpp)
+// ---------------------------------------------------------------- helpers (model_impl.hpp)
 
 namespace nnimpl {
+
+TorchHooks& torch_hooks() {
+  static TorchHooks hooks;
+  return hooks;
+}
 
 SystemInfo system_info(const std::string& system) {
   return visit_system(system, [&](auto sys) {
@@ -71,39 +68,25 @@ SystemInfo system_info(const std::string& system) {
     s.voxel_shape = voxel_shape(voxel_spec_for(system));
     s.cells = 1;
     for (auto v : s.voxel_shape) s.cells *= v;
-    if (s.voxel_shape.size() == 3) {
-      s.channels = static_cast<int>(s.voxel_shape[2]);
-      s.height = static_cast<int>(s.voxel_shape[0]);
-      s.width = static_cast<int>(s.voxel_shape[1]);
-    } else {
-      s.channels = 1;
-      s.height = static_cast<int>(s.voxel_shape[0]);
-      s.width = static_cast<int>(s.voxel_shape[1]);
-    }
+    s.channels = s.voxel_shape.size() == 3 ? static_cast<int>(s.voxel_shape[2]) : 1;
+    s.height = static_cast<int>(s.voxel_shape[0]);
+    s.width = static_cast<int>(s.voxel_shape[1]);
     return s;
   });
 }
 
-torch::Tensor voxels_to_tensor(const SystemInfo& s, const std::vector<float>& v) {
+std::vector<float> voxels_to_chw(const SystemInfo& s, const std::vector<float>& v) {
   if (v.size() != s.cells)
     fail("voxels", "expected " + std::to_string(s.cells) + " cells for " + s.name + ", got " +
                        std::to_string(v.size()));
-  torch::Tensor t =
-      torch::from_blob(const_cast<float*>(v.data()), {static_cast<long>(v.size())}, torch::kFloat32)
-          .clone();
-  if (s.voxel_shape.size() == 3)
-    return t.view({s.height, s.width, s.channels}).permute({2, 0, 1}).contiguous();
-  return t.view({1, s.height, s.width});
-}
-
-Net make_net(const SystemInfo& s, const Json& arch) {
-  try {
-    return Net(arch, s.nx, s.channels, s.height, s.width, s.quat);
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    fail("architecture", std::string("invalid: ") + e.what());
-  }
+  if (s.voxel_shape.size() != 3) return v;
+  std::vector<float> out(v.size());
+  const auto C = static_cast<std::size_t>(s.channels), H = static_cast<std::size_t>(s.height),
+             W = static_cast<std::size_t>(s.width);
+  for (std::size_t y = 0; y < H; ++y)
+    for (std::size_t x = 0; x < W; ++x)
+      for (std::size_t c = 0; c < C; ++c) out[(c * H + y) * W + x] = v[(y * W + x) * C + c];
+  return out;
 }
 
 void normalize_rows(const SystemInfo& s, const double* in, int n, float* out) {
@@ -131,113 +114,116 @@ void denormalize_rows(const SystemInfo& s, const float* in, int n, double* out) 
   });
 }
 
-void copy_parameters(Net& dst, const Net& src, const std::vector<std::string>& prefixes) {
-  torch::NoGradGuard ng;
-  auto sp = src->named_parameters(true);
-  for (auto& item : dst->named_parameters(true)) {
-    bool match = false;
-    for (const auto& p : prefixes) match = match || item.key().rfind(p, 0) == 0;
-    if (match) item.value().copy_(sp[item.key()]);
-  }
-}
-
-void save_net_atomic(const Net& net, const std::string& path) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  try {
-    torch::save(net, tmp);
-  } catch (const c10::Error& e) {
-    fail(path, std::string("cannot write: ") + e.what_without_backtrace());
-  }
-  fs::rename(tmp, path);
-}
-
-void load_net_checked(Net& net, const std::string& path) {
-  if (!fs::exists(path)) fail(path, "no such file");
-  std::map<std::string, std::vector<std::int64_t>> expected;
-  for (const auto& p : net->named_parameters(true)) expected[p.key()] = p.value().sizes().vec();
-  try {
-    torch::load(net, path);
-  } catch (const c10::Error& e) {
-    std::string what = e.what_without_backtrace();
-    if (what.size() > 300) what = what.substr(0, 300) + "…";
-    fail(path, "not a readable weights file for this architecture (" + what + ")");
-  }
-  for (const auto& p : net->named_parameters(true)) {
-    const auto got = p.value().sizes().vec();
-    if (got != expected[p.key()]) {
-      std::ostringstream os;
-      os << "parameter " << p.key() << " has shape " << p.value().sizes()
-         << ", the architecture in model.json needs " << c10::IntArrayRef(expected[p.key()]);
-      fail(path, os.str());
-    }
-    if (!torch::isfinite(p.value()).all().item<bool>())
-      fail(path, "parameter " + p.key() + " is not finite");
-  }
+Json model_metadata(const SystemInfo& s, const Json& arch) {
+  Json m;
+  m["format"] = kModelFormat;
+  m["version"] = 1;
+  m["backend"] = "native";
+  m["weights"] = kWeightsFile;
+  m["system"] = s.name;
+  m["state_dim"] = s.nx;
+  m["voxel_shape"] = s.voxel_shape;
+  m["normalization"] = {
+      {"scale", s.scale},
+      {"rule",
+       "network state = state / scale (angles wrapped; quadrotor qw >= 0); outputs "
+       "× scale then projected"}};
+  m["voxel_layout"] = s.voxel_shape.size() == 3
+                          ? "[iz][ix][iy] channels (z slices) from the [ix][iy][iz] grid"
+                          : "[1][ix][iy] from the [ix][iy] grid";
+  m["architecture"] = arch;
+  m["time_scale"] = 1.0;
+  return m;
 }
 
 }  // namespace nnimpl
 
 // ---------------------------------------------------------------- NeuralModels
 
-// The extra file of an exported TorchScript module that describes the native model.
-constexpr const char* kNativeModelFile = "mpcmpnet_model.json";
-
-struct NeuralModels::Impl {
-  SystemInfo sys;
-  Json meta, arch;
-  double time_scale = 1.0;
-  bool jit = false;
-  Net net{nullptr};
-  torch::jit::Module jmod;
-  torch::Tensor zg, zd, zj;  // cached world encodings [1, ·]
-  bool has_world = false;
-  std::string source;
-  // libtorch-free inference (inference.hpp): built once when the weights are in place, on by
-  // default for libtorch-backend models.
-  bool fast_available = false, fast = false;
-  InferenceMlp gen_fast, disc_fast;
-  InferenceMlp::Scratch scratch;
-  std::vector<float> zg_host, zd_host, xs, constant, ys;
-
-  void build_fast() {
-    if (jit || !net->gen->has_hidden_layers() || !net->disc->has_hidden_layers()) return;
-    gen_fast = net->gen->to_inference(net->enc_g->out_dim, sys.nx, sys.nx);
-    disc_fast = net->disc->to_inference(net->enc_d->out_dim, sys.nx, sys.nx);
-    fast_available = fast = true;
+void NeuralModels::Impl::build_runtime() {
+  try {
+    const Json& de = arch.contains("discriminator_encoder") ? arch.at("discriminator_encoder")
+                                                            : arch.at("encoder");
+    enc_g = InferenceEncoder(arch.at("encoder"), weights, "enc_g.", sys.channels, sys.height,
+                             sys.width, source);
+    enc_d = InferenceEncoder(de, weights, "enc_d.", sys.channels, sys.height, sys.width, source);
+    predict_delta = arch.at("generator").value("predict_delta", false);
+    gen = build_mlp(arch.at("generator"), weights, "gen.", enc_g.out_dim(), sys.nx, sys.nx, sys.nx,
+                    predict_delta ? -1 : sys.quat, source);
+    disc = build_mlp(arch.at("discriminator"), weights, "disc.", enc_d.out_dim(), sys.nx, sys.nx, 1,
+                     -1, source);
+  } catch (const Json::exception& e) {
+    fail(source, std::string("malformed architecture (") + e.what() + ")");
   }
-  // Normalised rows into xs and the constant input part [z | goal] into `constant`.
-  void fast_inputs(const double* states, int n, const double* goal, const std::vector<float>& z) {
-    const auto nx = static_cast<std::size_t>(sys.nx);
-    xs.resize(static_cast<std::size_t>(n) * nx);
-    normalize_rows(sys, states, n, xs.data());
-    constant.assign(z.begin(), z.end());
-    constant.resize(z.size() + nx);
-    normalize_rows(sys, goal, 1, constant.data() + z.size());
-    ys.resize(static_cast<std::size_t>(n) * nx);
-  }
-  // G on the fast path: the network's output, plus x (predict_delta), quaternion renormalised.
-  void fast_generate(const double* states, int n, const double* goal, double* out, Rng* rng) {
-    fast_inputs(states, n, goal, zg_host);
-    gen_fast.forward(xs.data(), n, constant.data(), rng, ys.data(), scratch);
-    if (net->predict_delta) {
-      for (std::size_t k = 0; k < ys.size(); ++k) ys[k] += xs[k];
-      if (sys.quat >= 0) normalize_quaternions(ys.data(), n, sys.nx, sys.quat);
+  runtime_available = use_runtime = true;
+}
+
+namespace {
+
+// G on the torch-free networks: the network's output, plus x (predict_delta), quaternion
+// renormalised.
+void runtime_inputs(NeuralModels::Impl& I, const double* states, int n, const double* goal,
+                    const std::vector<float>& z) {
+  const auto nx = static_cast<std::size_t>(I.sys.nx);
+  I.xs.resize(static_cast<std::size_t>(n) * nx);
+  normalize_rows(I.sys, states, n, I.xs.data());
+  I.constant.assign(z.begin(), z.end());
+  I.constant.resize(z.size() + nx);
+  normalize_rows(I.sys, goal, 1, I.constant.data() + z.size());
+  I.ys.resize(static_cast<std::size_t>(n) * nx);
+}
+
+void generate(NeuralModels::Impl& I, const double* states, int n, const double* goal, double* out,
+              const std::uint64_t* seed) {
+  if (!I.has_world) fail(I.source, "set_world() must be called before sampling or scoring");
+  if (n <= 0) return;
+  if (I.use_runtime) {
+    runtime_inputs(I, states, n, goal, I.zg);
+    Rng rng(seed ? *seed : 0);
+    I.gen.forward(I.xs.data(), n, I.constant.data(), seed ? &rng : nullptr, I.ys.data(), I.scratch);
+    if (I.predict_delta) {
+      for (std::size_t k = 0; k < I.ys.size(); ++k) I.ys[k] += I.xs[k];
+      if (I.sys.quat >= 0) normalize_quaternions(I.ys.data(), n, I.sys.nx, I.sys.quat);
     }
-    denormalize_rows(sys, ys.data(), n, out);
+  } else {
+    runtime_inputs(I, states, n, goal, {});
+    I.torch->generate(I.xs.data(), n, I.constant.data(), seed, I.ys);
   }
+  denormalize_rows(I.sys, I.ys.data(), n, out);
+}
 
-  void require_world() const {
-    if (!has_world) fail(source, "set_world() must be called before sampling or scoring");
+// Runs the model once on an empty world and a zero state: catches shape mismatches of
+// TorchScript modules at load time with a clear message.
+void probe(NeuralModels& m, const std::string& where) {
+  const int nx = m.state_dim();
+  std::vector<double> x(static_cast<std::size_t>(nx) * 2, 0.0),
+      out(static_cast<std::size_t>(nx) * 2);
+  visit_system(m.system(), [&](auto s) {
+    const auto rest = decltype(s)::rest_state();
+    for (int i = 0; i < nx; ++i) x[i] = x[nx + i] = rest[i];
+  });
+  std::vector<double> s(2);
+  try {
+    m.set_world(std::vector<float>(m.voxel_cells(), 0.0f));
+    m.predict_next(x.data(), 2, x.data(), out.data());
+    m.score(x.data(), 2, x.data(), s.data());
+  } catch (const std::exception& e) {
+    fail(where, std::string("model does not fit system ") + m.system() + ": " + e.what());
   }
-  torch::Tensor rows(const double* states, int n) const {
-    torch::Tensor t = torch::empty({n, sys.nx}, torch::kFloat32);
-    normalize_rows(sys, states, n, t.data_ptr<float>());
-    return t;
-  }
-  torch::Tensor goal_rows(const double* goal, int n) const {
-    return rows(goal, 1).expand({n, sys.nx});
-  }
-};
+}
+
+std::unique_ptr<NeuralModels::Impl> torch_load(const std::string& path, const std::string& system,
+                                               const std::string& what) {
+  if (!torch_hooks().load)
+    fail(path, what +
+                   ", which only a program linked with libtorch reads (`mpcmpnet-torch`, the "
+                   "same commands): convert it once with `mpcmpnet-torch export --format folder "
+                   "--model " +
+                   path + " --out DIR` (docs/NETWORKS.md, \"Model files\")");
+  return torch_hooks().load(path, system);
+}
+
+}  // namespace
 
 NeuralModels::NeuralModels(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 NeuralModels::NeuralModels(NeuralModels&&) noexcept = default;
@@ -257,179 +243,87 @@ const Json& NeuralModels::metadata() const {
   return impl_->meta;
 }
 bool NeuralModels::is_torchscript() const {
-  return impl_->jit;
+  return impl_->torch && impl_->torch->jit();
 }
 bool NeuralModels::fast_inference() const {
-  return impl_->fast;
+  return impl_->use_runtime;
 }
 void NeuralModels::set_fast_inference(bool on) {
-  impl_->fast = on && impl_->fast_available;
-}
-
-Json nnimpl::model_metadata(const SystemInfo& s, const Json& arch) {
-  Json m;
-  m["format"] = kModelFormat;
-  m["version"] = 1;
-  m["backend"] = "libtorch";
-  m["weights"] = "weights.pt";
-  m["system"] = s.name;
-  m["state_dim"] = s.nx;
-  m["voxel_shape"] = s.voxel_shape;
-  m["normalization"] = {
-      {"scale", s.scale},
-      {"rule",
-       "network state = state / scale (angles wrapped; quadrotor qw >= 0); outputs "
-       "× scale then projected"}};
-  m["voxel_layout"] = s.voxel_shape.size() == 3
-                          ? "[iz][ix][iy] channels (z slices) from the [ix][iy][iz] grid"
-                          : "[1][ix][iy] from the [ix][iy] grid";
-  m["architecture"] = arch;
-  m["time_scale"] = 1.0;
-  return m;
-}
-
-namespace {
-
-// Runs the model once on an empty world and a zero state: catches shape mismatches of
-// TorchScript modules at load time with a clear message.
-void probe(NeuralModels& m, const std::string& where) {
-  const int nx = m.state_dim();
-  std::vector<double> x(static_cast<std::size_t>(nx) * 2, 0.0),
-      out(static_cast<std::size_t>(nx) * 2);
-  visit_system(m.system(), [&](auto s) {
-    const auto rest = decltype(s)::rest_state();
-    for (int i = 0; i < nx; ++i) x[i] = x[nx + i] = rest[i];
-  });
-  std::vector<double> s(2);
-  try {
-    m.set_world(std::vector<float>(m.voxel_cells(), 0.0f));
-    m.predict_next(x.data(), 2, x.data(), out.data());
-    m.score(x.data(), 2, x.data(), s.data());
-  } catch (const Error& e) {
-    fail(where, std::string("model does not fit system ") + m.system() + ": " + e.what());
-  } catch (const std::exception& e) {
-    fail(where, std::string("model does not fit system ") + m.system() + ": " + e.what());
+  Impl& I = *impl_;
+  if (on) {
+    I.use_runtime = I.runtime_available;
+    return;
   }
-}
-
-}  // namespace
-
-NeuralModels NeuralModels::create_untrained(const std::string& system, const Json& overrides,
-                                            std::uint64_t seed) {
-  auto impl = std::make_unique<Impl>();
-  impl->sys = system_info(system);
-  impl->arch = resolve_architecture(system, overrides);
-  torch::manual_seed(seed);
-  impl->net = make_net(impl->sys, impl->arch);
-  impl->net->eval();
-  impl->meta = model_metadata(impl->sys, impl->arch);
-  impl->source = "untrained " + system + " model";
-  impl->build_fast();
-  return NeuralModels(std::move(impl));
+  if (!I.torch) {
+    if (!torch_hooks().make_part)
+      fail(I.source,
+           "libtorch's computation of the networks needs a program linked with "
+           "mpcmpnet::torch");
+    I.torch = torch_hooks().make_part(I);
+    if (I.has_world) I.torch->set_world(I.voxels);
+  }
+  I.use_runtime = false;
 }
 
 NeuralModels NeuralModels::load(const std::string& path, const std::string& system) {
   if (!is_known_system(system)) fail(path, "unknown system '" + system + "'");
-  auto impl = std::make_unique<Impl>();
-  impl->sys = system_info(system);
-  impl->source = path;
-  std::string jit_file;
+  std::unique_ptr<Impl> impl;
   if (fs::is_directory(path)) {
     const std::string mj = (fs::path(path) / "model.json").string();
     if (!fs::exists(mj)) fail(path, "no model.json: not a model folder");
-    impl->meta = read_json_file(mj);
-    const Json& m = impl->meta;
+    Json m = read_json_file(mj);
+    const SystemInfo sys = system_info(system);
     auto need = [&](const char* k) -> const Json& { return require_key(m, k, mj); };
     if (m.value("format", std::string()) != kModelFormat)
       fail(mj, "format is '" + m.value("format", std::string("?")) + "', expected " + kModelFormat);
     const std::string msys = need("system").get<std::string>();
     if (msys != system) fail(mj, "model is for system '" + msys + "', asked for '" + system + "'");
     const int nx = need("state_dim").get<int>();
-    if (nx != impl->sys.nx)
+    if (nx != sys.nx)
       fail(mj, "state_dim " + std::to_string(nx) + " does not match " + system + " (" +
-                   std::to_string(impl->sys.nx) + ")");
+                   std::to_string(sys.nx) + ")");
     const auto vs = need("voxel_shape").get<std::vector<std::size_t>>();
-    if (vs != impl->sys.voxel_shape)
+    if (vs != sys.voxel_shape)
       fail(mj, "voxel_shape " + need("voxel_shape").dump() + " does not match " + system + "'s " +
-                   Json(impl->sys.voxel_shape).dump());
+                   Json(sys.voxel_shape).dump());
     if (m.contains("normalization")) {
       const auto sc = m["normalization"].value("scale", std::vector<double>());
-      if (sc != impl->sys.scale)
+      if (sc != sys.scale)
         fail(mj, "normalisation scale " + m["normalization"]["scale"].dump() + " differs from " +
-                     system + "'s " + Json(impl->sys.scale).dump());
+                     system + "'s " + Json(sys.scale).dump());
     }
-    impl->time_scale = m.value("time_scale", 1.0);
-    const std::string backend = m.value("backend", std::string("libtorch"));
+    std::string backend = m.value("backend", std::string("native"));
+    if (backend == "libtorch") backend = "native";  // the name before the weights were torch-free
+    const std::string weights = m.value("weights", std::string("weights.pt"));
+    if (backend != "native" && backend != "torchscript")
+      fail(mj, "unknown backend '" + backend + "' (expected native or torchscript)");
     if (backend == "torchscript") {
-      jit_file = (fs::path(path) / need("module").get<std::string>()).string();
-    } else if (backend == "libtorch") {
-      impl->arch = need("architecture");
-      impl->net = make_net(impl->sys, impl->arch);
-      load_net_checked(impl->net,
-                       (fs::path(path) / m.value("weights", std::string("weights.pt"))).string());
-      impl->net->eval();
-      impl->build_fast();
+      impl = torch_load(path, system, "names a TorchScript module");
+    } else if (!weights.ends_with(".safetensors")) {
+      impl = torch_load(path, system, "holds libtorch weights (" + weights + ")");
     } else {
-      fail(mj, "unknown backend '" + backend + "' (expected libtorch or torchscript)");
+      impl = std::make_unique<Impl>();
+      impl->sys = sys;
+      impl->source = path;
+      impl->arch = need("architecture");
+      impl->time_scale = m.value("time_scale", 1.0);
+      impl->meta = std::move(m);
+      const std::string wf = (fs::path(path) / weights).string();
+      if (!fs::exists(wf)) fail(wf, "no such file (model.json names it as the weights)");
+      impl->weights = read_weights(wf);
+      for (const auto& [name, t] : impl->weights)
+        for (float v : t.data)
+          if (!std::isfinite(v)) fail(wf, "parameter " + name + " is not finite");
+      impl->source = wf;
+      impl->build_runtime();
+      impl->source = path;
     }
   } else {
     if (!fs::exists(path)) fail(path, "no such model file or folder");
-    jit_file = path;
-    impl->meta = model_metadata(impl->sys, Json());
-    impl->meta["backend"] = "torchscript";
-    impl->meta["module"] = fs::path(path).filename().string();
-    impl->meta.erase("weights");
-  }
-  if (!jit_file.empty()) {
-    impl->jit = true;
-    torch::jit::ExtraFilesMap extra{{kNativeModelFile, ""}};
-    try {
-      impl->jmod = torch::jit::load(jit_file, c10::nullopt, extra);
-    } catch (const std::exception& e) {
-      std::string what = e.what();
-      if (what.size() > 300) what = what.substr(0, 300) + "…";
-      fail(jit_file, "not a loadable TorchScript module (" + what + ")");
-    }
-    for (const char* meth : {"encode", "generate", "score"})
-      if (!impl->jmod.find_method(meth))
-        fail(jit_file, std::string("TorchScript module has no method '") + meth +
-                           "' (needs encode(voxels), generate(z, x, goal), score(z, x, goal))");
-    impl->jmod.eval();
-    if (!extra[kNativeModelFile].empty()) {
-      // Written by export_torchscript: back to the native model, parameters from the module.
-      Json native;
-      try {
-        native = Json::parse(extra[kNativeModelFile]);
-      } catch (const Json::exception& e) {
-        fail(jit_file, std::string("malformed ") + kNativeModelFile + ": " + e.what());
-      }
-      if (native.value("system", std::string()) != system)
-        fail(jit_file, "model is for system '" + native.value("system", std::string("?")) +
-                           "', asked for '" + system + "'");
-      impl->arch = require_key(native, "architecture", jit_file);
-      impl->time_scale = native.value("time_scale", 1.0);
-      impl->net = make_net(impl->sys, impl->arch);
-      torch::NoGradGuard no_grad;
-      for (auto& p : impl->net->named_parameters(true)) {
-        const std::string name = ts_name(p.key());
-        if (!impl->jmod.hasattr(name))
-          fail(jit_file, "TorchScript module has no parameter '" + name + "' of its model");
-        const torch::Tensor t = impl->jmod.attr(name).toTensor();
-        if (t.sizes() != p.value().sizes())
-          fail(jit_file, "parameter '" + name + "' has the wrong shape");
-        p.value().copy_(t);
-      }
-      impl->net->eval();
-      impl->meta = native;
-      impl->meta["module"] = fs::path(jit_file).filename().string();
-      impl->jit = false;
-      impl->jmod = torch::jit::Module();
-      impl->build_fast();
-      jit_file.clear();
-    }
+    impl = torch_load(path, system, "is a TorchScript module");
   }
   NeuralModels m(std::move(impl));
-  probe(m, jit_file.empty() ? path : jit_file);
+  probe(m, m.impl_->source);
   m.impl_->has_world = false;
   return m;
 }
@@ -440,186 +334,55 @@ void NeuralModels::set_world(const World& w) {
 
 void NeuralModels::set_world(const std::vector<float>& voxels) {
   Impl& I = *impl_;
-  c10::InferenceMode guard;
-  torch::Tensor v = voxels_to_tensor(I.sys, voxels).unsqueeze(0);
-  if (I.jit) {
-    I.zj = I.jmod.get_method("encode")({v}).toTensor();
-  } else {
-    I.zg = I.net->enc_g->forward(v);
-    I.zd = I.net->enc_d->forward(v);
-    auto host = [](const torch::Tensor& z) {
-      const torch::Tensor c = z.to(torch::kFloat32).contiguous();
-      return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
-    };
-    I.zg_host = host(I.zg);
-    I.zd_host = host(I.zd);
+  const std::vector<float> chw = voxels_to_chw(I.sys, voxels);
+  if (I.runtime_available) {
+    I.zg = I.enc_g.encode(chw);
+    I.zd = I.enc_d.encode(chw);
   }
+  if (I.torch) I.torch->set_world(voxels);
+  I.voxels = voxels;
   I.has_world = true;
 }
 
-namespace {
-void write_rows(const NeuralModels::Impl& I, torch::Tensor y, int n, double* out,
-                const std::string& where) {
-  y = y.to(torch::kFloat32).contiguous();
-  if (y.dim() != 2 || y.size(0) != n || y.size(1) != I.sys.nx) {
-    std::ostringstream os;
-    os << "generator output has shape " << y.sizes() << ", expected [" << n << ", " << I.sys.nx
-       << "]";
-    fail(where, os.str());
-  }
-  denormalize_rows(I.sys, y.data_ptr<float>(), n, out);
-}
-torch::Tensor expand_z(const torch::Tensor& z, int n) {
-  std::vector<std::int64_t> sz = z.sizes().vec();
-  sz[0] = n;
-  return z.expand(sz);
-}
-}  // namespace
-
 void NeuralModels::sample_next(const double* states, int n, const double* goal, double* out,
                                std::uint64_t seed) {
-  Impl& I = *impl_;
-  I.require_world();
-  if (n <= 0) return;
-  if (I.fast) {
-    Rng rng(seed);
-    I.fast_generate(states, n, goal, out, &rng);
-    return;
-  }
-  c10::InferenceMode guard;
-  torch::Tensor x = I.rows(states, n), g = I.goal_rows(goal, n);
-  torch::Tensor y;
-  if (I.jit) {
-    torch::manual_seed(seed);  // the module's own dropout draws from torch's generator
-    y = I.jmod.get_method("generate")({expand_z(I.zj, n), x, g}).toTensor();
-  } else {
-    Rng rng(seed);
-    y = I.net->generate(I.zg.expand({n, I.zg.size(1)}), x, g, DropMode::kMask, &rng);
-  }
-  write_rows(I, y, n, out, I.source);
+  generate(*impl_, states, n, goal, out, &seed);
 }
 
 void NeuralModels::predict_next(const double* states, int n, const double* goal, double* out) {
-  Impl& I = *impl_;
-  I.require_world();
-  if (n <= 0) return;
-  if (I.fast) {
-    I.fast_generate(states, n, goal, out, nullptr);
-    return;
-  }
-  c10::InferenceMode guard;
-  torch::Tensor x = I.rows(states, n), g = I.goal_rows(goal, n);
-  torch::Tensor y;
-  if (I.jit) {
-    // TorchScript modules sample with their own dropout; the "mean" is the module's eval output
-    // when it defines generate_mean, otherwise a fixed-seed sample.
-    if (I.jmod.find_method("generate_mean"))
-      y = I.jmod.get_method("generate_mean")({expand_z(I.zj, n), x, g}).toTensor();
-    else {
-      torch::manual_seed(0);
-      y = I.jmod.get_method("generate")({expand_z(I.zj, n), x, g}).toTensor();
-    }
-  } else {
-    y = I.net->generate(I.zg.expand({n, I.zg.size(1)}), x, g, DropMode::kOff);
-  }
-  write_rows(I, y, n, out, I.source);
+  generate(*impl_, states, n, goal, out, nullptr);
 }
 
 void NeuralModels::score(const double* states, int n, const double* goal, double* out) {
   Impl& I = *impl_;
-  I.require_world();
+  if (!I.has_world) fail(I.source, "set_world() must be called before sampling or scoring");
   if (n <= 0) return;
-  if (I.fast) {
-    I.fast_inputs(states, n, goal, I.zd_host);
-    I.disc_fast.forward(I.xs.data(), n, I.constant.data(), nullptr, I.ys.data(), I.scratch);
-    // torch multiplies in float: the same product here
+  if (I.use_runtime) {
+    runtime_inputs(I, states, n, goal, I.zd);
+    I.disc.forward(I.xs.data(), n, I.constant.data(), nullptr, I.ys.data(), I.scratch);
+    // libtorch multiplies in float: the same product here
     for (int i = 0; i < n; ++i)
       out[i] = I.ys[static_cast<std::size_t>(i)] * static_cast<float>(I.time_scale);
     return;
   }
-  c10::InferenceMode guard;
-  torch::Tensor x = I.rows(states, n), g = I.goal_rows(goal, n);
-  torch::Tensor y;
-  if (I.jit)
-    y = I.jmod.get_method("score")({expand_z(I.zj, n), x, g}).toTensor();
-  else
-    y = I.net->score(I.zd.expand({n, I.zd.size(1)}), x, g) * I.time_scale;
-  y = y.to(torch::kFloat32).reshape({-1}).contiguous();
-  if (y.size(0) != n)
-    fail(I.source, "discriminator output has " + std::to_string(y.size(0)) + " values, expected " +
-                       std::to_string(n));
-  const float* d = y.data_ptr<float>();
-  for (int i = 0; i < n; ++i) out[i] = d[i];
+  runtime_inputs(I, states, n, goal, {});
+  I.torch->score(I.xs.data(), n, I.constant.data(), I.ys);
+  for (int i = 0; i < n; ++i) out[i] = I.ys[static_cast<std::size_t>(i)];
 }
 
 void NeuralModels::save(const std::string& dir, const Json& extra) const {
   const Impl& I = *impl_;
-  if (I.jit) fail(dir, "a TorchScript model cannot be saved as libtorch weights");
+  if (I.weights.empty()) fail(dir, "a TorchScript model cannot be saved as a model folder");
   fs::create_directories(dir);
-  save_net_atomic(I.net, (fs::path(dir) / "weights.pt").string());
+  write_weights((fs::path(dir) / kWeightsFile).string(), I.weights);
   Json m = I.meta;
+  m["backend"] = "native";
+  m["weights"] = kWeightsFile;
+  m["architecture"] = I.arch;
+  m["time_scale"] = I.time_scale;
+  m.erase("module");
   if (extra.is_object()) m.merge_patch(extra);
   write_file_atomic((fs::path(dir) / "model.json").string(), m.dump(1) + "\n");
-}
-
-void NeuralModels::export_torchscript(const std::string& file, double dropout_p,
-                                      bool carry_native) const {
-  const Impl& I = *impl_;
-  if (I.jit) fail(file, "the model is already a TorchScript module");
-  if (carry_native && dropout_p >= 0)
-    fail(file, "a module that carries the native model keeps the model's own dropout");
-  torch::jit::Module m("__torch__.mpcmpnet.Model");
-  for (const auto& p : I.net->named_parameters(true))
-    m.register_parameter(ts_name(p.key()), p.value().detach().clone(), false);
-  const double p = dropout_p >= 0 ? dropout_p : I.net->gen->dropout_p();
-  std::string src;
-  src += "def encode(self, voxels: Tensor) -> Tensor:\n";
-  src += I.net->enc_g->torchscript("enc_g_", "voxels", "zg");
-  src += I.net->enc_d->torchscript("enc_d_", "voxels", "zd");
-  src += "    return torch.cat([zg, zd], 1)\n\n";
-  const std::string zg = std::to_string(I.net->enc_g->out_dim);
-  for (const char* name : {"generate", "generate_mean"}) {
-    src += std::string("def ") + name + "(self, z: Tensor, x: Tensor, goal: Tensor) -> Tensor:\n";
-    src += "    v = torch.cat([z[:, 0:" + zg + "], x, goal], 1)\n";
-    src += I.net->gen->torchscript("gen_", "v", "y", std::string(name) == "generate" ? p : 0.0);
-    if (I.net->predict_delta) {
-      src += "    y = y + x\n";
-      if (I.net->quat >= 0) {
-        const std::string a = std::to_string(I.net->quat), b = std::to_string(I.net->quat + 4);
-        src += "    q = y[:, " + a + ":" + b + "]\n";
-        src += "    q = q / torch.clamp_min(torch.norm(q, 2, 1, True), 1e-6)\n";
-        src += "    y = torch.cat([y[:, 0:" + a + "], q, y[:, " + b + ":]], 1)\n";
-      }
-    }
-    src += "    return y\n\n";
-  }
-  std::ostringstream ts;
-  ts.precision(17);
-  ts << I.time_scale;
-  src += "def score(self, z: Tensor, x: Tensor, goal: Tensor) -> Tensor:\n";
-  src += "    v = torch.cat([z[:, " + zg + ":], x, goal], 1)\n";
-  src += I.net->disc->torchscript("disc_", "v", "y", 0.0);
-  src += "    return y.reshape([-1]) * " + ts.str() + "\n";
-  try {
-    m.define(src);
-    // The native model's description travels with the module: `--model FILE` rebuilds the
-    // native model from it and the module's parameters, so it plans exactly as the folder did.
-    torch::jit::ExtraFilesMap extra;
-    if (carry_native) {
-      Json native = I.meta;
-      native["architecture"] = I.arch;
-      native["time_scale"] = I.time_scale;
-      native.erase("backend");
-      native.erase("module");
-      extra[kNativeModelFile] = native.dump();
-    }
-    const std::string tmp = file + ".tmp." + std::to_string(::getpid());
-    m.save(tmp, extra);
-    fs::rename(tmp, file);
-  } catch (const c10::Error& e) {
-    fail(file,
-         std::string("TorchScript export failed: ") + e.what_without_backtrace() + "\n" + src);
-  }
 }
 
 }  // namespace mpcmpnet

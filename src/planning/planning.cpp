@@ -76,10 +76,7 @@ NeuralModels& cached_models(const std::string& path, const std::string& system) 
   // concurrent in-process bench runs (--in-process --jobs N) must not share one.
   static thread_local std::map<std::string, std::unique_ptr<NeuralModels>> cache;
   auto& slot = cache[path + "|" + system];
-  if (!slot) {
-    set_torch_threads(1);
-    slot = std::make_unique<NeuralModels>(NeuralModels::load(path, system));
-  }
+  if (!slot) slot = std::make_unique<NeuralModels>(NeuralModels::load(path, system));
   return *slot;
 }
 #endif

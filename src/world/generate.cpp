@@ -31,16 +31,27 @@ World original_study_world(const std::string& system, int id) {
 
 }  // namespace
 
+const WorldFamily& world_family(const std::string& name, const std::string& flag) {
+  std::string known;
+  for (const WorldFamily& f : kWorldFamilies) {
+    if (name == f.name) return f;
+    known += std::string(known.empty() ? "" : ", ") + f.name;
+  }
+  fail(flag, "unknown world family '" + name + "' (known: " + known + ")");
+}
+
 World generate_world(const std::string& system, int id, std::uint64_t seed) {
-  const bool heldout = is_heldout_world_id(id);
-  if (!heldout && (id < 0 || id >= kWorldsPerSystem))
-    fail("worlds generate", "world id " + std::to_string(id) + " out of range 0-11 and " +
-                                std::to_string(kHeldoutFirstWorldId) + "-" +
-                                std::to_string(kHeldoutFirstWorldId + kHeldoutWorlds - 1));
+  const WorldFamily* family = world_family_of_id(id);
+  if (!family && (id < 0 || id >= kWorldsPerSystem)) {
+    std::string ranges = "0-11";
+    for (const WorldFamily& f : kWorldFamilies)
+      ranges += ", " + std::to_string(f.first_id) + "-" + std::to_string(f.first_id + f.count - 1);
+    fail("worlds generate", "world id " + std::to_string(id) + " out of the ranges " + ranges);
+  }
   World w;
   visit_system(system, [&](auto sys) {  // an unknown system is reported here
     using S = decltype(sys);
-    if (S::kStandardWorldsFromOriginalStudy && !heldout) {
+    if (S::kStandardWorldsFromOriginalStudy && !family) {
       w = original_study_world(S::kName, id);
       return 0;
     }
@@ -56,7 +67,7 @@ World generate_world(const std::string& system, int id, std::uint64_t seed) {
     return 0;
   });
   w.id = id;
-  w.split = heldout ? "heldout" : id < kSeenWorlds ? "seen" : "unseen";
+  w.split = family ? family->name : id < kSeenWorlds ? "seen" : "unseen";
   return w;
 }
 
@@ -66,11 +77,16 @@ std::vector<World> generate_standard_worlds(const std::string& system, std::uint
   return ws;
 }
 
-std::vector<World> generate_heldout_worlds(const std::string& system, std::uint64_t seed) {
+std::vector<World> generate_family_worlds(const std::string& system, const WorldFamily& family,
+                                          std::uint64_t seed) {
   std::vector<World> ws;
-  for (int id = kHeldoutFirstWorldId; id < kHeldoutFirstWorldId + kHeldoutWorlds; ++id)
-    ws.push_back(generate_world(system, id, seed));
+  for (int id = family.first_id; id < family.first_id + family.count; ++id)
+    ws.push_back(generate_world(system, id, seed != 0 ? seed : family.seed));
   return ws;
+}
+
+std::vector<World> generate_heldout_worlds(const std::string& system, std::uint64_t seed) {
+  return generate_family_worlds(system, world_family("heldout"), seed);
 }
 
 }  // namespace mpcmpnet

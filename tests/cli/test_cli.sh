@@ -30,10 +30,20 @@ expect 0 "wrote 20" -- "$bin" worlds generate --system car --family heldout --ou
 for i in 100 119; do
   cmp -s "$tmp/heldout_car/world_$i.json" "$root/data/heldout/worlds/car/world_$i.json" && ok || bad "held-out car world $i differs from the shipped one"
 done
-expect 2 "--family: must be standard or heldout" -- "$bin" worlds generate --system car --family test --out "$tmp/x"
+expect 2 "--family: must be one of standard, heldout, validation" -- "$bin" worlds generate --system car --family test --out "$tmp/x"
 expect 2 "their role is test" -- "$bin" data generate --system car --worlds "$tmp/heldout_car" --split heldout --role train --problems-per-world 1 --out "$tmp/x"
 mkdir -p "$tmp/worlds_car_as_heldout"; cp "$W/car/world_00.json" "$tmp/worlds_car_as_heldout/world_100.json"
 expect 2 "split is 'seen', asked for --split heldout" -- "$bin" data generate --system car --worlds "$tmp/worlds_car_as_heldout" --split heldout --problems-per-world 1 --out "$tmp/x"
+# The validation family: ids 200-219, identical to the shipped data/validation worlds; a held-out
+# world is not a validation one.
+expect 0 "wrote 20" -- "$bin" worlds generate --system car --family validation --out "$tmp/val_car"
+for i in 200 219; do
+  cmp -s "$tmp/val_car/world_$i.json" "$root/data/validation/worlds/car/world_$i.json" && ok || bad "validation car world $i differs from the shipped one"
+done
+expect 2 "their role is test" -- "$bin" data generate --system car --worlds "$tmp/val_car" --split validation --role train --problems-per-world 1 --out "$tmp/x"
+cp "$tmp/heldout_car/world_100.json" "$tmp/val_car/world_200.json"
+expect 2 "split is 'heldout', asked for --split validation" -- "$bin" data generate --system car --worlds "$tmp/val_car" --split validation --problems-per-world 1 --out "$tmp/x"
+expect 2 "--split: must be one of seen, unseen, heldout, validation" -- "$bin" data generate --system car --worlds "$tmp/val_car" --split train --problems-per-world 1 --out "$tmp/x"
 
 # Problems.
 expect 0 '"id":2' -- "$bin" problems generate --world "$W/acrobot/world_00.json" --count 3 --seed 1
@@ -112,13 +122,29 @@ expect 2 "sst: must be a JSON object" -- "$bin" bench --worlds "$W/acrobot" --wo
 expect 2 "generator_goals_per_state" -- "$bin" train --system car --data "$tmp/no_data" --out "$tmp/no_model_out" --pairs '{"generator_goals_per_state":-2}'
 mkdir -p "$tmp/fake_model"; echo '{"format":"mpcmpnet-model-v1","system":"car"}' >"$tmp/fake_model/model.json"
 expect 2 "model" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-path --model "$tmp/fake_model"
-# Export: the shipped model as one TorchScript file, which --model loads and plans with.
+# Export: the shipped model as one TorchScript file, which --model loads and plans with in
+# mpcmpnet-torch (`mpcmpnet export` runs there); `mpcmpnet` itself, without libtorch, names the
+# way. `export --format folder` turns the module back into a folder `mpcmpnet` plans with.
+tbin="$(dirname "$bin")/mpcmpnet-torch"
 expect 0 "wrote" -- "$bin" export --model "$root/models/acrobot" --out "$tmp/acrobot.pt"
-expect 0 "solved" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --model "$tmp/acrobot.pt" --time-limit 20 --seed 1 --out "$tmp/plan_ts.json"
+expect 2 "mpcmpnet-torch" -- "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --model "$tmp/acrobot.pt" --time-limit 20 --seed 1
+expect 0 "solved" -- "$tbin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --model "$tmp/acrobot.pt" --time-limit 20 --seed 1 --out "$tmp/plan_ts.json"
 expect 0 "valid: ok" -- "$bin" verify --plan "$tmp/plan_ts.json"
+expect 0 "weights.safetensors" -- "$bin" export --format folder --model "$tmp/acrobot.pt" --system acrobot --out "$tmp/acrobot_folder"
+expect 2 "--format: must be torchscript or folder" -- "$bin" export --format onnx --model "$root/models/acrobot" --out "$tmp/x.onnx"
 "$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --model "$root/models/acrobot" --time-limit 20 --seed 1 --out "$tmp/plan_folder.json" >/dev/null 2>&1
-python3 -c 'import json,sys; a,b=(json.load(open(f)) for f in sys.argv[1:]); sys.exit(0 if a["segments"]==b["segments"] and a["stats"]["iterations"]==b["stats"]["iterations"] else 1)' "$tmp/plan_folder.json" "$tmp/plan_ts.json" \
-  && ok || bad "export: the TorchScript file does not plan as the model folder does"
+"$bin" plan --world "$W/acrobot/world_00.json" --problems "$tmp/p.jsonl" --id 0 --planner mpnet-tree --model "$tmp/acrobot_folder" --time-limit 20 --seed 1 --out "$tmp/plan_back.json" >/dev/null 2>&1
+for p in plan_ts plan_back; do
+  python3 -c 'import json,sys; a,b=(json.load(open(f)) for f in sys.argv[1:]); sys.exit(0 if a["segments"]==b["segments"] and a["stats"]["iterations"]==b["stats"]["iterations"] else 1)' "$tmp/plan_folder.json" "$tmp/$p.json" \
+    && ok || bad "export: $p does not plan as the model folder does"
+done
+# `mpcmpnet` lists the commands it hands to mpcmpnet-torch, and their help comes from there.
+expect 0 "runs mpcmpnet-torch" -- "$bin" --help
+expect 0 "--extra-pairs" -- "$bin" train --help
+# Planning, rendering and benchmarking do not load libtorch.
+if command -v ldd >/dev/null; then
+  ldd "$bin" | grep -q libtorch && bad "mpcmpnet links libtorch" || ok
+fi
 # Model diagnosis on shipped test paths with the shipped model.
 expect 0 "G alone reaches the goal region in" -- "$bin" evaluate --data "$root/data/car" --paths 2
 grep -q "discriminator: on [0-9]* path states, Spearman" "$tmp/out" && ok || bad "evaluate: no discriminator line"
@@ -227,7 +253,7 @@ gen() { "$bin" data generate --system car --worlds "$W/car" --split seen --role 
 gen --out "$tmp/d_full" --threads 2 >/dev/null 2>&1 && ok || bad "data generate failed"
 gen --out "$tmp/d_killed" --threads 1 >/dev/null 2>&1 &
 pid=$!; sleep 0.3; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
-gen --out "$tmp/d_killed" --threads 1 >/dev/null 2>&1 && ok || bad "resume failed"
+gen --out "$tmp/d_killed" --threads 1 >/dev/null 2>"$tmp/resume_err" && ok || bad "resume failed: $(tail -1 "$tmp/resume_err")"
 gen --out "$tmp/d_s0" --shard 0/3 >/dev/null 2>&1; gen --out "$tmp/d_s1" --shard 1/3 >/dev/null 2>&1; gen --out "$tmp/d_s2" --shard 2/3 >/dev/null 2>&1
 "$bin" data merge --inputs "$tmp/d_s0" "$tmp/d_s1" "$tmp/d_s2" --out "$tmp/d_merged" >/dev/null 2>&1 && ok || bad "merge failed"
 # Every record, from the packed shards (records/<role>/wXX.jsonl) and any per-problem files.

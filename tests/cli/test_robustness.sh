@@ -78,9 +78,9 @@ expect 2 "--count: must be a whole number in [0, 10000] (got 2000000000)" -- "$b
 expect 2 "--problems-per-world: must be a whole number in [1, 10000]" -- "$bin" bench --worlds "$W/acrobot" --world-ids 0 --problems-per-world 2000000000 --planners sst --out "$tmp/b_big"
 
 # --- bench: a run that ended in an error is not a result -----------------------------------------
-mkdir -p "$tmp/model"; cp "$root/models/acrobot/model.json" "$tmp/model/"; echo "not torch" >"$tmp/model/weights.pt"
+mkdir -p "$tmp/model"; cp "$root/models/acrobot/model.json" "$tmp/model/"; echo "not weights" >"$tmp/model/weights.safetensors"
 expect 1 "runs ended in an error" -- "$bin" bench --worlds "$W/acrobot" --world-ids 0 --problems-per-world 1 --planners mpnet-tree --params "mpnet-tree={\"model\":\"$tmp/model\"}" --time-limit 5 --out "$tmp/b_model" --quiet
-cp "$root/models/acrobot/weights.pt" "$tmp/model/weights.pt"
+cp "$root/models/acrobot/weights.safetensors" "$tmp/model/weights.safetensors"
 expect 0 "running them again" -- "$bin" bench --worlds "$W/acrobot" --world-ids 0 --problems-per-world 1 --planners mpnet-tree --params "mpnet-tree={\"model\":\"$tmp/model\"}" --time-limit 5 --out "$tmp/b_model" --quiet
 python3 -c 'import json,sys; r=[json.loads(l) for l in open(sys.argv[1])]; sys.exit(0 if len(r)==1 and r[0]["error"]=="" and r[0]["success"] else 1)' "$tmp/b_model/rows.jsonl" \
   && ok || bad "bench: the repaired run was not rerun and recorded once"

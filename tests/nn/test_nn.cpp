@@ -2,15 +2,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <map>
 
-#include "../../src/nn/networks.hpp"
+#include "../../src/nn/torch/networks.hpp"
 #include "mpcmpnet/core/npy.hpp"
 #include "mpcmpnet/data/expert.hpp"
 #include "mpcmpnet/nn/dagger.hpp"
 #include "mpcmpnet/nn/models.hpp"
 #include "mpcmpnet/nn/train.hpp"
+#include "mpcmpnet/nn/weights.hpp"
 #include "mpcmpnet/planners/presets.hpp"
 #include "mpcmpnet/propagate/propagate.hpp"
 #include "mpcmpnet/steer/settings.hpp"
@@ -314,7 +316,7 @@ TEST(Models, SaveLoadIdenticalAndBadFilesRefused) {
   j["architecture"]["generator"]["hidden"] = {32, 16};
   write_file_atomic(mj, j.dump());
   const std::string e1 = expect_error([&] { NeuralModels::load(dir.string(), "car"); });
-  EXPECT_NE(e1.find("weights.pt"), std::string::npos) << e1;
+  EXPECT_NE(e1.find(kWeightsFile), std::string::npos) << e1;
   EXPECT_NE(e1.find("gen."), std::string::npos) << e1;
   // Mismatched state dimension.
   j = Json::parse(good);
@@ -324,8 +326,8 @@ TEST(Models, SaveLoadIdenticalAndBadFilesRefused) {
             std::string::npos);
   // Corrupt weights and corrupt JSON.
   write_file_atomic(mj, good);
-  write_file_atomic((dir / "weights.pt").string(), "not a zip archive");
-  EXPECT_NE(expect_error([&] { NeuralModels::load(dir.string(), "car"); }).find("weights.pt"),
+  write_file_atomic((dir / kWeightsFile).string(), "not a weights file");
+  EXPECT_NE(expect_error([&] { NeuralModels::load(dir.string(), "car"); }).find(kWeightsFile),
             std::string::npos);
   write_file_atomic(mj, "{ truncated");
   EXPECT_NE(expect_error([&] { NeuralModels::load(dir.string(), "car"); }).find("model.json"),
@@ -333,6 +335,91 @@ TEST(Models, SaveLoadIdenticalAndBadFilesRefused) {
   EXPECT_NE(
       expect_error([&] { NeuralModels::load((dir / "missing").string(), "car"); }).find("missing"),
       std::string::npos);
+}
+
+// The weights file: every tensor back bit for bit, the header a reader of the safetensors layout
+// expects, and malformed files refused with the file's name.
+TEST(Weights, RoundTripAndBadFilesRefused) {
+  const fs::path dir = temp_dir("weights");
+  const std::string f = (dir / "w.safetensors").string();
+  Weights w;
+  w["a.weight"] = {{2, 3}, {1, -2, 3.5f, 1e-30f, -0.0f, 7}};
+  w["b"] = {{1}, {0.25f}};
+  write_weights(f, w, {{"what", "test"}});
+  const Weights r = read_weights(f);
+  ASSERT_EQ(r.size(), 2u);
+  for (const auto& [name, t] : w) {
+    EXPECT_EQ(r.at(name).shape, t.shape);
+    EXPECT_EQ(std::memcmp(r.at(name).data.data(), t.data.data(), 4 * t.data.size()), 0) << name;
+  }
+  const std::string bytes = read_text_file(f);
+  std::uint64_t n = 0;
+  std::memcpy(&n, bytes.data(), 8);
+  EXPECT_EQ((8 + n) % 8, 0u);  // the data starts aligned
+  const Json h = Json::parse(bytes.substr(8, n));
+  EXPECT_EQ(h["a.weight"]["dtype"], "F32");
+  EXPECT_EQ(h["__metadata__"]["what"], "test");
+  EXPECT_EQ(bytes.size(), 8 + n + 4 * 7);
+
+  auto bad = [&](const std::string& contents, const std::string& expected) {
+    write_file_atomic(f, contents);
+    const std::string e = expect_error([&] { read_weights(f); });
+    EXPECT_NE(e.find(f), std::string::npos) << e;
+    EXPECT_NE(e.find(expected), std::string::npos) << e;
+  };
+  bad("abc", "shorter than");
+  bad(std::string("\xff\xff\xff\xff\x00\x00\x00\x00", 8) + "{}", "past the end");
+  auto with_header = [](const std::string& header, std::size_t data_bytes) {
+    std::string s(8, '\0');
+    const std::uint64_t len = header.size();
+    std::memcpy(s.data(), &len, 8);
+    return s + header + std::string(data_bytes, '\0');
+  };
+  bad(with_header("[1]", 0), "not a JSON object");
+  bad(with_header(R"({"x":{"dtype":"F16","shape":[1],"data_offsets":[0,2]}})", 2), "F16");
+  bad(with_header(R"({"x":{"dtype":"F32","shape":[3],"data_offsets":[0,8]}})", 8), "byte range");
+  bad(with_header(R"({"x":{"dtype":"F32","shape":[1],"data_offsets":[0,4]}})", 2), "byte range");
+  bad(with_header(R"({"x":{"dtype":"F32"}})", 0), "malformed entry");
+}
+
+// A model folder of libtorch's weights.pt (as models were saved before the weights were
+// torch-free) loads with mpcmpnet::torch, plans as the same networks saved torch-free, and
+// converts (`export --format folder`) to a folder with the safetensors weights.
+TEST(Models, LibtorchWeightsFolderLoadsAndConverts) {
+  using namespace mpcmpnet::nnimpl;
+  const SystemInfo sys = system_info("acrobot");
+  const Json arch = resolve_architecture("acrobot", kSmall);
+  torch::manual_seed(8);
+  Net net = make_net(sys, arch);
+  const fs::path legacy = temp_dir("legacy_pt"), native = temp_dir("legacy_native");
+  torch::save(net, (legacy / "weights.pt").string());
+  Json meta = model_metadata(sys, arch);
+  meta["backend"] = "libtorch";
+  meta["weights"] = "weights.pt";
+  write_file_atomic((legacy / "model.json").string(), meta.dump());
+  meta["backend"] = "native";
+  meta["weights"] = kWeightsFile;
+  write_file_atomic((native / "model.json").string(), meta.dump());
+  save_net_atomic(net, (native / kWeightsFile).string());
+
+  NeuralModels l = NeuralModels::load(legacy.string(), "acrobot");
+  NeuralModels n = NeuralModels::load(native.string(), "acrobot");
+  EXPECT_TRUE(l.fast_inference());
+  const fs::path converted = temp_dir("legacy_converted");
+  l.save(converted.string());
+  NeuralModels c = NeuralModels::load(converted.string(), "acrobot");
+  EXPECT_EQ(read_json_file((converted / "model.json").string())["weights"], kWeightsFile);
+  std::vector<float> vox(l.voxel_cells(), 0.0f);
+  for (std::size_t i = 0; i < vox.size(); i += 3) vox[i] = 1.0f;
+  const double x[4] = {0.3, -0.2, 1, 2}, g[4] = {3, 0.5, 0, 0};
+  double ref[4];
+  for (NeuralModels* m : {&l, &n, &c}) {
+    m->set_world(vox);
+    double y[4];
+    m->sample_next(x, 1, g, y, 5);
+    if (m == &l) std::copy(y, y + 4, ref);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(y[i], ref[i]);
+  }
 }
 
 TEST(Models, TorchScriptModuleMadeInCppPlansLikeTheOriginal) {
@@ -395,7 +482,7 @@ TEST(Training, TinyRunLowersLossAndResumes) {
   EXPECT_LT(m["epochs"].back()["g_train"].get<double>(),
             m["epochs"].front()["g_train"].get<double>());
   EXPECT_GT(m["baselines"]["g_val_next_equals_current"].get<double>(), 0.0);
-  for (const char* f : {"model.json", "weights.pt", "metrics.json", "loss.svg", "checkpoint.pt"})
+  for (const char* f : {"model.json", kWeightsFile, "metrics.json", "loss.svg", "checkpoint.pt"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   EXPECT_NE(read_text_file((out / "loss.svg").string()).find("<polyline"), std::string::npos);
   NeuralModels model = NeuralModels::load(out.string(), "car");

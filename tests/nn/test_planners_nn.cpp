@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "mpcmpnet/nn/sampler.hpp"
+#include "mpcmpnet/nn/torch.hpp"
 #include "mpcmpnet/plan/verify.hpp"
 #include "mpcmpnet/planners/presets.hpp"
 #include "mpcmpnet/problems/problems.hpp"

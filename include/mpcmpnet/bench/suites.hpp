@@ -26,6 +26,8 @@ struct SuiteRoots {
   std::string data = "data";           // <data>/<system>: expert dataset, test records
   // The held-out family: <heldout>/worlds/<system>/world_1XX.json and <heldout>/<system>.
   std::string heldout = "data/heldout";
+  // The validation family, laid out as the held-out one (ids 200–219).
+  std::string validation = "data/validation";
 };
 
 // "paper": every test problem of the 10 seen and 2 unseen worlds; the original study's time limits
@@ -38,6 +40,9 @@ struct SuiteRoots {
 // anytime until ≤ 1.2 × the expert cost or 10 s. The MPC-MPNet planners run on two threads,
 // one query at a time (OUT/<system>/<planner>); MP-Tree and MP-Path also on one thread, two
 // queries at a time (OUT/<system>/<planner>@1).
+// "validation": the held-out protocol on the validation family (ids 200–219,
+// data/validation), for choosing models and settings: the learned planners and their
+// ablations, two threads.
 std::vector<std::string> suite_names();
 std::vector<std::string> suite_planners(const std::string& suite);
 // Parts for `systems` (in that order) × the suite's planners. Throws Error for an unknown suite.

@@ -42,7 +42,7 @@ struct ExpertTask {
 struct GenerateOptions {
   std::string worlds_dir;      // world_XX.json (+ .voxels.npy)
   std::string out_dir;         // data/<system>
-  std::string split = "seen";  // seen: worlds 0–9, unseen: 10–11
+  std::string split = "seen";  // seen: worlds 0–9, unseen: 10–11, or a world family's name
   std::string role;            // train | test ("" = train for seen, test for unseen)
   int problems_per_world = 0;
   int first_problem = -1;  // −1: 0 for test, kFirstTrainingProblemId for train

@@ -1,7 +1,10 @@
 #pragma once
-// The MPC-MPNet networks behind a torch-free interface (pimpl): planners and the CLI include
-// this header without libtorch. Encoder on the voxel grid, generator G (dropout kept on when
-// sampling: it is G's randomness), discriminator D (time-to-go, no dropout); docs/NETWORKS.md.
+// The MPC-MPNet networks, planned with without libtorch: encoder on the voxel grid, generator G
+// (dropout kept on when sampling: it is G's randomness), discriminator D (time-to-go, no
+// dropout); docs/NETWORKS.md. This library (mpcmpnet::nn) reads model folders whose weights are
+// a safetensors file and computes the networks itself; a program linked with mpcmpnet::torch
+// (include/mpcmpnet/nn/torch.hpp) also trains, reads libtorch weights (weights.pt) and
+// TorchScript modules, and exports.
 // Callers pass and receive REAL states; normalisation (docs/SYSTEMS.md, Network inputs) happens
 // inside, and outputs are projected with S::project (angles wrapped, quaternion unit).
 // docs/NETWORKS.md has the file formats.
@@ -16,24 +19,24 @@
 namespace mpcmpnet {
 
 inline constexpr const char* kModelFormat = "mpcmpnet-model-v1";
+inline constexpr const char* kWeightsFile = "weights.safetensors";  // nn/weights.hpp
 
 // Default architecture of a system (docs/NETWORKS.md) as JSON; `overrides` is merged on top
 // (JSON merge-patch: {"generator":{"hidden":[64,32]}} replaces just that list).
 Json default_architecture(const std::string& system);
 Json resolve_architecture(const std::string& system, const Json& overrides);
 
-// libtorch threads: intra-op threads and OpenBLAS threads (1 avoids oversubscription).
-void set_torch_threads(int intra_op_threads);
-
 // Not thread-safe: a model holds its world encoding and inference scratch; use one per thread.
 class NeuralModels {
  public:
-  // `path`: a model folder (model.json + weights.pt, or model.json naming a TorchScript
-  // module), or a TorchScript file (.pt / .ts) with methods encode/generate/score (see
-  // docs/NETWORKS.md). Checks the model fits `system` (state dim, voxel shape, normalisation)
-  // and fails with an mpcmpnet::Error naming the file and what does not match.
+  // `path`: a model folder (model.json + weights.safetensors; with mpcmpnet::torch also
+  // weights.pt, or model.json naming a TorchScript module), or (with mpcmpnet::torch) a
+  // TorchScript file (.pt / .ts) with methods encode/generate/score (see docs/NETWORKS.md).
+  // Checks the model fits `system` (state dim, voxel shape, normalisation) and fails with an
+  // mpcmpnet::Error naming the file and what does not match.
   static NeuralModels load(const std::string& path, const std::string& system);
-  // Randomly initialised networks (tests, benchmarks); the seed fixes the weights.
+  // Randomly initialised networks (tests, benchmarks); the seed fixes the weights. Defined
+  // in mpcmpnet::torch (libtorch's initialisation).
   static NeuralModels create_untrained(const std::string& system,
                                        const Json& architecture_overrides = {},
                                        std::uint64_t seed = 1);
@@ -46,10 +49,10 @@ class NeuralModels {
   std::size_t voxel_cells() const;
   const Json& metadata() const;  // model.json contents
   bool is_torchscript() const;
-  // Planning-time inference without libtorch (src/nn/inference.hpp): on by default for
-  // libtorch-backend models, 3–5× faster at the planners' batch sizes; outputs equal
-  // libtorch's to float rounding, dropout masks the same for the same seed. Off: every call
-  // goes through libtorch (tests and nn-bench compare the two). TorchScript models: always off.
+  // Inference without libtorch (src/nn/inference.hpp): on for every model but TorchScript
+  // modules, 3–5× faster than libtorch at the planners' batch sizes; outputs equal libtorch's
+  // to float rounding, dropout masks the same for the same seed. Off (needs mpcmpnet::torch):
+  // every call goes through libtorch (tests and nn-bench compare the two).
   bool fast_inference() const;
   void set_fast_inference(bool on);
 
@@ -66,11 +69,11 @@ class NeuralModels {
   // D: predicted time-to-go (s) of each state to the goal.
   void score(const double* states, int n, const double* goal, double* out_time_to_go);
 
-  // libtorch backend only: model.json + weights.pt into `dir` (atomic writes).
+  // Native models only: model.json + weights.safetensors into `dir` (atomic writes).
   void save(const std::string& dir, const Json& extra_metadata = {}) const;
-  // libtorch backend only: a TorchScript module with the same inputs/outputs, made in C++
-  // (methods encode, generate, score; see docs/NETWORKS.md). dropout_p < 0: the model's own.
-  // carry_native: the file also describes this model (an extra file), and load() then rebuilds
+  // Native models only, needs mpcmpnet::torch: a TorchScript module with the same inputs/outputs,
+  // made in C++ (methods encode, generate, score; see docs/NETWORKS.md). dropout_p < 0: the model's
+  // own. carry_native: the file also describes this model (an extra file), and load() then rebuilds
   // the native model from it, which plans exactly as this one (`mpcmpnet export`); without it
   // the file loads as a TorchScript module, as one trained in Python would.
   void export_torchscript(const std::string& file, double dropout_p = -1,

@@ -1,8 +1,10 @@
 #pragma once
-// The standard worlds (docs/DATA.md): 12 per system (ids 0–9 seen, 10–11 unseen); and the
-// held-out family: 20 more per system (ids 100–119) drawn by the same rules from a seed that
-// nothing else uses. The held-out worlds are for final reporting only: no training, tuning or
-// model selection looks at them (docs/DATA.md, "The held-out family").
+// The standard worlds (docs/DATA.md): 12 per system (ids 0–9 seen, 10–11 unseen); and families
+// drawn by the same rules from seeds that nothing else uses (docs/DATA.md, "World families"):
+// - training (ids 1000–1199): more worlds to train on, a few problems each;
+// - validation (ids 200–219): for model selection and tuning; never trained on;
+// - heldout (ids 100–119): for final reporting only; no training, tuning or model selection
+//   looks at them.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -23,9 +25,30 @@ inline bool is_heldout_world_id(int id) {
   return id >= kHeldoutFirstWorldId && id < kHeldoutFirstWorldId + kHeldoutWorlds;
 }
 
+// A family of worlds besides the standard one: its name is also its worlds' split.
+struct WorldFamily {
+  const char* name;
+  int first_id, count;
+  std::uint64_t seed;
+  bool trained_on;  // false: its problems are test problems only (references to measure on)
+};
+inline constexpr WorldFamily kWorldFamilies[] = {
+    {"heldout", kHeldoutFirstWorldId, kHeldoutWorlds, kHeldoutWorldSeed, false},
+    {"validation", 200, 20, 20261220, false},
+    {"training", 1000, 200, 20261221, true},
+};
+// The family holding world `id`, or null for the standard ids (and ids no family has).
+inline const WorldFamily* world_family_of_id(int id) {
+  for (const WorldFamily& f : kWorldFamilies)
+    if (id >= f.first_id && id < f.first_id + f.count) return &f;
+  return nullptr;
+}
+// Throws Error (naming `flag`) for a name that is not a family.
+const WorldFamily& world_family(const std::string& name, const std::string& flag = "--family");
+
 // One world by the system's rule; deterministic in (system, id, seed). Ids 0–11 are standard
-// (the quadrotor's from the original study, whatever the seed), 100–119 held-out (every system
-// by its rule, the quadrotor's too).
+// (the quadrotor's from the original study, whatever the seed); a family's ids are drawn by
+// every system's rule, the quadrotor's too.
 World generate_world(const std::string& system, int id, std::uint64_t seed = kDefaultWorldSeed);
 // All 12; the quadrotor set comes from the original study (embedded quadrotor_worlds.json).
 std::vector<World> generate_standard_worlds(const std::string& system,
@@ -33,5 +56,8 @@ std::vector<World> generate_standard_worlds(const std::string& system,
 // The 20 held-out worlds, ids 100–119, split "heldout".
 std::vector<World> generate_heldout_worlds(const std::string& system,
                                            std::uint64_t seed = kHeldoutWorldSeed);
+// A family's worlds (seed 0: the family's own), split = the family's name.
+std::vector<World> generate_family_worlds(const std::string& system, const WorldFamily& family,
+                                          std::uint64_t seed = 0);
 
 }  // namespace mpcmpnet

@@ -20,26 +20,34 @@ inline bool near_any(const std::vector<ObstacleCenter>& cs, const ObstacleCenter
 }
 
 // `count` centres drawn one after another by `draw` (which may return false to reject a draw
-// for a reason of its own), each at least `min_dist` from the earlier ones. A rule that keeps
-// failing is an error, not a hang.
+// for a reason of its own), each at least `min_dist` from the earlier ones. Early centres can
+// leave no room for a later one: then the world starts over, drawing on from the same stream
+// (a world that never got stuck is unchanged by this). A rule that keeps failing is an error,
+// not a hang.
 template <class Draw>
 std::vector<ObstacleCenter> draw_spaced_obstacles(int count, double min_dist, const char* system,
                                                   Draw&& draw) {
-  constexpr int kMaxTries = 100000;
+  constexpr int kMaxTries = 100000, kMaxRestarts = 100;
   std::vector<ObstacleCenter> cs;
-  while (static_cast<int>(cs.size()) < count) {
-    int tries = 0;
-    while (true) {
-      if (++tries > kMaxTries)
-        fail("worlds generate", std::string(system) + " obstacle rule did not converge");
-      ObstacleCenter c{0, 0, 0};
-      if (!draw(static_cast<int>(cs.size()), c)) continue;
-      if (near_any(cs, c, min_dist)) continue;
-      cs.push_back(c);
-      break;
+  for (int restart = 0; restart <= kMaxRestarts; ++restart) {
+    cs.clear();
+    bool stuck = false;
+    while (!stuck && static_cast<int>(cs.size()) < count) {
+      for (int tries = 1;; ++tries) {
+        if (tries > kMaxTries) {
+          stuck = true;
+          break;
+        }
+        ObstacleCenter c{0, 0, 0};
+        if (!draw(static_cast<int>(cs.size()), c)) continue;
+        if (near_any(cs, c, min_dist)) continue;
+        cs.push_back(c);
+        break;
+      }
     }
+    if (!stuck) return cs;
   }
-  return cs;
+  fail("worlds generate", std::string(system) + " obstacle rule did not converge");
 }
 
 }  // namespace mpcmpnet
