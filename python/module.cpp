@@ -251,13 +251,14 @@ PYBIND11_MODULE(mpcmpnet, m) {
   m.def(
       "generate_world",
       [](const std::string& system, int id) {
-        if (is_heldout_world_id(id))
-          return generate_heldout_worlds(system)[id - kHeldoutFirstWorldId];
+        if (const WorldFamily* f = world_family_of_id(id))
+          return generate_world(system, id, f->seed);
         check_integer(id, "id", 0, 11);
         return generate_world(system, id);
       },
       py::arg("system"), py::arg("id"),
-      "A standard world (ids 0-11) or a held-out one (100-119), as the shipped files.");
+      "A standard world (ids 0-11), a held-out one (100-119) or a validation one (200-219), as "
+      "the shipped files.");
 
   m.def(
       "generate_problems",
