@@ -159,8 +159,7 @@ std::string cpu_model() {
 // skipping (and saying so) systems without a test set and learned planners without a model.
 void run_suite(BenchCli& o, CLI::App* c) {
   std::vector<std::string> systems =
-      o.systems.empty() ? std::vector<std::string>{"acrobot", "cartpole", "quadrotor", "car"}
-                        : split_names(o.systems);
+      o.systems.empty() ? systems_in_study_order() : split_names(o.systems);
   for (const auto& s : systems)
     if (!is_known_system(s)) fail("--systems", "unknown system '" + s + "'");
   std::vector<std::string> only;

@@ -40,15 +40,15 @@ Problem expert_solved_problem(const World& w, double& expert_cost) {
 
 void register_demo(CLI::App& app) {
   auto* c = app.add_subcommand(
-      "demo", "Plan a shipped problem (acrobot, world 0) and write the plan and its picture");
-  static std::string out = "demo", system = "acrobot", planner = "auto";
+      "demo",
+      "Plan a shipped problem (world 0 of the first system) and write the plan and its picture");
+  static std::string out = "demo", system = kSystemNames[0], planner = "auto";
   static int world_id = 0, problem_id = -1;
   static double time_limit = 30;
   static std::uint64_t seed = 1;
   static bool png = false;
   c->add_option("--out", out, "output folder")->capture_default_str();
-  c->add_flag("--png", png,
-              "also write plan.png (rsvg-convert; adds about a third of a second)");
+  c->add_flag("--png", png, "also write plan.png (rsvg-convert; adds about a third of a second)");
   c->add_option("--system", system, "system")->capture_default_str();
   add_number(c, "--world-id", world_id, "standard world id (0-11)", 0, 11)->capture_default_str();
   add_number(c, "--problem", problem_id,

@@ -32,6 +32,7 @@
 #include "mpcmpnet/data/expert.hpp"
 #include "mpcmpnet/data/pairs.hpp"
 #include "mpcmpnet/problems/problems.hpp"
+#include "mpcmpnet/systems/registry.hpp"
 
 namespace mpcmpnet::bench {
 
@@ -284,7 +285,7 @@ std::vector<std::uint64_t> parse_seeds(const std::string& text, const std::strin
 }
 
 double default_reference_factor(const std::string& system) {
-  return system == "quadrotor" ? 1.4 : 1.2;
+  return benchmark_protocol(system).reference_factor;
 }
 
 namespace {

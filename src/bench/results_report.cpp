@@ -15,6 +15,7 @@
 #include "../viz/svg.hpp"
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/plan/plan.hpp"
+#include "mpcmpnet/systems/registry.hpp"
 #include "mpcmpnet/viz/render.hpp"
 
 namespace mpcmpnet::bench {
@@ -155,7 +156,23 @@ std::string json_text(const Json& j) {
 }
 
 // ---- labels and orders -------------------------------------------------------------------------
-const std::vector<std::string> kPaperSystems = {"acrobot", "cartpole", "quadrotor", "car"};
+// A results folder may name a system this build does not have: its name stands as it is, and
+// it has no study factor.
+std::string label_of(const std::string& system) {
+  return is_known_system(system) ? system_label(system) : system;
+}
+std::optional<double> study_factor(const std::string& system) {
+  if (!is_known_system(system)) return std::nullopt;
+  return default_reference_factor(system);
+}
+
+// The columns of the study's tables (kPaperTable* below), in its order.
+const std::vector<std::string> kPaperSystems = [] {
+  std::vector<std::string> v;
+  for (const std::string& s : systems_in_study_order())
+    if (benchmark_protocol(s).study_table_column >= 0) v.push_back(s);
+  return v;
+}();
 const std::vector<std::string> kKnownPlanners = {"mpnet-path", "mpnet-tree", "mpnet-path-nod",
                                                  "sst",        "ompl-sst",   "ompl-rrt"};
 // Rows Table I always shows (the paper's methods), with dashes where there is no data.
@@ -170,10 +187,6 @@ std::string planner_label(const std::string& planner) {
                                                             {"ompl-rrt", "OMPL RRT"}};
   const auto it = labels.find(planner);
   return it == labels.end() ? planner : it->second;
-}
-
-std::string system_label(const std::string& system) {
-  return system == "cartpole" ? "cart-pole" : system;
 }
 
 // Planners whose paper time is the time to reach factor × the expert cost.
@@ -326,7 +339,7 @@ std::optional<double> reference_factor(const ResultsFolder& f, const std::string
   if (!c.contains("reference_factor")) return std::nullopt;
   const Json& rf = c["reference_factor"];
   if (rf.is_number()) return rf.get<double>();
-  if (rf.is_string() && rf.get<std::string>() == "spec") return default_reference_factor(system);
+  if (rf.is_string() && rf.get<std::string>() == "spec") return study_factor(system);
   return std::nullopt;
 }
 
@@ -359,8 +372,8 @@ ReferenceInfo reference_info(const Data& d) {
     if (!seen.insert({f, r->system}).second) continue;
     const auto factor = reference_factor(*f, r->system);
     info.factors_by_system[r->system].insert(factor ? factor_text(*factor) : "?");
-    if (!factor || std::fabs(*factor - default_reference_factor(r->system)) > 1e-12)
-      info.all_spec = false;
+    const auto study = study_factor(r->system);
+    if (!factor || !study || std::fabs(*factor - *study) > 1e-12) info.all_spec = false;
     if (condition_text(*f, "mode") == "first-solution") info.first_solution_folders.insert(f->name);
   }
   return info;
@@ -398,7 +411,7 @@ std::vector<Method> table_methods(const Data& d, const ReferenceInfo& ref) {
 
 std::vector<std::string> system_header(const Data& d, const std::string& first) {
   std::vector<std::string> h = {first};
-  for (const auto& s : d.systems) h.push_back(system_label(s));
+  for (const auto& s : d.systems) h.push_back(label_of(s));
   return h;
 }
 
@@ -549,7 +562,7 @@ std::string table_one_section(const Data& d, const std::vector<Method>& methods,
       if (it == ref.factors_by_system.end()) continue;
       std::string f;
       for (const auto& x : it->second) f += (f.empty() ? "" : "/") + x;
-      o << (first ? " " : ", ") << system_label(sys) << " " << f << "×";
+      o << (first ? " " : ", ") << label_of(sys) << " " << f << "×";
       first = false;
     }
     o << ".\n";
@@ -605,7 +618,7 @@ std::string table_two_section(const Data& d) {
       const TimeSample t = time_sample(d, m, sys, Split::kSeen);
       const Stat s = describe(t.times);
       const Stat c = describe(costs(d, planner, sys, Split::kSeen));
-      rows.push_back({system_label(sys), m.label, mean_pm_std(s), fmt_num(s.median),
+      rows.push_back({label_of(sys), m.label, mean_pm_std(s), fmt_num(s.median),
                       fraction(t.successes, t.runs), fmt_num(c.mean),
                       paper_seen_time(planner, sys)});
     }
@@ -661,12 +674,12 @@ std::string plots_section(const Data& d, const std::vector<Method>& methods,
        "run within 1.5 IQR, circles are the runs beyond; n = successful runs.\n\n";
   for (const auto& sys : d.systems) {
     BoxPlot time_plot, cost_plot;
-    time_plot.title = system_label(sys) + ": planning time";
+    time_plot.title = label_of(sys) + ": planning time";
     time_plot.y_label = "time (s)";
     time_plot.log_y = true;
     time_plot.series = kSplitSeries;
     time_plot.note = "whiskers 1.5 IQR · circles: outliers · n: successful runs";
-    cost_plot.title = system_label(sys) + ": path cost";
+    cost_plot.title = label_of(sys) + ": path cost";
     cost_plot.y_label = "path cost (s)";
     cost_plot.series = kSplitSeries;
     cost_plot.note = time_plot.note;
@@ -684,7 +697,7 @@ std::string plots_section(const Data& d, const std::vector<Method>& methods,
           {planner_label(p), {costs(d, p, sys, Split::kSeen), costs(d, p, sys, Split::kUnseen)}});
     }
     if (time_plot.groups.empty() && cost_plot.groups.empty()) continue;
-    o << "### " << system_label(sys) << "\n\n";
+    o << "### " << label_of(sys) << "\n\n";
     const std::string time_file = "time_" + sys + ".svg", cost_file = "cost_" + sys + ".svg";
     images.push_back({time_file, box_plot_svg(time_plot)});
     images.push_back({cost_file, box_plot_svg(cost_plot)});
@@ -762,12 +775,12 @@ std::string examples_section(const Data& d, const ReportOptions& opt,
         const Plan plan = load_plan(c.path);
         if (!plan.world) fail(c.path, "the plan's world could not be loaded");
         RenderOptions ro;
-        ro.title = system_label(sys) + ": " + planner_label(c.planner) +
+        ro.title = label_of(sys) + ": " + planner_label(c.planner) +
                    (c.world >= 0 ? ", world " + std::to_string(c.world) : "") +
                    (c.problem >= 0 ? ", problem " + std::to_string(c.problem) : "");
         const std::string file = "plan_" + sys + ".svg";
         images.push_back({file, render_svg(*plan.world, &plan, ro)});
-        o << "### " << system_label(sys) << "\n\n";
+        o << "### " << label_of(sys) << "\n\n";
         o << "![" << ro.title << "](" << opt.images_link << "/" << file << ")\n\n";
         o << planner_label(c.planner);
         if (c.world >= 0) o << ", world " << c.world << (c.world >= 10 ? " (unseen)" : " (seen)");
@@ -805,8 +818,8 @@ std::string trees_section(const Data& d, const ReportOptions& opt, std::vector<R
       if (!plan.tree) fail(f.string(), "the plan carries no search tree");
       RenderOptions ro;
       ro.tree = true;
-      ro.title = system_label(plan.system) + ": " + planner_label(plan.stats.planner) +
-                 " and its search tree";
+      ro.title =
+          label_of(plan.system) + ": " + planner_label(plan.stats.planner) + " and its search tree";
       const std::string file = "tree_" + f.stem().string() + ".svg";
       images.push_back({file, render_svg(*plan.world, &plan, ro)});
       o << "![" << ro.title << "](" << opt.images_link << "/" << file << ")\n\n";

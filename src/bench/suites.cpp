@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "mpcmpnet/core/error.hpp"
+#include "mpcmpnet/systems/registry.hpp"
 #include "mpcmpnet/world/generate.hpp"
 
 namespace mpcmpnet::bench {
@@ -32,22 +33,13 @@ bool is_sst_like(const std::string& planner) {
   return planner == "sst" || planner == "ompl-sst";
 }
 
-// The original study's limits: MP-Path 50 s (car 100 s, quadrotor 500 s), MP-Tree 50 s, SST
-// until the bound (we cap it: 100 s, quadrotor 500 s, so that a run on a problem SST cannot
-// improve ends; docs/SYSTEMS.md, "Deliberate differences from the original study").
+// The original study's limits (the system's BenchmarkProtocol): MP-Path and MP-Tree as the
+// study ran them; SST until the bound, capped so that a run on a problem SST cannot improve ends.
 double paper_time_limit(const std::string& system, const std::string& planner) {
-  if (is_sst_like(planner)) return system == "quadrotor" ? 500 : 100;
-  if (planner == "mpnet-tree") return 50;
-  if (system == "car") return 100;
-  if (system == "quadrotor") return 500;
-  return 50;
-}
-
-// Held-out problems per world the suite runs (0 = all). The quadrotor's SST and OMPL's SST
-// reach 1.2 × the expert's cost on few problems within 10 s and so run to the limit; so
-// its first 5 of 10 keep the whole suite within 3 hours on 2 cores.
-int heldout_problems_per_world(const std::string& system) {
-  return system == "quadrotor" ? 5 : 0;
+  const BenchmarkProtocol p = benchmark_protocol(system);
+  if (is_sst_like(planner)) return p.sst_limit_s;
+  if (planner == "mpnet-tree") return p.tree_limit_s;
+  return p.path_limit_s;
 }
 
 }  // namespace
@@ -82,7 +74,7 @@ std::vector<SuitePart> make_suite(const std::string& suite, const std::vector<st
           s.world_ids.clear();
           for (int id = family.first_id; id < family.first_id + family.count; ++id)
             s.world_ids.push_back(id);
-          s.problems_per_world = heldout_problems_per_world(system);
+          s.problems_per_world = benchmark_protocol(system).family_problems_per_world;
           s.planners = {planner};
           s.seeds = {1, 2};
           // One stopping rule for every planner: anytime until the cost is within 1.2 × the

@@ -12,6 +12,7 @@
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/core/simd.hpp"
+#include "mpcmpnet/systems/benchmark.hpp"
 #include "mpcmpnet/core/trig.hpp"
 #include "mpcmpnet/world/collision.hpp"
 #include "mpcmpnet/world/rules.hpp"
@@ -260,6 +261,9 @@ struct Acrobot {
   }
   // The expert: SST iterations per problem (docs/DATA.md, cost versus budget).
   static constexpr std::int64_t kExpertIterations = 300000;
+  // Tables and pictures call it "acrobot"; its benchmark (BenchmarkProtocol).
+  static constexpr const char* kLabel = "acrobot";
+  static constexpr BenchmarkProtocol kBenchmark{.study_table_column = 0};
 
   // Its networks (docs/NETWORKS.md): the encoder and generator of the default architecture
   // (JSON; the discriminator is every system's, and `train --arch` merges on top) and the

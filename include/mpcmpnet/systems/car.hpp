@@ -10,6 +10,7 @@
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/core/simd.hpp"
+#include "mpcmpnet/systems/benchmark.hpp"
 #include "mpcmpnet/core/trig.hpp"
 #include "mpcmpnet/world/collision.hpp"
 #include "mpcmpnet/world/rules.hpp"
@@ -188,6 +189,10 @@ struct Car {
     return std::hypot(start[0] - goal[0], start[1] - goal[1]) > kMinStartGoalSeparation;
   }
   static constexpr std::int64_t kExpertIterations = 500000;
+  // Tables and pictures call it "car"; its benchmark (BenchmarkProtocol). The study gave MP-Path
+  // 100 s here.
+  static constexpr const char* kLabel = "car";
+  static constexpr BenchmarkProtocol kBenchmark{.path_limit_s = 100, .study_table_column = 3};
 
   // Its networks (docs/NETWORKS.md): the encoder and generator of the default architecture
   // (JSON; the discriminator is every system's, and `train --arch` merges on top) and the

@@ -10,6 +10,7 @@
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/core/simd.hpp"
+#include "mpcmpnet/systems/benchmark.hpp"
 #include "mpcmpnet/core/trig.hpp"
 #include "mpcmpnet/world/collision.hpp"
 #include "mpcmpnet/world/rules.hpp"
@@ -193,6 +194,9 @@ struct CartPole {
     return std::fabs(start[0] - goal[0]) >= kMinStartGoalSeparation;
   }
   static constexpr std::int64_t kExpertIterations = 300000;
+  // Tables and pictures call it "cart-pole"; its benchmark (BenchmarkProtocol).
+  static constexpr const char* kLabel = "cart-pole";
+  static constexpr BenchmarkProtocol kBenchmark{.study_table_column = 1};
 
   // Its networks (docs/NETWORKS.md): the encoder and generator of the default architecture
   // (JSON; the discriminator is every system's, and `train --arch` merges on top) and the

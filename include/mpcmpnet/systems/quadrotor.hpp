@@ -10,6 +10,7 @@
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/core/simd.hpp"
+#include "mpcmpnet/systems/benchmark.hpp"
 #include "mpcmpnet/world/collision.hpp"
 #include "mpcmpnet/world/rules.hpp"
 
@@ -274,6 +275,15 @@ struct Quadrotor {
   }
   // 160 000: 4–7× cheaper than 640 000 at 1.09× its cost (docs/DATA.md).
   static constexpr std::int64_t kExpertIterations = 160000;
+  // Tables and pictures call it "quadrotor"; its benchmark (BenchmarkProtocol). The study ran its
+  // SST to 1.4 × the expert; the held-out suite runs 5 problems per world, since the search
+  // baselines reach 1.2 × within 10 s on few and so run to the limit.
+  static constexpr const char* kLabel = "quadrotor";
+  static constexpr BenchmarkProtocol kBenchmark{.sst_limit_s = 500,
+                                                .path_limit_s = 500,
+                                                .reference_factor = 1.4,
+                                                .study_table_column = 2,
+                                                .family_problems_per_world = 5};
 
   // Its networks (docs/NETWORKS.md): the encoder and generator of the default architecture
   // (JSON; the discriminator is every system's, and `train --arch` merges on top) and the

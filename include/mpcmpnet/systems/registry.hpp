@@ -1,10 +1,12 @@
 #pragma once
 // Runtime name → system. `visit_system(name, f)` calls f(S{}) with the system's type, so a
 // generic template is instantiated once per system and the hot loops stay fully inlined.
+#include <algorithm>
 #include <array>
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 #include "mpcmpnet/core/error.hpp"
 #include "mpcmpnet/systems/acrobot.hpp"
@@ -58,6 +60,28 @@ inline bool is_known_system(std::string_view name) {
   for (const char* n : kSystemNames)
     if (name == n) return true;
   return false;
+}
+
+inline BenchmarkProtocol benchmark_protocol(std::string_view system) {
+  return visit_system(system, [](auto s) { return decltype(s)::kBenchmark; });
+}
+
+// "cart-pole" for "cartpole": the name tables and pictures show.
+inline std::string system_label(std::string_view system) {
+  return visit_system(system, [](auto s) { return std::string(decltype(s)::kLabel); });
+}
+
+// Every system in the order of the original study's table columns, then those it did not have.
+inline std::vector<std::string> systems_in_study_order() {
+  std::vector<std::string> v(kSystemNames.begin(), kSystemNames.end());
+  const auto column = [](const std::string& s) {
+    const int c = benchmark_protocol(s).study_table_column;
+    return c < 0 ? 1 << 20 : c;
+  };
+  std::stable_sort(v.begin(), v.end(), [&](const std::string& a, const std::string& b) {
+    return column(a) < column(b);
+  });
+  return v;
 }
 
 }  // namespace mpcmpnet

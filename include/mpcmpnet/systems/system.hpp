@@ -12,6 +12,7 @@
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/core/simd.hpp"
+#include "mpcmpnet/systems/benchmark.hpp"
 #include "mpcmpnet/world/rules.hpp"
 #include "mpcmpnet/world/world.hpp"
 
@@ -43,6 +44,9 @@ concept System = requires(typename S::State x, typename S::Control u, const Worl
   { S::kGeneratorPairInterval } -> std::convertible_to<double>;
   { S::kDiscriminatorPairInterval } -> std::convertible_to<double>;
   { S::rest_state() } -> std::same_as<typename S::State>;
+  // Its name in tables and pictures, and its benchmark.
+  { S::kLabel } -> std::convertible_to<const char*>;
+  { S::kBenchmark } -> std::convertible_to<BenchmarkProtocol>;
 };
 
 // Valid = inside the state bounds and collision-free.
