@@ -223,7 +223,8 @@ TEST_F(ReportFixture, BoxPlotsAndExamplePlanEmbedded) {
   // acrobot time: MP-Path (seen), MP-Tree (seen, unseen), MP-Path w/o D (seen), SST to reference
   // (seen, unseen), SST first solution (seen, unseen).
   const std::string& t = image("time_acrobot.svg")->svg;
-  EXPECT_EQ(t.rfind("<svg", 0), 0u);
+  EXPECT_EQ(t.rfind("<?xml", 0), 0u);
+  EXPECT_NE(t.find("<svg xmlns"), std::string::npos);
   EXPECT_EQ(count(t, "class=\"box\""), 8);
   EXPECT_NE(t.find(">MP-Path w/o D</text>"), std::string::npos);
   EXPECT_NE(t.find(">(to ≤1.2× expert)</text>"), std::string::npos);
@@ -293,11 +294,12 @@ TEST(BoxPlot, OneBoxPerPlannerWellFormed) {
   p.groups = {
       {"MP-Path", {{0.01, 0.02, 0.03}}}, {"MP-Tree", {{1, 2, 3, 50}}}, {"SST", {{30, 60, 120}}}};
   const std::string svg = box_plot_svg(p);
-  EXPECT_EQ(svg.rfind("<svg xmlns=\"http://www.w3.org/2000/svg\"", 0), 0u);
+  EXPECT_EQ(svg.rfind("<?xml", 0), 0u);
+  EXPECT_NE(svg.find("\n<svg xmlns=\"http://www.w3.org/2000/svg\""), std::string::npos);
   EXPECT_EQ(svg.substr(svg.size() - 7), "</svg>\n");
   EXPECT_EQ(count(svg, "class=\"box\""), 3);
   EXPECT_EQ(count(svg, "class=\"group-label\""), 3);
-  EXPECT_EQ(count(svg, "<g>"), count(svg, "</g>"));
+  EXPECT_EQ(count(svg, "<g"), count(svg, "</g>"));
   EXPECT_NE(svg.find("a &amp; b"), std::string::npos);
   EXPECT_EQ(svg.find("nan"), std::string::npos);
   EXPECT_EQ(svg.find("inf"), std::string::npos);
@@ -480,5 +482,5 @@ TEST(HeldoutReport, TablesAblationsAndTimeToCostPlot) {
   EXPECT_NE(rep.markdown.find("they pay"), std::string::npos) << rep.markdown;  // 6.0 / 0.3 = 20×
   ASSERT_EQ(rep.images.size(), 1u);
   EXPECT_EQ(rep.images[0].file_name, "time_to_cost_car.svg");
-  EXPECT_EQ(count(rep.images[0].svg, "<path d='M"), 3) << rep.images[0].svg;
+  EXPECT_EQ(count(rep.images[0].svg, "<polyline class=\"median\""), 3) << rep.images[0].svg;
 }

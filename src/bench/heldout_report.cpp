@@ -1,6 +1,8 @@
 // The held-out suite's report section (include/mpcmpnet/bench/heldout_report.hpp).
 #include "mpcmpnet/bench/heldout_report.hpp"
 
+#include "../viz/svg.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -100,79 +102,64 @@ int order_of(const std::string& v) {
                             : static_cast<int>(it - kOrder.begin());
 }
 
-// Time-to-cost plot: median (line) and quartiles (band) of best cost / reference.
+// Time-to-cost plot: median (line) and quartiles (band) of best cost / reference, time on a
+// log axis, the 1.2 × line dashed, a legend on the right.
 std::string time_to_cost_svg(const std::string& system, const std::vector<const ResultsFolder*>& fs,
                              double limit) {
   const double t0 = 1e-3, t1 = std::isfinite(limit) && limit > t0 ? limit : 10.0;
   const double y0 = 0.8, y1 = 3.0;
-  const int W = 720, H = 420, L = 60, R = 190, T = 30, B = 50;
   std::vector<double> times;
   for (int k = 0; k <= 80; ++k) times.push_back(t0 * std::pow(t1 / t0, k / 80.0));
-  auto X = [&](double t) { return L + (W - L - R) * std::log(t / t0) / std::log(t1 / t0); };
-  auto Y = [&](double y) {
-    y = std::clamp(y, y0, y1);
-    return T + (H - T - B) * (1 - (y - y0) / (y1 - y0));
-  };
-  static const char* colors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b",
-                                 "#d62728", "#7f7f7f", "#17becf", "#bcbd22", "#e377c2"};
-  std::ostringstream o;
-  o << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H
-    << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' "
-       "fill='white'/>\n";
-  o << "<text x='" << L << "' y='18' font-size='14'>" << system
-    << ": best cost / reference over time (median, quartile band)</text>\n";
-  for (double t = t0; t <= t1 * 1.0001; t *= 10) {
-    o << "<line x1='" << X(t) << "' y1='" << T << "' x2='" << X(t) << "' y2='" << H - B
-      << "' stroke='#ddd'/>\n<text x='" << X(t) << "' y='" << H - B + 16
-      << "' text-anchor='middle'>" << num(t, t < 1 ? 3 : 0) << "</text>\n";
-  }
-  for (double y : {1.0, 1.2, 1.5, 2.0, 2.5, 3.0}) {
-    o << "<line x1='" << L << "' y1='" << Y(y) << "' x2='" << W - R << "' y2='" << Y(y)
-      << "' stroke='" << (y == 1.2 ? "#999" : "#eee") << "'"
-      << (y == 1.2 ? " stroke-dasharray='4 3'" : "") << "/>\n<text x='" << L - 6 << "' y='"
-      << Y(y) + 4 << "' text-anchor='end'>" << num(y, 1) << "</text>\n";
-  }
-  o << "<text x='" << (L + W - R) / 2 << "' y='" << H - 12
-    << "' text-anchor='middle'>time (s, log)</text>\n";
-  o << "<text x='16' y='" << (T + H - B) / 2 << "' transform='rotate(-90 16 " << (T + H - B) / 2
-    << ")' text-anchor='middle'>best cost / reference</text>\n";
+  viz::Panel p;
+  p.ox = 60;
+  p.oy = 40;
+  p.pw = 470;
+  p.ph = 330;
+  p.ax = viz::Axis{t0, t1, "time (s, log scale)"};
+  p.ax.log = true;
+  for (double t = t0; t <= t1 * 1.0001; t *= 10) p.ax.fixed.push_back({t, viz::num(t, 3)});
+  p.ay = viz::Axis{y0, y1, "best cost / reference"};
+  for (double y : {1.0, 1.2, 1.5, 2.0, 2.5, 3.0}) p.ay.fixed.push_back({y, viz::num(y, 1)});
+  p.grid = true;
+  p.clip_id = "ttc_" + system;
+  std::string out;
+  viz::begin_panel(out, p);
+  viz::add(out, viz::line(p, t0, 1.2, t1, 1.2, "stroke=\"#999999\" stroke-dasharray=\"4 3\""));
   int c = 0;
   for (const ResultsFolder* f : fs) {
-    const std::string color = colors[c % 10];
+    const std::string color = viz::kSeriesColors[c % 10];
     std::vector<std::vector<double>> at(times.size());
     for (const BenchRow& r : f->rows) {
       const auto v = best_cost_ratio_at(r, times);
       for (std::size_t k = 0; k < times.size(); ++k) at[k].push_back(v[k]);
     }
-    std::string med, lo, hi;
+    std::vector<viz::P2> med, lo, hi;
     for (std::size_t k = 0; k < times.size(); ++k) {
       std::sort(at[k].begin(), at[k].end());
       const double m = quantile_sorted(at[k], 0.5), q1 = quantile_sorted(at[k], 0.25),
                    q3 = quantile_sorted(at[k], 0.75);
-      char b[64];
-      if (std::isfinite(m)) {
-        std::snprintf(b, sizeof b, "%s%.1f,%.1f", med.empty() ? "M" : " L", X(times[k]), Y(m));
-        med += b;
-      }
+      if (std::isfinite(m)) med.push_back({times[k], std::clamp(m, y0, y1)});
       if (std::isfinite(q1)) {
-        std::snprintf(b, sizeof b, "%.1f,%.1f ", X(times[k]), Y(q1));
-        lo += b;
-        std::snprintf(b, sizeof b, "%.1f,%.1f ", X(times[k]), Y(std::isfinite(q3) ? q3 : y1));
-        hi = b + hi;
+        lo.push_back({times[k], std::clamp(q1, y0, y1)});
+        hi.push_back({times[k], std::isfinite(q3) ? std::clamp(q3, y0, y1) : y1});
       }
     }
-    if (!lo.empty())
-      o << "<polygon points='" << lo << hi << "' fill='" << color << "' fill-opacity='0.12'/>\n";
+    std::vector<viz::P2> band = lo;
+    band.insert(band.end(), hi.rbegin(), hi.rend());
+    if (!band.empty())
+      viz::add(out, viz::polygon(p, band, "fill=\"" + color + "\" fill-opacity=\"0.12\""));
     if (!med.empty())
-      o << "<path d='" << med << "' fill='none' stroke='" << color << "' stroke-width='2'/>\n";
-    const int ly = T + 16 * c;
-    o << "<line x1='" << W - R + 10 << "' y1='" << ly << "' x2='" << W - R + 30 << "' y2='" << ly
-      << "' stroke='" << color << "' stroke-width='2'/><text x='" << W - R + 36 << "' y='" << ly + 4
-      << "'>" << label(variant_of(*f)) << "</text>\n";
+      viz::add(out, viz::polyline(p, med, "stroke=\"" + color + "\" stroke-width=\"2\"", "median"));
     ++c;
   }
-  o << "</svg>\n";
-  return o.str();
+  viz::end_clip(out);
+  viz::end_panel(out, p);
+  for (std::size_t k = 0; k < fs.size(); ++k)
+    viz::legend_entry(out, p.ox + p.pw + 16, p.oy + 12 + 16 * static_cast<double>(k),
+                      viz::kSeriesColors[k % 10], label(variant_of(*fs[k])));
+  return viz::svg_document(720, 420, out,
+                           system + ": best cost / reference over time (median, quartile band)",
+                           p.ox, 22, 14);
 }
 
 }  // namespace

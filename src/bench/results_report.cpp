@@ -937,76 +937,6 @@ BoxStats box_stats(std::vector<double> v) {
 
 namespace {
 
-struct Tick {
-  double value;
-  std::string label;  // empty: a minor grid line
-};
-
-struct Axis {
-  double lo = 0, hi = 1;
-  bool log = false;
-  std::vector<Tick> ticks;
-  double t(double v) const { return log ? std::log10(std::max(v, lo)) : v; }
-};
-
-std::string tick_label(double v, int decimals) {
-  char buf[48];
-  if (decimals < 0) {
-    std::snprintf(buf, sizeof buf, "%g", v);
-  } else {
-    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  }
-  return buf;
-}
-
-// A little beyond the extreme values, so no box sits on the frame. Grid lines at 1–9 × 10^k;
-// labels at 10^k, also at 2× and 5× over up to 3 decades, and at every multiple when the range
-// is narrower than that.
-Axis log_axis(double min_positive, double max_value) {
-  Axis a;
-  a.log = true;
-  a.lo = min_positive / 1.3;
-  a.hi = std::max(max_value, min_positive) * 1.3;
-  const double decades = std::log10(a.hi / a.lo);
-  const int lo_e = static_cast<int>(std::floor(std::log10(a.lo)));
-  const int hi_e = static_cast<int>(std::floor(std::log10(a.hi)));
-  int labels = 0;
-  for (int e = lo_e; e <= hi_e; ++e)
-    for (int k = 1; k <= 9; ++k) {
-      const double v = k * std::pow(10.0, e);
-      if (v < a.lo * (1 - 1e-9) || v > a.hi * (1 + 1e-9) || (decades > 6 && k != 1)) continue;
-      const bool label = k == 1 || (decades <= 3 && (k == 2 || k == 5));
-      a.ticks.push_back({v, label ? tick_label(v, -1) : ""});
-      labels += label;
-    }
-  if (labels < 2)
-    for (auto& t : a.ticks) t.label = tick_label(t.value, -1);
-  return a;
-}
-
-Axis linear_axis(double vmin, double vmax) {
-  Axis a;
-  if (!(vmax > vmin)) {
-    const double pad = std::max(1.0, std::fabs(vmin) * 0.1);
-    vmin -= pad;
-    vmax += pad;
-  } else {
-    const double pad = 0.05 * (vmax - vmin);
-    vmin = vmin >= 0 ? std::max(0.0, vmin - pad) : vmin - pad;
-    vmax += pad;
-  }
-  const double raw = (vmax - vmin) / 5;
-  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  const double f = raw / mag;
-  const double step = (f < 1.5 ? 1 : f < 3 ? 2 : f < 7 ? 5 : 10) * mag;
-  a.lo = std::floor(vmin / step) * step;
-  a.hi = std::ceil(vmax / step) * step;
-  const int decimals = step >= 1 ? 0 : static_cast<int>(std::ceil(-std::log10(step) - 1e-9));
-  for (double v = a.lo; v <= a.hi + step * 1e-6; v += step)
-    a.ticks.push_back({v, tick_label(v, decimals)});
-  return a;
-}
-
 std::string num(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f", x);
@@ -1043,48 +973,31 @@ std::string box_plot_svg(const BoxPlot& p) {
         vmax = std::max(vmax, v);
         if (v > 0) min_positive = std::min(min_positive, v);
       }
-  Axis axis;
+  viz::Panel panel;
+  panel.ox = left;
+  panel.oy = top;
+  panel.pw = group_w * n_groups;
+  panel.ph = plot_h;
+  const std::string y_label = p.y_label + (p.log_y ? " — log scale" : "");
   if (p.log_y) {
     if (!std::isfinite(min_positive)) min_positive = vmax = 1;
-    axis = log_axis(min_positive, vmax);
+    panel.ay = viz::log_axis(min_positive, vmax, y_label);
   } else {
     if (!std::isfinite(vmin)) vmin = 0, vmax = 1;
-    axis = linear_axis(vmin, vmax);
+    panel.ay = viz::padded_linear_axis(vmin, vmax, y_label);
   }
-  const double t_lo = axis.t(axis.lo), t_hi = axis.t(axis.hi);
+  panel.ax = viz::Axis{0, static_cast<double>(n_groups), ""};
+  panel.ax.show_ticks = false;  // the groups are named below the frame
+  panel.grid = true;
+  panel.clip_id = "boxes";
   auto y_of = [&](double v) {
-    const double y = plot_bottom - (axis.t(v) - t_lo) / (t_hi - t_lo) * plot_h;
-    return std::clamp(y, top, plot_bottom);
+    return std::clamp(panel.Y(std::clamp(v, panel.ay.lo, panel.ay.hi)), top, plot_bottom);
   };
 
   std::ostringstream o;
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << num(width) << "\" height=\""
-    << num(height) << "\" viewBox=\"0 0 " << num(width) << " " << num(height)
-    << "\" font-family=\"Helvetica, Arial, sans-serif\" font-size=\"12\">\n";
-  o << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  o << "<text x=\"" << num(width / 2)
-    << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">"
-    << viz::escape_xml(p.title) << "</text>\n";
-  // Grid and y ticks.
-  for (const auto& tick : axis.ticks) {
-    const double y = y_of(tick.value);
-    o << "<line x1=\"" << num(left) << "\" y1=\"" << num(y) << "\" x2=\"" << num(width - right)
-      << "\" y2=\"" << num(y) << "\" stroke=\"" << (tick.label.empty() ? "#f0f0f0" : "#d8d8d8")
-      << "\"/>\n";
-    if (tick.label.empty()) continue;
-    o << "<line x1=\"" << num(left - 5) << "\" y1=\"" << num(y) << "\" x2=\"" << num(left)
-      << "\" y2=\"" << num(y) << "\" stroke=\"black\"/>\n";
-    o << "<text x=\"" << num(left - 8) << "\" y=\"" << num(y + 4) << "\" text-anchor=\"end\">"
-      << viz::escape_xml(tick.label) << "</text>\n";
-  }
-  o << "<line x1=\"" << num(left) << "\" y1=\"" << num(top) << "\" x2=\"" << num(left) << "\" y2=\""
-    << num(plot_bottom) << "\" stroke=\"black\"/>\n";
-  o << "<line x1=\"" << num(left) << "\" y1=\"" << num(plot_bottom) << "\" x2=\""
-    << num(width - right) << "\" y2=\"" << num(plot_bottom) << "\" stroke=\"black\"/>\n";
-  o << "<text transform=\"translate(18," << num(top + plot_h / 2)
-    << ") rotate(-90)\" text-anchor=\"middle\">" << viz::escape_xml(p.y_label)
-    << (p.log_y ? " — log scale" : "") << "</text>\n";
-
+  std::string frame;
+  viz::begin_panel(frame, panel);
+  o << frame;
   for (std::size_t g = 0; g < p.groups.size(); ++g) {
     const BoxGroup& group = p.groups[g];
     const double gx = left + g * group_w, cx = gx + group_w / 2;
@@ -1096,9 +1009,6 @@ std::string box_plot_svg(const BoxPlot& p) {
       const std::string color = s < p.series.size() ? p.series[s].color : "#4c72b0";
       const BoxStats b =
           box_stats(s < group.values.size() ? group.values[s] : std::vector<double>{});
-      o << "<text x=\"" << num(mid) << "\" y=\"" << num(plot_bottom + 14)
-        << "\" text-anchor=\"middle\" font-size=\"10\" fill=\"#555\">"
-        << (b.n ? "n=" + std::to_string(b.n) : kDash) << "</text>\n";
       if (b.n == 0) continue;
       const std::string series_name = s < p.series.size() ? p.series[s].name : "";
       o << "<g><title>"
@@ -1126,30 +1036,41 @@ std::string box_plot_svg(const BoxPlot& p) {
           << "\" r=\"2.5\" fill=\"none\" stroke=\"" << color << "\"/>\n";
       o << "</g>\n";
     }
-    const auto lines = label_lines(group.label);
-    for (std::size_t i = 0; i < lines.size(); ++i)
-      o << "<text class=\"group-label\" x=\"" << num(cx) << "\" y=\""
-        << num(plot_bottom + 32 + 14 * i) << "\" text-anchor=\"middle\""
-        << (i ? " font-size=\"11\"" : "") << ">" << viz::escape_xml(lines[i]) << "</text>\n";
   }
   if (p.groups.empty())
     o << "<text x=\"" << num(left + group_w / 2) << "\" y=\"" << num(top + plot_h / 2)
       << "\" text-anchor=\"middle\" fill=\"#999\">no data</text>\n";
-  // Legend, bottom left.
-  double lx = left;
-  const double ly = height - 28;
-  for (const auto& s : p.series) {
-    o << "<rect x=\"" << num(lx) << "\" y=\"" << num(ly - 10)
-      << "\" width=\"12\" height=\"12\" fill=\"" << s.color
-      << "\" fill-opacity=\"0.6\" stroke=\"#333\"/>\n";
-    o << "<text x=\"" << num(lx + 17) << "\" y=\"" << num(ly) << "\">" << viz::escape_xml(s.name)
-      << "</text>\n";
-    lx += 24 + 7.0 * s.name.size();
+  std::string rest;
+  viz::end_clip(rest);
+  viz::end_panel(rest, panel);
+  o << rest;
+  // Below the frame: each box's count, the group names, the legend and the note.
+  const std::string small = std::string(viz::kFont) + " font-size=\"10\" fill=\"#555555\"";
+  for (std::size_t g = 0; g < p.groups.size(); ++g) {
+    const BoxGroup& group = p.groups[g];
+    const double cx = left + g * group_w + group_w / 2;
+    for (std::size_t s = 0; s < n_series; ++s) {
+      const double mid = cx - boxes_w / 2 + s * (box_w + box_gap) + box_w / 2;
+      const BoxStats b =
+          box_stats(s < group.values.size() ? group.values[s] : std::vector<double>{});
+      o << viz::text(mid, plot_bottom + 14, b.n ? "n=" + std::to_string(b.n) : kDash,
+                     small + " text-anchor=\"middle\"")
+        << "\n";
+    }
+    const auto lines = label_lines(group.label);
+    for (std::size_t i = 0; i < lines.size(); ++i)
+      o << viz::text(cx, plot_bottom + 32 + 14 * i, lines[i],
+                     std::string(viz::kFont) + " class=\"group-label\" text-anchor=\"middle\"" +
+                         (i ? " font-size=\"11\"" : " font-size=\"12\""))
+        << "\n";
   }
-  o << "<text x=\"" << num(left) << "\" y=\"" << num(height - 10)
-    << "\" font-size=\"10\" fill=\"#555\">" << viz::escape_xml(p.note) << "</text>\n";
-  o << "</svg>\n";
-  return o.str();
+  std::string legend;
+  double lx = left;
+  for (const auto& s : p.series)
+    lx = viz::legend_entry(legend, lx, height - 28, s.color, s.name, false, true);
+  o << legend;
+  o << viz::text(left, height - 10, p.note, small) << "\n";
+  return viz::svg_document(width, height, o.str(), p.title, width / 2 - 7.5 * p.title.size() / 2);
 }
 
 }  // namespace mpcmpnet::bench

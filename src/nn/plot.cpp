@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <numeric>
 
+#include "../viz/svg.hpp"
 #include "mpcmpnet/nn/train.hpp"
 
 namespace mpcmpnet {
@@ -48,65 +49,44 @@ struct Series {
   bool dashed = false;
 };
 
-std::string panel(double x0, double y0, double w, double h, const std::string& title,
-                  const std::vector<Series>& ss, int epochs) {
-  double lo = 1e300, hi = -1e300;
+// One panel: epochs across, the losses on a log axis, a legend in the top left corner.
+std::string loss_panel(double x0, double y0, double w, double h, const std::string& title,
+                       const std::string& y_label, const std::vector<Series>& ss, int epochs,
+                       const std::string& clip_id) {
+  double lo = INFINITY, hi = -INFINITY;
   for (const auto& s : ss)
     for (double v : s.y)
       if (v > 0 && std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-  if (lo > hi) lo = 1e-3, hi = 1;
-  double llo = std::floor(std::log10(lo)), lhi = std::ceil(std::log10(hi));
-  if (lhi <= llo) lhi = llo + 1;
-  const double px = x0 + 60, py = y0 + 30, pw = w - 80, ph = h - 80;
-  auto X = [&](double e) { return px + (epochs > 1 ? (e - 1) / (epochs - 1) : 0.5) * pw; };
-  auto Y = [&](double v) { return py + ph - (std::log10(v) - llo) / (lhi - llo) * ph; };
-  char b[512];
-  std::string s;
-  std::snprintf(b, sizeof b,
-                "<text x='%.1f' y='%.1f' font-size='15' text-anchor='middle'>%s</text>\n",
-                px + pw / 2, y0 + 18, title.c_str());
-  s += b;
-  std::snprintf(b, sizeof b,
-                "<rect x='%.1f' y='%.1f' width='%.1f' height='%.1f' fill='none' stroke='#444'/>\n",
-                px, py, pw, ph);
-  s += b;
-  for (double e = llo; e <= lhi + 1e-9; e += 1) {
-    std::snprintf(b, sizeof b,
-                  "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='#ddd'/><text x='%.1f' "
-                  "y='%.1f' font-size='11' "
-                  "text-anchor='end'>1e%d</text>\n",
-                  px, Y(std::pow(10, e)), px + pw, Y(std::pow(10, e)), px - 4,
-                  Y(std::pow(10, e)) + 4, static_cast<int>(e));
-    s += b;
-  }
-  std::snprintf(
-      b, sizeof b,
-      "<text x='%.1f' y='%.1f' font-size='12' text-anchor='middle'>epoch (1..%d)</text>\n",
-      px + pw / 2, py + ph + 30, epochs);
-  s += b;
-  int li = 0;
+  if (!(lo <= hi)) lo = 1e-3, hi = 1;
+  viz::Panel p;
+  p.ox = x0 + viz::kMarginL;
+  p.oy = y0 + viz::kMarginT + 10;
+  p.pw = w - viz::kMarginL - viz::kMarginR;
+  p.ph = h - viz::kMarginT - viz::kMarginB - 10;
+  p.ax = epochs > 1 ? viz::padded_linear_axis(1, epochs, "epoch") : viz::Axis{0.5, 1.5, "epoch"};
+  p.ay = viz::log_axis(lo, hi, y_label);
+  p.title = title;
+  p.grid = true;
+  p.clip_id = clip_id;
+  std::string out;
+  viz::begin_panel(out, p);
   for (const auto& se : ss) {
-    std::string pts;
-    for (std::size_t i = 0; i < se.y.size(); ++i) {
-      if (!(se.y[i] > 0) || !std::isfinite(se.y[i])) continue;
-      std::snprintf(b, sizeof b, "%.1f,%.1f ", X(static_cast<double>(i + 1)), Y(se.y[i]));
-      pts += b;
-    }
-    std::snprintf(b, sizeof b,
-                  "<polyline fill='none' stroke='%s' stroke-width='2'%s points='%s'/>\n",
-                  se.color.c_str(), se.dashed ? " stroke-dasharray='6,4'" : "", pts.c_str());
-    s += b;
-    std::snprintf(b, sizeof b,
-                  "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='%s' "
-                  "stroke-width='2'%s/><text x='%.1f' y='%.1f' "
-                  "font-size='11'>%s</text>\n",
-                  px + 8, py + 14 + 15 * li, px + 30, py + 14 + 15 * li, se.color.c_str(),
-                  se.dashed ? " stroke-dasharray='6,4'" : "", px + 34, py + 18 + 15 * li,
-                  se.name.c_str());
-    s += b;
-    ++li;
+    std::vector<viz::P2> pts;
+    for (std::size_t i = 0; i < se.y.size(); ++i)
+      if (se.y[i] > 0 && std::isfinite(se.y[i]))
+        pts.push_back({static_cast<double>(i + 1), se.y[i]});
+    viz::add(out, viz::polyline(p, pts,
+                                "stroke=\"" + se.color + "\" stroke-width=\"2\"" +
+                                    (se.dashed ? " stroke-dasharray=\"6,4\"" : "")));
   }
-  return s;
+  viz::end_clip(out);
+  double ly = p.oy + 16;
+  for (const auto& se : ss) {
+    viz::legend_entry(out, p.ox + 8, ly, se.color, se.name, se.dashed);
+    ly += 15;
+  }
+  viz::end_panel(out, p);
+  return out;
 }
 
 }  // namespace
@@ -125,29 +105,23 @@ std::string loss_curve_svg(const Json& m) {
   const Json b = m.value("baselines", Json::object());
   bc.assign(static_cast<std::size_t>(n), b.value("g_val_next_equals_current", 0.0));
   bg.assign(static_cast<std::size_t>(n), b.value("g_val_next_equals_goal", 0.0));
-  std::string s =
-      "<svg xmlns='http://www.w3.org/2000/svg' width='1000' height='420' "
-      "font-family='sans-serif'>\n"
-      "<rect width='100%' height='100%' fill='white'/>\n";
-  s += panel(0, 0, 500, 400,
-             "generator: MSE on normalised states (" + m.value("system", std::string()) + ")",
-             {{"train", "#1f77b4", gt},
-              {"validation", "#d62728", gv},
-              {"next = current (val)", "#7f7f7f", bc, true},
-              {"next = goal (val)", "#2ca02c", bg, true}},
-             n);
-  s += panel(500, 0, 500, 400, "discriminator: smooth-L1 (scaled time-to-go)",
-             {{"train", "#1f77b4", dt}, {"validation", "#d62728", dv}}, n);
-  if (!sp.empty()) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf,
-                  "<text x='560' y='412' font-size='12'>validation Spearman (D vs true "
-                  "time-to-go), last epoch: %.3f</text>\n",
-                  sp.back());
-    s += buf;
-  }
-  s += "</svg>\n";
-  return s;
+  const char* const* c = viz::kSeriesColors;
+  std::string body =
+      loss_panel(0, 20, 500, 400, "generator (" + m.value("system", std::string()) + ")",
+                 "MSE on normalised states",
+                 {{"train", c[0], gt},
+                  {"validation", c[5], gv},
+                  {"next = current (val)", c[6], bc, true},
+                  {"next = goal (val)", c[2], bg, true}},
+                 n, "loss_g");
+  body += loss_panel(500, 20, 500, 400, "discriminator", "smooth-L1, scaled time-to-go",
+                     {{"train", c[0], dt}, {"validation", c[5], dv}}, n, "loss_d");
+  if (!sp.empty())
+    viz::add(body, viz::text(560, 438,
+                             "validation Spearman (D against the true time-to-go), last epoch: " +
+                                 viz::num(sp.back(), 3),
+                             std::string(viz::kFont) + " font-size=\"12\""));
+  return viz::svg_document(1000, 450, body, "Training losses", 12, 20);
 }
 
 }  // namespace mpcmpnet

@@ -1001,19 +1001,7 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
   yy += 22;
   const double height = yy + pad;
 
-  std::string out;
-  out += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  out += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(width, 0) + "\" height=\"" +
-         num(height, 0) + "\" viewBox=\"0 0 " + num(width, 0) + " " + num(height, 0) + "\">\n";
-  out += "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
-  if (!opt.title.empty())
-    out += text(pad + 8, pad + 20, opt.title,
-                std::string(kFont) + " font-size=\"16\" font-weight=\"bold\" fill=\"" + kTextColor +
-                    "\" class=\"title\"") +
-           "\n";
-  out += body;
-  out += "</svg>\n";
-  return out;
+  return svg_document(width, height, body, opt.title, pad + 8, pad + 20, 16);
 }
 
 std::string shell_quote(const std::string& s) {

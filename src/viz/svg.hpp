@@ -73,6 +73,11 @@ inline constexpr std::size_t kMaxSegmentMarkers = 40;
 inline constexpr const char* kFailColor = "#d7191c";
 inline constexpr const char* kFrameColor = "#333333";
 inline constexpr const char* kGridColor = "#e6e6e6";
+inline constexpr const char* kMinorGridColor = "#f3f3f3";
+// Series colours of the charts (box plots, curves).
+inline constexpr const char* kSeriesColors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd",
+                                                "#8c564b", "#d62728", "#7f7f7f", "#17becf",
+                                                "#bcbd22", "#e377c2"};
 inline constexpr const char* kTextColor = "#222222";
 
 // Robot poses fade from light (early) to dark (late) blue.
@@ -87,10 +92,19 @@ inline std::string fade_color(double f) {
   return buf;
 }
 
+struct Tick {
+  double value;
+  std::string label;  // empty: a grid line only
+};
+
 struct Axis {
   double lo = 0, hi = 1;
   std::string label;
-  bool angle = false;  // ticks at multiples of π/2
+  bool angle = false;       // ticks at multiples of π/2
+  bool log = false;         // log10 scale (lo > 0)
+  std::vector<Tick> fixed{};  // the ticks to draw; empty: chosen by ticks()
+  bool show_ticks = true;   // false: no ticks or tick labels (e.g. a categorical axis)
+  double t(double v) const { return log ? std::log10(std::max(v, lo)) : v; }
 };
 
 // A plot area in pixels with its data ranges. `dims` says which workspace coordinates a
@@ -104,9 +118,13 @@ struct Panel {
   bool grid = false;
   bool axes = true;  // ticks and axis labels (a 3-D view draws its own)
 
-  double X(double x) const { return ox + (x - ax.lo) / (ax.hi - ax.lo) * pw; }
-  double Y(double y) const { return oy + (ay.hi - y) / (ay.hi - ay.lo) * ph; }  // +y up
-  double S() const { return pw / (ax.hi - ax.lo); }                             // pixels per x unit
+  double X(double x) const {
+    return ox + (ax.t(x) - ax.t(ax.lo)) / (ax.t(ax.hi) - ax.t(ax.lo)) * pw;
+  }
+  double Y(double y) const {  // +y up
+    return oy + (ay.t(ay.hi) - ay.t(y)) / (ay.t(ay.hi) - ay.t(ay.lo)) * ph;
+  }
+  double S() const { return pw / (ax.hi - ax.lo); }  // pixels per x unit
   std::string xy(double x, double y) const { return num(X(x)) + "," + num(Y(y)); }
 };
 
@@ -182,9 +200,81 @@ inline std::string text(double x, double y, const std::string& s, const std::str
          "</text>";
 }
 
-// "Nice" ticks: steps of 1, 2, 2.5 or 5 × 10^k, about five per axis; multiples of π/2 for angles.
+inline std::string tick_label(double v, int decimals) {
+  char buf[48];
+  if (decimals < 0)
+    std::snprintf(buf, sizeof buf, "%g", v);
+  else
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+// A log axis a little beyond [min_positive, max_value], so nothing sits on the frame. Grid
+// lines at 1–9 × 10^k; labels at 10^k, also at 2× and 5× over up to 3 decades, and at every
+// multiple when the range is narrower than that.
+inline Axis log_axis(double min_positive, double max_value, const std::string& label = "") {
+  Axis a;
+  a.label = label;
+  a.log = true;
+  a.lo = min_positive / 1.3;
+  a.hi = std::max(max_value, min_positive) * 1.3;
+  const double decades = std::log10(a.hi / a.lo);
+  const int lo_e = static_cast<int>(std::floor(std::log10(a.lo)));
+  const int hi_e = static_cast<int>(std::floor(std::log10(a.hi)));
+  int labels = 0;
+  for (int e = lo_e; e <= hi_e; ++e)
+    for (int k = 1; k <= 9; ++k) {
+      const double v = k * std::pow(10.0, e);
+      if (v < a.lo * (1 - 1e-9) || v > a.hi * (1 + 1e-9) || (decades > 6 && k != 1)) continue;
+      const bool labelled = k == 1 || (decades <= 3 && (k == 2 || k == 5));
+      a.fixed.push_back({v, labelled ? tick_label(v, -1) : ""});
+      labels += labelled;
+    }
+  if (labels < 2)
+    for (auto& t : a.fixed) t.label = tick_label(t.value, -1);
+  return a;
+}
+
+// A linear axis over [vmin, vmax] padded by 5 % (not below 0 for non-negative data), its ends
+// and ticks on steps of 1, 2 or 5 × 10^k.
+inline Axis padded_linear_axis(double vmin, double vmax, const std::string& label = "") {
+  Axis a;
+  a.label = label;
+  if (!(vmax > vmin)) {
+    const double pad = std::max(1.0, std::fabs(vmin) * 0.1);
+    vmin -= pad;
+    vmax += pad;
+  } else {
+    const double pad = 0.05 * (vmax - vmin);
+    vmin = vmin >= 0 ? std::max(0.0, vmin - pad) : vmin - pad;
+    vmax += pad;
+  }
+  const double raw = (vmax - vmin) / 5;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double f = raw / mag;
+  const double step = (f < 1.5 ? 1 : f < 3 ? 2 : f < 7 ? 5 : 10) * mag;
+  a.lo = std::floor(vmin / step) * step;
+  a.hi = std::ceil(vmax / step) * step;
+  const int decimals = step >= 1 ? 0 : static_cast<int>(std::ceil(-std::log10(step) - 1e-9));
+  for (double v = a.lo; v <= a.hi + step * 1e-6; v += step)
+    a.fixed.push_back({v, tick_label(v, decimals)});
+  return a;
+}
+
+// The axis' ticks: its fixed ones, or "nice" ticks: steps of 1, 2, 2.5 or 5 × 10^k, about five
+// per axis; multiples of π/2 for angles; powers of ten on a log axis.
 inline std::vector<std::pair<double, std::string>> ticks(const Axis& a) {
   std::vector<std::pair<double, std::string>> t;
+  if (!a.show_ticks) return t;
+  if (!a.fixed.empty()) {
+    for (const Tick& k : a.fixed) t.emplace_back(k.value, k.label);
+    return t;
+  }
+  if (a.log) {
+    for (double e = std::ceil(std::log10(a.lo) - 1e-9); e <= std::log10(a.hi) + 1e-9; e += 1)
+      t.emplace_back(std::pow(10.0, e), "1e" + tick_label(e, 0));
+    return t;
+  }
   const double eps = 1e-9 * (a.hi - a.lo);
   if (a.angle) {
     const std::pair<double, const char*> cand[] = {
@@ -223,23 +313,25 @@ inline void begin_panel(std::string& out, const Panel& p) {
   if (p.grid) {
     for (const auto& [v, s] : xt)
       add(out, "<line x1=\"" + num(p.X(v)) + "\" y1=\"" + num(p.oy) + "\" x2=\"" + num(p.X(v)) +
-                   "\" y2=\"" + num(p.oy + p.ph) + "\" stroke=\"" + kGridColor +
-                   "\" stroke-width=\"1\"/>");
+                   "\" y2=\"" + num(p.oy + p.ph) + "\" stroke=\"" +
+                   (s.empty() ? kMinorGridColor : kGridColor) + "\" stroke-width=\"1\"/>");
     for (const auto& [v, s] : yt)
       add(out, "<line x1=\"" + num(p.ox) + "\" y1=\"" + num(p.Y(v)) + "\" x2=\"" +
-                   num(p.ox + p.pw) + "\" y2=\"" + num(p.Y(v)) + "\" stroke=\"" + kGridColor +
-                   "\" stroke-width=\"1\"/>");
+                   num(p.ox + p.pw) + "\" y2=\"" + num(p.Y(v)) + "\" stroke=\"" +
+                   (s.empty() ? kMinorGridColor : kGridColor) + "\" stroke-width=\"1\"/>");
   }
   const std::string tick_style = std::string("stroke=\"") + kFrameColor + "\" stroke-width=\"1\"";
   const std::string label_style =
       std::string(kFont) + " font-size=\"11\" fill=\"" + kTextColor + "\"";
   for (const auto& [v, s] : xt) {
+    if (s.empty()) continue;  // a grid line only
     const double x = p.X(v), y = p.oy + p.ph;
     add(out, "<line x1=\"" + num(x) + "\" y1=\"" + num(y) + "\" x2=\"" + num(x) + "\" y2=\"" +
                  num(y + 4) + "\" " + tick_style + "/>");
     add(out, text(x, y + 16, s, label_style + " text-anchor=\"middle\""));
   }
   for (const auto& [v, s] : yt) {
+    if (s.empty()) continue;
     const double x = p.ox, y = p.Y(v);
     add(out, "<line x1=\"" + num(x - 4) + "\" y1=\"" + num(y) + "\" x2=\"" + num(x) + "\" y2=\"" +
                  num(y) + "\" " + tick_style + "/>");
@@ -258,6 +350,43 @@ inline void begin_panel(std::string& out, const Panel& p) {
                   std::string(kFont) + " font-size=\"13\" font-weight=\"bold\" fill=\"" +
                       kTextColor + "\""));
   add(out, "<g clip-path=\"url(#" + p.clip_id + ")\">");
+}
+
+// A whole picture: the XML header, the <svg> element, a white background, an optional bold
+// title at (title_x, title_y), the body.
+inline std::string svg_document(double width, double height, const std::string& body,
+                                const std::string& title = "", double title_x = 12,
+                                double title_y = 24, int title_size = 15) {
+  std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  out += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(width, 0) + "\" height=\"" +
+         num(height, 0) + "\" viewBox=\"0 0 " + num(width, 0) + " " + num(height, 0) + "\">\n";
+  out += "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
+  if (!title.empty())
+    out += text(title_x, title_y, title,
+                std::string(kFont) + " font-size=\"" + std::to_string(title_size) +
+                    "\" font-weight=\"bold\" fill=\"" + kTextColor + "\" class=\"title\"") +
+           "\n";
+  out += body;
+  out += "</svg>\n";
+  return out;
+}
+
+// A legend entry of a chart at (x, y): a line (or, with `box`, a filled square) in `color`,
+// then the label; returns the x after it.
+inline double legend_entry(std::string& out, double x, double y, const std::string& color,
+                           const std::string& label, bool dashed = false, bool box = false) {
+  if (box)
+    add(out, "<rect x=\"" + num(x) + "\" y=\"" + num(y - 10) +
+                 "\" width=\"12\" height=\"12\" fill=\"" + color +
+                 "\" fill-opacity=\"0.6\" stroke=\"#333333\"/>");
+  else
+    add(out, "<line x1=\"" + num(x) + "\" y1=\"" + num(y - 4) + "\" x2=\"" + num(x + 20) +
+                 "\" y2=\"" + num(y - 4) + "\" stroke=\"" + color + "\" stroke-width=\"2\"" +
+                 (dashed ? " stroke-dasharray=\"6,4\"" : "") + "/>");
+  const double tx = x + (box ? 17 : 26);
+  add(out,
+      text(tx, y, label, std::string(kFont) + " font-size=\"11\" fill=\"" + kTextColor + "\""));
+  return tx + 7.0 * static_cast<double>(label.size()) + 14;
 }
 
 // Closes the clipped group; what is drawn after it (markers) may overhang the frame.

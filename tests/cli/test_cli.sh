@@ -251,8 +251,10 @@ expect 2 "" -- "$bin" steer --world "$W/car/world_00.json" --start 0,99,0 --targ
 # Data: a killed run resumes to byte-identical records; shards merge to the unsharded result.
 gen() { "$bin" data generate --system car --worlds "$W/car" --split seen --role train --problems-per-world 2 --iterations 3000 "$@"; }
 gen --out "$tmp/d_full" --threads 2 >/dev/null 2>&1 && ok || bad "data generate failed"
-gen --out "$tmp/d_killed" --threads 1 >/dev/null 2>&1 &
-pid=$!; sleep 0.3; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
+# The program itself in the background (not a subshell around it): the kill must reach it, or it
+# would go on writing while the resume runs.
+"$bin" data generate --system car --worlds "$W/car" --split seen --role train --problems-per-world 2 --iterations 3000 --out "$tmp/d_killed" --threads 1 >/dev/null 2>&1 &
+pid=$!; sleep 0.1; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
 gen --out "$tmp/d_killed" --threads 1 >/dev/null 2>"$tmp/resume_err" && ok || bad "resume failed: $(tail -1 "$tmp/resume_err")"
 gen --out "$tmp/d_s0" --shard 0/3 >/dev/null 2>&1; gen --out "$tmp/d_s1" --shard 1/3 >/dev/null 2>&1; gen --out "$tmp/d_s2" --shard 2/3 >/dev/null 2>&1
 "$bin" data merge --inputs "$tmp/d_s0" "$tmp/d_s1" "$tmp/d_s2" --out "$tmp/d_merged" >/dev/null 2>&1 && ok || bad "merge failed"
@@ -275,8 +277,8 @@ expect 2 "$(basename "$first"):1" -- "$bin" data stats --data "$tmp/d_full"
 gen --out "$tmp/d_more" --threads 1 >/dev/null 2>&1
 rm "$tmp/d_more/records/train/w03.jsonl"
 gen3() { "$bin" data generate --system car --worlds "$W/car" --split seen --role train --problems-per-world 3 --iterations 3000 "$@"; }
-gen3 --out "$tmp/d_more" --threads 1 >/dev/null 2>&1 &
-pid=$!; sleep 0.4; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
+"$bin" data generate --system car --worlds "$W/car" --split seen --role train --problems-per-world 3 --iterations 3000 --out "$tmp/d_more" --threads 1 >/dev/null 2>&1 &
+pid=$!; sleep 0.1; kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
 expect 0 "" -- gen3 --out "$tmp/d_more" --threads 1
 [ "$(records_in "$tmp/d_more")" = 30 ] && [ "$(find "$tmp/d_more/records" -name 'p*.json' | wc -l)" = 0 ] && ok || bad "resume over packed shards: $(records_in "$tmp/d_more") records"
 expect 2 "different configuration" -- gen --out "$tmp/d_killed" --seed 9
