@@ -12,6 +12,7 @@
 #include "mpcmpnet/core/thread_pool.hpp"
 #include "mpcmpnet/planners/presets.hpp"
 #include "mpcmpnet/propagate/propagate.hpp"
+#include "mpcmpnet/steer/batch.hpp"
 #include "mpcmpnet/steer/cem.hpp"
 #include "mpcmpnet/world/generate.hpp"
 

@@ -14,6 +14,7 @@
 #include "mpcmpnet/planners/presets.hpp"
 #include "mpcmpnet/propagate/propagate.hpp"
 #include "mpcmpnet/propagate/propagate_lanes.hpp"
+#include "mpcmpnet/steer/batch.hpp"
 #include "mpcmpnet/steer/cem.hpp"
 #include "mpcmpnet/world/generate.hpp"
 #include "systems_fixture.hpp"

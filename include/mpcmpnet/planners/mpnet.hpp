@@ -19,6 +19,7 @@
 #include "mpcmpnet/planners/sst.hpp"
 #include "mpcmpnet/planners/tree.hpp"
 #include "mpcmpnet/propagate/propagate_lanes.hpp"
+#include "mpcmpnet/steer/batch.hpp"
 #include "mpcmpnet/steer/cem.hpp"
 #include "mpcmpnet/steer/settings.hpp"
 
