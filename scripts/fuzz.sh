@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang, ASan + UBSan, core library only) in ./build-fuzz and runs
-# each on its seed corpus for SECONDS (default 8; six targets), after replaying every kept
+# each on its seed corpus for SECONDS (default 8; seven targets), after replaying every kept
 # regression input. New inputs go to a temporary folder, not into the repository.
-# Usage: scripts/fuzz.sh [SECONDS] [TARGET…]   (targets: world problems plan record npy params)
+# Usage: scripts/fuzz.sh [SECONDS] [TARGET…]   (targets: world problems plan record npy weights params)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-8}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(world problems plan record npy params)
+[ ${#targets[@]} -gt 0 ] || targets=(world problems plan record npy weights params)
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
   -DMPCMPNET_CORE_ONLY=ON -DMPCMPNET_FUZZ=ON -DMPCMPNET_BUILD_TESTS=OFF -DMPCMPNET_BUILD_BENCH=OFF \
   -DMPCMPNET_BUILD_CLI=OFF >/dev/null

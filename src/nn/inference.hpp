@@ -12,7 +12,7 @@
 
 #include "mpcmpnet/core/io.hpp"
 #include "mpcmpnet/core/rng.hpp"
-#include "mpcmpnet/nn/weights.hpp"
+#include "mpcmpnet/core/weights.hpp"
 
 namespace mpcmpnet::nnimpl {
 

@@ -9,7 +9,7 @@
 
 #include "inference.hpp"
 #include "mpcmpnet/nn/models.hpp"
-#include "mpcmpnet/nn/weights.hpp"
+#include "mpcmpnet/core/weights.hpp"
 
 namespace mpcmpnet::nnimpl {
 

@@ -19,7 +19,7 @@
 namespace mpcmpnet {
 
 inline constexpr const char* kModelFormat = "mpcmpnet-model-v1";
-inline constexpr const char* kWeightsFile = "weights.safetensors";  // nn/weights.hpp
+inline constexpr const char* kWeightsFile = "weights.safetensors";  // core/weights.hpp
 
 // Default architecture of a system (docs/NETWORKS.md) as JSON; `overrides` is merged on top
 // (JSON merge-patch: {"generator":{"hidden":[64,32]}} replaces just that list).

@@ -271,7 +271,7 @@ torch::Tensor voxels_to_tensor(const SystemInfo& s, const std::vector<float>& vo
 Net make_net(const SystemInfo& s, const Json& arch);
 // Copies parameters whose names start with one of `prefixes` from `src` into `dst`.
 void copy_parameters(Net& dst, const Net& src, const std::vector<std::string>& prefixes);
-// The named parameters as plain arrays (nn/weights.hpp), and back (every parameter must be
+// The named parameters as plain arrays (core/weights.hpp), and back (every parameter must be
 // there with its shape and finite; errors name `where`).
 Weights net_weights(const Net& net);
 void set_net_weights(Net& net, const Weights& w, const std::string& where);

@@ -1,5 +1,5 @@
 // The safetensors layout for network weights (weights.hpp).
-#include "mpcmpnet/nn/weights.hpp"
+#include "mpcmpnet/core/weights.hpp"
 
 #include <bit>
 #include <cstring>
@@ -39,7 +39,10 @@ void write_weights(const std::string& path, const Weights& weights,
 }
 
 Weights read_weights(const std::string& path) {
-  const std::string bytes = read_text_file(path);
+  return parse_weights(read_text_file(path), path);
+}
+
+Weights parse_weights(const std::string& bytes, const std::string& path) {
   if (bytes.size() < 8) fail(path, "not a weights file (shorter than its 8-byte header length)");
   std::uint64_t n = 0;
   std::memcpy(&n, bytes.data(), 8);
@@ -66,7 +69,10 @@ Weights read_weights(const std::string& path) {
       const auto range = e.at("data_offsets").get<std::vector<std::uint64_t>>();
       std::uint64_t count = 1;
       for (auto d : t.shape) {
-        if (d < 0 || d > (1LL << 32)) fail(path, where + " has a bad dimension");
+        if (d < 0) fail(path, where + " has a negative dimension");
+        // No product past what the file holds (and so no overflow).
+        if (d > 0 && count > data_size / 4 / static_cast<std::uint64_t>(d))
+          fail(path, where + ": its shape holds more values than the file");
         count *= static_cast<std::uint64_t>(d);
       }
       if (range.size() != 2 || range[0] > range[1] || range[1] > data_size ||

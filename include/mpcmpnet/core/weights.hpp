@@ -24,5 +24,7 @@ void write_weights(const std::string& path, const Weights& weights,
 // Throws Error naming the file for a missing or malformed file, a dtype other than F32, or
 // a byte range that does not match its shape.
 Weights read_weights(const std::string& path);
+// The same from the file's bytes; `path` names it in errors.
+Weights parse_weights(const std::string& bytes, const std::string& path);
 
 }  // namespace mpcmpnet
