@@ -34,7 +34,8 @@ void write_weights(const std::string& path, const Weights& weights,
   out += h;
   out.reserve(out.size() + offset);
   for (const auto& [name, t] : weights)
-    out.append(reinterpret_cast<const char*>(t.data.data()), 4 * t.data.size());
+    if (!t.data.empty())
+      out.append(reinterpret_cast<const char*>(t.data.data()), 4 * t.data.size());
   write_file_atomic(path, out);
 }
 
@@ -79,7 +80,7 @@ Weights parse_weights(const std::string& bytes, const std::string& path) {
           range[1] - range[0] != 4 * count)
         fail(path, where + ": its byte range does not match its shape or the file");
       t.data.resize(count);
-      std::memcpy(t.data.data(), data + range[0], 4 * count);
+      if (count > 0) std::memcpy(t.data.data(), data + range[0], 4 * count);
       w.emplace(it.key(), std::move(t));
     } catch (const Json::exception& ex) {
       fail(path, where + ": malformed entry (" + ex.what() + ")");
