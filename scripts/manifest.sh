@@ -24,7 +24,7 @@ cd "$(dirname "$0")/.."
         state="the held-out family: 20 worlds (ids 100-119, in data/heldout/worlds/${s#heldout/}), test problems only, for final reporting; resumable; see docs/DATA.md" ;;
       training/*)
         made="scripts/generate_family.sh training 1 ${s#training/}"
-        state="the training family: 200 worlds (ids 1000-1199, in data/training/worlds/${s#training/}), training problems problem-major, stopped early; resumable; see docs/DATA.md" ;;
+        state="the training family: 200 worlds (ids 1000-1199, in data/training/worlds/${s#training/}), 20 training problems per world; resumable; see docs/DATA.md" ;;
       validation/*)
         made="scripts/generate_family.sh validation 1 ${s#validation/}"
         state="the validation family: 20 worlds (ids 200-219, in data/validation/worlds/${s#validation/}), test problems only, for model selection and tuning; resumable; see docs/DATA.md" ;;
