@@ -36,13 +36,9 @@ void register_worlds(CLI::App& app) {
                  " standard, the family's own otherwise: docs/DATA.md)",
              0, 9.2e18);
   gen->callback([] {
-    std::string known = "standard";
-    bool found = family == "standard";
-    for (const WorldFamily& f : kWorldFamilies) {
-      known += std::string(", ") + f.name;
-      found |= family == f.name;
-    }
-    if (!found) fail("--family", "must be one of " + known + " (got '" + family + "')");
+    if (family != "standard" && !find_world_family(family))
+      fail("--family",
+           "must be one of standard, " + world_family_names() + " (got '" + family + "')");
     const auto worlds = family == "standard"
                             ? generate_standard_worlds(system, seed != 0 ? seed : kDefaultWorldSeed)
                             : generate_family_worlds(system, world_family(family), seed);

@@ -112,6 +112,12 @@ std::string box_plot_svg(const BoxPlot& p) {
   std::string frame;
   viz::begin_panel(frame, panel);
   o << frame;
+  // Each box's statistics, once for the box and for its count below the frame.
+  std::vector<std::vector<BoxStats>> stats(p.groups.size());
+  for (std::size_t g = 0; g < p.groups.size(); ++g)
+    for (std::size_t s = 0; s < n_series; ++s)
+      stats[g].push_back(
+          box_stats(s < p.groups[g].values.size() ? p.groups[g].values[s] : std::vector<double>{}));
   for (std::size_t g = 0; g < p.groups.size(); ++g) {
     const BoxGroup& group = p.groups[g];
     const double gx = left + g * group_w, cx = gx + group_w / 2;
@@ -121,8 +127,7 @@ std::string box_plot_svg(const BoxPlot& p) {
     for (std::size_t s = 0; s < n_series; ++s) {
       const double bx = cx - boxes_w / 2 + s * (box_w + box_gap), mid = bx + box_w / 2;
       const std::string color = s < p.series.size() ? p.series[s].color : "#4c72b0";
-      const BoxStats b =
-          box_stats(s < group.values.size() ? group.values[s] : std::vector<double>{});
+      const BoxStats& b = stats[g][s];
       if (b.n == 0) continue;
       const std::string series_name = s < p.series.size() ? p.series[s].name : "";
       o << "<g><title>"
@@ -165,8 +170,7 @@ std::string box_plot_svg(const BoxPlot& p) {
     const double cx = left + g * group_w + group_w / 2;
     for (std::size_t s = 0; s < n_series; ++s) {
       const double mid = cx - boxes_w / 2 + s * (box_w + box_gap) + box_w / 2;
-      const BoxStats b =
-          box_stats(s < group.values.size() ? group.values[s] : std::vector<double>{});
+      const BoxStats& b = stats[g][s];
       o << viz::text(mid, plot_bottom + 14, b.n ? "n=" + std::to_string(b.n) : kDash,
                      small + " text-anchor=\"middle\"")
         << "\n";

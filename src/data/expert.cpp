@@ -284,15 +284,10 @@ std::vector<Json> load_world_records(const std::string& dir, const std::string& 
 }
 
 std::vector<ExpertTask> expert_tasks(const GenerateOptions& o) {
-  const WorldFamily* family = nullptr;
-  if (o.split != "seen" && o.split != "unseen") {
-    std::string known = "seen, unseen";
-    for (const WorldFamily& f : kWorldFamilies) {
-      if (o.split == f.name) family = &f;
-      known += std::string(", ") + f.name;
-    }
-    if (!family) fail("--split", "must be one of " + known + " (got '" + o.split + "')");
-  }
+  const WorldFamily* family = find_world_family(o.split);
+  if (!family && o.split != "seen" && o.split != "unseen")
+    fail("--split",
+         "must be one of seen, unseen, " + world_family_names() + " (got '" + o.split + "')");
   const std::string role = resolved_role(o);
   if (role != "train" && role != "test") fail("--role", "must be train or test");
   // The measuring families' problems are references, never training data.
@@ -345,9 +340,8 @@ GenerateSummary generate_expert_data(const GenerateOptions& o) {
            "world is for '" + w.system + "', dataset is for '" + config.system + "'");
     if (w.centers.empty())
       fail(base + ".json", "standard worlds need obstacles; this one has none");
-    bool family = false;  // a family's worlds are generated for, and only for, its split
-    for (const WorldFamily& f : kWorldFamilies) family |= w.split == f.name || o.split == f.name;
-    if (family && w.split != o.split)
+    // A family's worlds are generated for, and only for, its split.
+    if ((find_world_family(w.split) || find_world_family(o.split)) && w.split != o.split)
       fail(base + ".json", "world's split is '" + w.split + "', asked for --split " + o.split);
     const std::string out_base = world_base((fs::path(o.out_dir) / "worlds").string(), t.world_id);
     write_file_atomic(out_base + ".json", read_text_file(base + ".json"));

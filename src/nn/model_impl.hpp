@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "inference.hpp"
-#include "mpcmpnet/nn/models.hpp"
 #include "mpcmpnet/core/weights.hpp"
+#include "mpcmpnet/nn/models.hpp"
 
 namespace mpcmpnet::nnimpl {
 
@@ -81,8 +81,8 @@ struct NeuralModels::Impl {
   std::vector<float> zg, zd, xs, constant, ys;
   nnimpl::InferenceMlp::Scratch scratch;
 
-  // Builds the torch-free networks from arch + weights; throws Error naming `source`.
-  void build_runtime();
+  // Builds the torch-free networks from arch + weights; throws Error naming `where`.
+  void build_runtime(const std::string& where);
 };
 
 }  // namespace mpcmpnet

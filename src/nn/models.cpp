@@ -140,20 +140,20 @@ Json model_metadata(const SystemInfo& s, const Json& arch) {
 
 // ---------------------------------------------------------------- NeuralModels
 
-void NeuralModels::Impl::build_runtime() {
+void NeuralModels::Impl::build_runtime(const std::string& where) {
   try {
     const Json& de = arch.contains("discriminator_encoder") ? arch.at("discriminator_encoder")
                                                             : arch.at("encoder");
     enc_g = InferenceEncoder(arch.at("encoder"), weights, "enc_g.", sys.channels, sys.height,
-                             sys.width, source);
-    enc_d = InferenceEncoder(de, weights, "enc_d.", sys.channels, sys.height, sys.width, source);
+                             sys.width, where);
+    enc_d = InferenceEncoder(de, weights, "enc_d.", sys.channels, sys.height, sys.width, where);
     predict_delta = arch.at("generator").value("predict_delta", false);
     gen = build_mlp(arch.at("generator"), weights, "gen.", enc_g.out_dim(), sys.nx, sys.nx, sys.nx,
-                    predict_delta ? -1 : sys.quat, source);
+                    predict_delta ? -1 : sys.quat, where);
     disc = build_mlp(arch.at("discriminator"), weights, "disc.", enc_d.out_dim(), sys.nx, sys.nx, 1,
-                     -1, source);
+                     -1, where);
   } catch (const Json::exception& e) {
-    fail(source, std::string("malformed architecture (") + e.what() + ")");
+    fail(where, std::string("malformed architecture (") + e.what() + ")");
   }
   runtime_available = use_runtime = true;
 }
@@ -314,9 +314,7 @@ NeuralModels NeuralModels::load(const std::string& path, const std::string& syst
       for (const auto& [name, t] : impl->weights)
         for (float v : t.data)
           if (!std::isfinite(v)) fail(wf, "parameter " + name + " is not finite");
-      impl->source = wf;
-      impl->build_runtime();
-      impl->source = path;
+      impl->build_runtime(wf);
     }
   } else {
     if (!fs::exists(path)) fail(path, "no such model file or folder");

@@ -32,12 +32,8 @@ World original_study_world(const std::string& system, int id) {
 }  // namespace
 
 const WorldFamily& world_family(const std::string& name, const std::string& flag) {
-  std::string known;
-  for (const WorldFamily& f : kWorldFamilies) {
-    if (name == f.name) return f;
-    known += std::string(known.empty() ? "" : ", ") + f.name;
-  }
-  fail(flag, "unknown world family '" + name + "' (known: " + known + ")");
+  if (const WorldFamily* f = find_world_family(name)) return *f;
+  fail(flag, "unknown world family '" + name + "' (known: " + world_family_names() + ")");
 }
 
 World generate_world(const std::string& system, int id, std::uint64_t seed) {

@@ -7,6 +7,7 @@
 //   looks at them.
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mpcmpnet/world/world.hpp"
@@ -42,6 +43,19 @@ inline const WorldFamily* world_family_of_id(int id) {
   for (const WorldFamily& f : kWorldFamilies)
     if (id >= f.first_id && id < f.first_id + f.count) return &f;
   return nullptr;
+}
+// The family named `name`, or null.
+inline const WorldFamily* find_world_family(std::string_view name) {
+  for (const WorldFamily& f : kWorldFamilies)
+    if (name == f.name) return &f;
+  return nullptr;
+}
+// "heldout, validation, training": for help and error texts.
+inline std::string world_family_names() {
+  std::string out;
+  for (const WorldFamily& f : kWorldFamilies)
+    out += (out.empty() ? "" : ", ") + std::string(f.name);
+  return out;
 }
 // Throws Error (naming `flag`) for a name that is not a family.
 const WorldFamily& world_family(const std::string& name, const std::string& flag = "--family");

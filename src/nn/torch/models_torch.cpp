@@ -91,7 +91,6 @@ void load_net_checked(Net& net, const std::string& path) {
   if (!fs::exists(path)) fail(path, "no such file");
   if (path.ends_with(".safetensors")) return set_net_weights(net, read_weights(path), path);
   // libtorch's own archive (weights.pt of models saved before the weights were torch-free).
-  Net loaded = net;
   std::map<std::string, std::vector<std::int64_t>> expected;
   for (const auto& p : net->named_parameters(true)) expected[p.key()] = p.value().sizes().vec();
   try {
@@ -252,7 +251,7 @@ std::unique_ptr<NeuralModels::Impl> native_impl(Net net, const SystemInfo& sys, 
   impl->source = source;
   net->eval();
   impl->weights = net_weights(net);
-  if (net->gen->has_hidden_layers() && net->disc->has_hidden_layers()) impl->build_runtime();
+  if (net->gen->has_hidden_layers() && net->disc->has_hidden_layers()) impl->build_runtime(source);
   impl->torch = std::make_unique<NetPart>(net, sys, time_scale, source);
   return impl;
 }
