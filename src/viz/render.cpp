@@ -158,98 +158,100 @@ void draw_obstacles(std::string& out, const Panel& p, const World& world, bool t
     add(out, rect(p, box.lo[a], box.lo[b], box.hi[a], box.hi[b], style, "obstacle"));
 }
 
-// --- acrobot ---
-void draw_scenery(Acrobot, std::string& out, const Panel& p) {
-  // The reachable disc (two links of 20) and the base's mount (a small triangle under the pivot).
-  add(out,
-      data_circle(p, 0, 0, 2 * Acrobot::kLinkDrawLength,
-                  "fill=\"none\" stroke=\"#c8c8c8\" stroke-width=\"1\" stroke-dasharray=\"3 4\""));
-  const double x = p.X(0), y = p.Y(0);
-  add(out, "<path class=\"base\" d=\"M" + num(x) + " " + num(y) + "L" + num(x - 8) + " " +
-               num(y + 13) + "L" + num(x + 8) + " " + num(y + 13) + "Z\" fill=\"#555555\"/>");
+// A workspace point as the panel shows it (its two coordinates dims).
+P2 on_panel(const Panel& p, const drawing::Point& q) {
+  return {q[p.dims[0]], q[p.dims[1]]};
 }
-void draw_scenery_top(Acrobot, std::string& out, const Panel& p) {
-  add(out, dot(p, 0, 0, 4, "fill=\"#ffffff\" stroke=\"#222222\" stroke-width=\"1.8\"", "base"));
+
+template <class S>
+P2 path_point(const typename S::State& x, const Panel& p) {
+  return on_panel(p, S::path_point(x));
 }
-P2 path_point(Acrobot, const Acrobot::State& x, const Panel&) {
-  const auto j = Acrobot::joints(x);
-  return {j.tx, j.ty};
+
+// The style of a filled mark: solid poses at `fill` × their opacity, dashed ones at
+// `dashed_fill` or unfilled.
+std::string fill_style(const drawing::PoseMark& m, const PoseStyle& st) {
+  const bool none = st.dashed && m.dashed_fill < 0;
+  return "fill=\"" + (none ? std::string("none") : st.color) + "\" fill-opacity=\"" +
+         num(none        ? 0.0
+             : st.dashed ? m.dashed_fill
+                         : m.fill * st.opacity) +
+         "\" ";
 }
-void draw_pose(Acrobot, std::string& out, const Panel& p, const Acrobot::State& x,
-               const PoseStyle& st) {
-  const auto j = Acrobot::joints(x);
-  add(out, polyline(p, {{j.bx, j.by}, {j.ex, j.ey}, {j.tx, j.ty}}, stroke(st, 3.5), st.cls));
-  if (!st.dashed) {
-    add(out, dot(p, j.ex, j.ey, 2.6 * st.width, "fill=\"" + st.color + "\"", st.cls));
-    add(out, dot(p, j.tx, j.ty, 2.2 * st.width, "fill=\"" + st.color + "\"", st.cls));
+
+template <class S>
+void draw_pose(std::string& out, const Panel& p, const typename S::State& x, const PoseStyle& st) {
+  using drawing::MarkKind;
+  for (const drawing::PoseMark& m : S::pose_marks(x)) {
+    std::vector<P2> pts;
+    for (const drawing::Point& q : m.pts) pts.push_back(on_panel(p, q));
+    switch (m.kind) {
+      case MarkKind::Polyline:
+        add(out, polyline(p, pts, stroke(st, m.width), st.cls));
+        break;
+      case MarkKind::Line:
+        add(out, line(p, pts[0][0], pts[0][1], pts[1][0], pts[1][1], stroke(st, m.width), st.cls));
+        break;
+      case MarkKind::Polygon:
+        add(out, polygon(p, pts, fill_style(m, st) + stroke(st, m.width), st.cls));
+        break;
+      case MarkKind::Box:
+        add(out, rect(p, pts[0][0], pts[0][1], pts[1][0], pts[1][1],
+                      fill_style(m, st) + stroke(st, m.width), st.cls));
+        break;
+      case MarkKind::Dot:
+        if (!st.dashed)
+          add(out, dot(p, pts[0][0], pts[0][1], m.width * st.width, "fill=\"" + st.color + "\"",
+                       st.cls));
+        break;
+    }
   }
 }
 
-// --- cart-pole ---
-constexpr double kCartHalfWidth = 1.0, kCartHalfHeight = 0.4;
-void draw_scenery(CartPole, std::string& out, const Panel& p) {
-  const double H = CartPole::H, xl = CartPole::kStateLo[0], xr = CartPole::kStateHi[0];
-  add(out, line(p, xl, H, xr, H, "stroke=\"#555555\" stroke-width=\"1.5\"", "track"));
-  for (double xe : {xl, xr})
-    add(out, line(p, xe, H - 0.6, xe, H + 0.6, "stroke=\"#555555\" stroke-width=\"2\"", "track"));
-}
-void draw_scenery_top(CartPole, std::string&, const Panel&) {}
-P2 path_point(CartPole, const CartPole::State& x, const Panel&) {
-  const auto pl = CartPole::pole(x);
-  return {pl.ex, pl.ey};
-}
-void draw_pose(CartPole, std::string& out, const Panel& p, const CartPole::State& x,
-               const PoseStyle& st) {
-  const auto pl = CartPole::pole(x);
-  std::string cart = "fill=\"" + (st.dashed ? std::string("none") : st.color) + "\"" +
-                     " fill-opacity=\"" + num(st.dashed ? 0.0 : 0.35 * st.opacity) + "\" " +
-                     stroke(st, 1.2);
-  add(out, rect(p, pl.px - kCartHalfWidth, pl.py - kCartHalfHeight, pl.px + kCartHalfWidth,
-                pl.py + kCartHalfHeight, cart, st.cls));
-  add(out, line(p, pl.px, pl.py, pl.ex, pl.ey, stroke(st, 3.0), st.cls));
-  if (!st.dashed)
-    add(out, dot(p, pl.ex, pl.ey, 2.4 * st.width, "fill=\"" + st.color + "\"", st.cls));
-}
-
-// --- car ---
-void draw_scenery(Car, std::string&, const Panel&) {}
-void draw_scenery_top(Car, std::string&, const Panel&) {}
-P2 path_point(Car, const Car::State& x, const Panel&) {
-  return {x[0], x[1]};
-}
-void draw_pose(Car, std::string& out, const Panel& p, const Car::State& x, const PoseStyle& st) {
-  const auto c = Car::corners(x);
-  std::vector<P2> pts;
-  for (const auto& q : c) pts.push_back({q[0], q[1]});
-  add(out, polygon(p, pts,
-                   "fill=\"" + st.color + "\" fill-opacity=\"" +
-                       num(st.dashed ? 0.08 : 0.3 * st.opacity) + "\" " + stroke(st, 1.2),
-                   st.cls));
-  // Front edge (corners 0 and 3 are front-left and front-right) drawn heavier.
-  add(out, line(p, c[0][0], c[0][1], c[3][0], c[3][1], stroke(st, 2.4), st.cls));
+// The system's scenery under everything (on_top = false) or over the robot (true).
+template <class S>
+void draw_scenery(std::string& out, const Panel& p, bool on_top) {
+  using drawing::SceneryKind;
+  for (const drawing::SceneryMark& m : S::scenery()) {
+    if (m.on_top != on_top) continue;
+    const P2 a = on_panel(p, m.pts[0]);
+    const std::string dash =
+        *m.dash ? std::string(" stroke-dasharray=\"") + m.dash + "\"" : std::string();
+    const std::string stroked =
+        std::string("stroke=\"") + m.color + "\" stroke-width=\"" + num(m.width) + "\"" + dash;
+    switch (m.kind) {
+      case SceneryKind::Line: {
+        const P2 b = on_panel(p, m.pts[1]);
+        add(out, line(p, a[0], a[1], b[0], b[1], stroked, m.cls));
+        break;
+      }
+      case SceneryKind::Circle:
+        add(out, data_circle(p, a[0], a[1], m.size, "fill=\"none\" " + stroked, m.cls));
+        break;
+      case SceneryKind::Mount: {
+        const double x = p.X(a[0]), y = p.Y(a[1]);
+        add(out, std::string("<path") + (*m.cls ? std::string(" class=\"") + m.cls + "\"" : "") +
+                     " d=\"M" + num(x) + " " + num(y) + "L" + num(x - 8) + " " + num(y + 13) + "L" +
+                     num(x + 8) + " " + num(y + 13) + "Z\" fill=\"" + m.color + "\"/>");
+        break;
+      }
+      case SceneryKind::Pivot:
+        add(out, dot(p, a[0], a[1], m.size, "fill=\"#ffffff\" " + stroked, m.cls));
+        break;
+    }
+  }
 }
 
-// --- quadrotor (two projections) ---
-void draw_scenery(Quadrotor, std::string&, const Panel&) {}
-void draw_scenery_top(Quadrotor, std::string&, const Panel&) {}
-P2 path_point(Quadrotor, const Quadrotor::State& x, const Panel& p) {
-  return {x[p.dims[0]], x[p.dims[1]]};
-}
-void draw_pose(Quadrotor, std::string& out, const Panel& p, const Quadrotor::State& x,
-               const PoseStyle& st) {
-  const auto t = Quadrotor::arm_tips(x);
-  const int a = p.dims[0], b = p.dims[1];
-  add(out, line(p, t[0][a], t[0][b], t[1][a], t[1][b], stroke(st, 2.2), st.cls));
-  add(out, line(p, t[2][a], t[2][b], t[3][a], t[3][b], stroke(st, 2.2), st.cls));
-  if (!st.dashed)
-    for (const auto& tip : t)
-      add(out, dot(p, tip[a], tip[b], 1.8 * st.width, "fill=\"" + st.color + "\"", st.cls));
-}
-
-// The robot in the 3-D view (systems with a 3-D workspace): its arms.
-std::vector<std::array<viz::P3, 2>> pose_lines_3d(Quadrotor, const Quadrotor::State& x) {
-  const auto t = Quadrotor::arm_tips(x);
-  return {{t[0], t[1]}, {t[2], t[3]}};
+// The robot in the 3-D view (systems with a 3-D workspace): its line marks.
+template <class S>
+std::vector<std::array<viz::P3, 2>> pose_lines_3d(const typename S::State& x) {
+  std::vector<std::array<viz::P3, 2>> lines;
+  for (const drawing::PoseMark& m : S::pose_marks(x)) {
+    if (m.kind == drawing::MarkKind::Line) lines.push_back({m.pts[0], m.pts[1]});
+    if (m.kind == drawing::MarkKind::Polyline)
+      for (std::size_t i = 1; i < m.pts.size(); ++i) lines.push_back({m.pts[i - 1], m.pts[i]});
+  }
+  return lines;
 }
 
 // The goal region drawn in a panel is its true projection: the points (u, v) of the panel that
@@ -266,56 +268,18 @@ struct DrawnAt {
 };
 
 template <class S>
-DrawnAt<S> drawn_at_workspace(const typename S::State& g, double u, double v, const Panel& p);
-template <>
-DrawnAt<Acrobot> drawn_at_workspace<Acrobot>(const Acrobot::State& g, double u, double v,
-                                             const Panel&) {
-  // Two equal links: the tip at distance d from the pivot puts the elbow half an angle
-  // acos(d / 2L) to either side of the tip's direction.
-  const double L = Acrobot::kLinkDrawLength, d = std::hypot(u, v);
-  if (d > 2 * L) return {};
-  const double phi = std::atan2(u, -v), a = std::acos(std::min(1.0, d / (2 * L)));
-  return {{{{wrap_angle(phi - a), wrap_angle(2 * a), g[2], g[3]},
-            {wrap_angle(phi + a), wrap_angle(-2 * a), g[2], g[3]}}},
-          2};
-}
-template <>
-DrawnAt<CartPole> drawn_at_workspace<CartPole>(const CartPole::State& g, double u, double v,
-                                               const Panel&) {
-  // The pole's free end is (x + L sin θ, H − L cos θ).
-  const double c = (CartPole::H - v) / CartPole::L;
-  if (std::fabs(c) > 1) return {};
-  const double th = std::acos(c);
-  return {{{{u - CartPole::L * std::sin(th), g[1], th, g[3]},
-            {u - CartPole::L * std::sin(-th), g[1], -th, g[3]}}},
-          2};
-}
-template <>
-DrawnAt<Car> drawn_at_workspace<Car>(const Car::State& g, double u, double v, const Panel&) {
-  return {{{{u, v, g[2]}}}, 1};
-}
-template <>
-DrawnAt<Quadrotor> drawn_at_workspace<Quadrotor>(const Quadrotor::State& g, double u, double v,
-                                                 const Panel& p) {
-  DrawnAt<Quadrotor> out{{g}, 1};
-  out.x[0][p.dims[0]] = u;
-  out.x[0][p.dims[1]] = v;
-  return out;
+DrawnAt<S> drawn_at_workspace(const typename S::State& g, double u, double v, const Panel& p) {
+  DrawnAt<S> at;
+  at.n = S::states_at_path_point(g, u, v, p.dims, at.x);
+  return at;
 }
 
-// The state panel (state_coords): the states drawn at (u, v), nearest to g.
+// The state panel (state_coords): the states drawn at (u, v), nearest to g; time is free.
 template <class S>
 typename S::State drawn_at_state_panel(const typename S::State& g, double u, double v) {
   typename S::State x = g;
-  if constexpr (std::is_same_v<S, Acrobot>) {
-    x[0] = u;
-    x[1] = v;
-  } else if constexpr (std::is_same_v<S, CartPole>) {
-    x[0] = u;
-    x[2] = v;
-  } else {  // heading or height against time: time is free
-    x[2] = v;
-  }
+  if (S::kDrawing.state_x.index >= 0) x[S::kDrawing.state_x.index] = u;
+  x[S::kDrawing.state_y.index] = v;
   return x;
 }
 
@@ -413,45 +377,28 @@ std::vector<Panel> workspace_panels() {
   return ps;
 }
 
+// The system's state panel (drawing::Style); a time axis ends at t_end.
 template <class S>
-StatePanelSpec state_panel_spec(double t_end);
-template <>
-StatePanelSpec state_panel_spec<Acrobot>(double) {
-  return {{-kPi, kPi, "θ1 (rad)", true},
-          {-kPi, kPi, "θ2 (rad)", true},
-          "state space (θ1, θ2)",
-          {true, true},
-          false};
-}
-template <>
-StatePanelSpec state_panel_spec<CartPole>(double) {
-  return {{CartPole::kWorkspaceLo[0], CartPole::kWorkspaceHi[0], "cart position x"},
-          {-kPi, kPi, "pole angle θ (rad)", true},
-          "state space (x, θ)",
-          {false, true},
-          false};
-}
-template <>
-StatePanelSpec state_panel_spec<Car>(double t_end) {
-  return {{0, t_end, "time (s)"},
-          {-kPi, kPi, "heading θ (rad)", true},
-          "heading over time",
-          {false, true},
-          true};
-}
-template <>
-StatePanelSpec state_panel_spec<Quadrotor>(double t_end) {
-  return {{0, t_end, "time (s)"}, {-5, 5, "height z"}, "height over time", {false, false}, true};
+StatePanelSpec state_panel_spec(double t_end) {
+  const auto axis = [&](const drawing::StateAxis& a) {
+    if (a.index < 0) return Axis{0, t_end, a.label};
+    return Axis{a.lo, a.hi, a.label, S::kIsAngle[a.index]};
+  };
+  const auto angle = [](const drawing::StateAxis& a) {
+    return a.index >= 0 && S::kIsAngle[a.index];
+  };
+  const drawing::Style& d = S::kDrawing;
+  return {axis(d.state_x),
+          axis(d.state_y),
+          d.state_title,
+          {angle(d.state_x), angle(d.state_y)},
+          d.state_x.index < 0};
 }
 
 template <class S>
 P2 state_coords(const typename S::State& x, double t) {
-  if constexpr (std::is_same_v<S, Acrobot>)
-    return {x[0], x[1]};
-  else if constexpr (std::is_same_v<S, CartPole>)
-    return {x[0], x[2]};
-  else  // car: heading; quadrotor: height — both against time
-    return {t, x[2]};
+  const drawing::Style& d = S::kDrawing;
+  return {d.state_x.index < 0 ? t : x[d.state_x.index], x[d.state_y.index]};
 }
 
 // ------------------------------------------------------------------------------------------
@@ -694,8 +641,9 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
     p.ph = dy * s;
   }
   const bool with_state = plan && opt.state_panel;
-  // Cart-pole's workspace is a wide strip: stack its panels; the others go side by side.
-  const bool stacked = std::is_same_v<S, CartPole>;
+  // A workspace that is a wide strip stacks its panels; the others go side by side.
+  const bool stacked =
+      ws.size() == 1 && ws[0].ax.hi - ws[0].ax.lo >= 3 * (ws[0].ay.hi - ws[0].ay.lo);
   double t_end = 1.0;
   if (rp) t_end = std::max({rp->total_time, plan->cost, 1e-3});
   {
@@ -716,8 +664,8 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
     if (stacked) {
       sp.pw = ws[0].pw;
       sp.ph = 0.45 * P;
-    } else if (std::is_same_v<S, Acrobot>) {
-      sp.pw = sp.ph = ws[0].ph;  // θ1–θ2 on equal scales
+    } else if (S::kDrawing.state_equal_scales) {
+      sp.pw = sp.ph = ws[0].ph;
     } else {
       sp.pw = P;
       sp.ph = ws[0].ph;
@@ -770,9 +718,7 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
       legend.push_back({Swatch::Goal, "goal"});
       legend.push_back({Swatch::GoalRegion, "goal region"});
     }
-    const std::string path_name = std::is_same_v<S, Acrobot>    ? "tip path"
-                                  : std::is_same_v<S, CartPole> ? "pole-tip path"
-                                                                : "path";
+    const std::string path_name = S::kDrawing.path_name;
     if (plan_has_stages(plan)) {
       bool used[kSegmentStages] = {};
       for (const PlanSegment& seg : plan->segments) used[static_cast<int>(seg.stage)] = true;
@@ -803,15 +749,14 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
   // ---- workspace panels ----
   for (const Panel& p : ws) {
     begin_panel(body, p);
-    draw_scenery(S{}, body, p);
+    draw_scenery<S>(body, p, false);
     if (rp) {
       const Replay<S>& r = *rp;
       // goal region, under the obstacles so they stay grey
       if (r.goal) add(body, goal_region_workspace<S>(p, *r.goal, r.goal_radius));
       if (tree)
-        body +=
-            tree_lines<S>(p, *tree, [&p](const State& x, double) { return path_point(S{}, x, p); },
-                          {false, false});
+        body += tree_lines<S>(
+            p, *tree, [&p](const State& x, double) { return path_point<S>(x, p); }, {false, false});
     }
     draw_obstacles(body, p, world, S::kWorkspaceDim == 3);
     if (rp) {
@@ -826,7 +771,7 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
         std::vector<P2> pts;
         pts.reserve(to - from + 1);
         for (std::size_t i = from; i <= to && i < r.states.size(); ++i)
-          pts.push_back(path_point(S{}, r.states[i], p));
+          pts.push_back(path_point<S>(r.states[i], p));
         body += path_lines(p, pts, {false, false}, style(color));
       };
       if (!plan_has_stages(plan)) {
@@ -848,25 +793,25 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
       for (std::size_t k = 0; k < idx.size(); ++k) {
         const double f =
             idx.size() == 1 ? 1.0 : static_cast<double>(k) / static_cast<double>(idx.size() - 1);
-        draw_pose(S{}, body, p, r.states[idx[k]], {fade_color(f), false, 1.0, 0.9, "pose"});
+        draw_pose<S>(body, p, r.states[idx[k]], {fade_color(f), false, 1.0, 0.9, "pose"});
       }
       // segment ends
       const bool markers = r.segment_ends.size() <= kMaxSegmentMarkers;
       for (std::size_t e : r.segment_ends) {
         if (!markers) break;
-        const P2 q = path_point(S{}, r.states[e], p);
+        const P2 q = path_point<S>(r.states[e], p);
         add(body, dot(p, q[0], q[1], 2.6,
                       "fill=\"#ffffff\" stroke=\"#333333\" stroke-width=\"1.2\"", "segment-end"));
       }
-      if (r.goal) draw_pose(S{}, body, p, *r.goal, {kGoalColor, true, 0.8, 1.0, "goal"});
-      draw_pose(S{}, body, p, r.start, {kStartColor, false, 1.0, 1.0, "start"});
+      if (r.goal) draw_pose<S>(body, p, *r.goal, {kGoalColor, true, 0.8, 1.0, "goal"});
+      draw_pose<S>(body, p, r.start, {kStartColor, false, 1.0, 1.0, "start"});
       if (r.failed && r.invalid) {
-        draw_pose(S{}, body, p, *r.invalid, {kFailColor, false, 1.0, 0.8, "failure"});
-        const P2 q = path_point(S{}, *r.invalid, p);
+        draw_pose<S>(body, p, *r.invalid, {kFailColor, false, 1.0, 0.8, "failure"});
+        const P2 q = path_point<S>(*r.invalid, p);
         add(body, fail_marker(p, q[0], q[1]));
       }
     }
-    draw_scenery_top(S{}, body, p);
+    draw_scenery<S>(body, p, true);
     end_clip(body);
     end_panel(body, p);
   }
@@ -947,16 +892,16 @@ std::string render(const World& world, const Plan* plan, const RenderOptions& op
       for (std::size_t k = 0; k < idx.size(); ++k) {
         const double f =
             idx.size() == 1 ? 1.0 : static_cast<double>(k) / static_cast<double>(idx.size() - 1);
-        sc.poses.push_back({pose_lines_3d(S{}, r.states[idx[k]]), pos(r.states[idx[k]]),
-                            fade_color(f), false, 0.9});
+        sc.poses.push_back(
+            {pose_lines_3d<S>(r.states[idx[k]]), pos(r.states[idx[k]]), fade_color(f), false, 0.9});
       }
       if (r.goal) {
         sc.goal = pos(*r.goal);
         sc.goal_radius = r.goal_radius;
-        sc.poses.push_back({pose_lines_3d(S{}, *r.goal), pos(*r.goal), kGoalColor, true, 0.8});
+        sc.poses.push_back({pose_lines_3d<S>(*r.goal), pos(*r.goal), kGoalColor, true, 0.8});
       }
       sc.start = pos(r.start);
-      sc.poses.push_back({pose_lines_3d(S{}, r.start), pos(r.start), kStartColor, false, 1.0});
+      sc.poses.push_back({pose_lines_3d<S>(r.start), pos(r.start), kStartColor, false, 1.0});
       if (r.failed && r.invalid) sc.failure = pos(*r.invalid);
     }
     begin_panel(body, p3);

@@ -12,8 +12,9 @@
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/core/simd.hpp"
-#include "mpcmpnet/systems/benchmark.hpp"
 #include "mpcmpnet/core/trig.hpp"
+#include "mpcmpnet/systems/benchmark.hpp"
+#include "mpcmpnet/systems/drawing.hpp"
 #include "mpcmpnet/world/collision.hpp"
 #include "mpcmpnet/world/rules.hpp"
 
@@ -281,6 +282,53 @@ struct Acrobot {
   static constexpr double kDiscriminatorPairInterval = 0.2;
   // A valid state to probe a model with: hanging at rest.
   static State rest_state() { return {0, 0, 0, 0}; }
+
+  // ---- Drawing (systems/drawing.hpp) ----
+  // The tip's path; both joint angles in the state panel, on equal scales; the disc the links
+  // reach and the base's mount under the pivot.
+  static constexpr drawing::Style kDrawing{.path_name = "tip path",
+                                           .state_x = {0, -kPi, kPi, "θ1 (rad)"},
+                                           .state_y = {1, -kPi, kPi, "θ2 (rad)"},
+                                           .state_title = "state space (θ1, θ2)",
+                                           .state_equal_scales = true};
+  static drawing::Point path_point(const State& x) {
+    const Joints j = joints(x);
+    return {j.tx, j.ty, 0};
+  }
+  // The states nearest g whose tip is at (u, v): with two equal links the tip at distance d from
+  // the pivot puts the elbow half an angle acos(d / 2L) to either side of the tip's direction.
+  static int states_at_path_point(const State& g, double u, double v, std::array<int, 2>,
+                                  std::array<State, 2>& out) {
+    const double L = kLinkDrawLength, d = std::hypot(u, v);
+    if (d > 2 * L) return 0;
+    const double phi = std::atan2(u, -v), a = std::acos(std::min(1.0, d / (2 * L)));
+    out = {{{wrap_angle(phi - a), wrap_angle(2 * a), g[2], g[3]},
+            {wrap_angle(phi + a), wrap_angle(-2 * a), g[2], g[3]}}};
+    return 2;
+  }
+  static std::vector<drawing::PoseMark> pose_marks(const State& x) {
+    using drawing::MarkKind;
+    const Joints j = joints(x);
+    return {{MarkKind::Polyline, {{j.bx, j.by, 0}, {j.ex, j.ey, 0}, {j.tx, j.ty, 0}}, 3.5},
+            {MarkKind::Dot, {{j.ex, j.ey, 0}}, 2.6},
+            {MarkKind::Dot, {{j.tx, j.ty, 0}}, 2.2}};
+  }
+  static std::vector<drawing::SceneryMark> scenery() {
+    using drawing::SceneryKind;
+    return {{.kind = SceneryKind::Circle,
+             .pts = {{0, 0, 0}},
+             .color = "#c8c8c8",
+             .dash = "3 4",
+             .size = 2 * kLinkDrawLength},
+            {.kind = SceneryKind::Mount, .pts = {{0, 0, 0}}, .cls = "base"},
+            {.kind = SceneryKind::Pivot,
+             .pts = {{0, 0, 0}},
+             .color = "#222222",
+             .width = 1.8,
+             .size = 4,
+             .cls = "base",
+             .on_top = true}};
+  }
 };
 
 }  // namespace mpcmpnet

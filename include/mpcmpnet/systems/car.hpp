@@ -10,8 +10,9 @@
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/core/simd.hpp"
-#include "mpcmpnet/systems/benchmark.hpp"
 #include "mpcmpnet/core/trig.hpp"
+#include "mpcmpnet/systems/benchmark.hpp"
+#include "mpcmpnet/systems/drawing.hpp"
 #include "mpcmpnet/world/collision.hpp"
 #include "mpcmpnet/world/rules.hpp"
 
@@ -207,6 +208,28 @@ struct Car {
   static constexpr double kDiscriminatorPairInterval = 0.2;
   // A valid state to probe a model with: at the origin, heading along x.
   static State rest_state() { return {0, 0, 0}; }
+
+  // ---- Drawing (systems/drawing.hpp) ----
+  // The centre's path; the heading over time in the state panel; no scenery.
+  static constexpr drawing::Style kDrawing{.state_x = {-1, 0, 1, "time (s)"},
+                                           .state_y = {2, -kPi, kPi, "heading θ (rad)"},
+                                           .state_title = "heading over time"};
+  static drawing::Point path_point(const State& x) { return {x[0], x[1], 0}; }
+  static int states_at_path_point(const State& g, double u, double v, std::array<int, 2>,
+                                  std::array<State, 2>& out) {
+    out[0] = {u, v, g[2]};
+    return 1;
+  }
+  // The body, its front edge (corners 0 and 3) heavier.
+  static std::vector<drawing::PoseMark> pose_marks(const State& x) {
+    using drawing::MarkKind;
+    const auto c = corners(x);
+    std::vector<drawing::Point> body;
+    for (const auto& q : c) body.push_back({q[0], q[1], 0});
+    return {{MarkKind::Polygon, std::move(body), 1.2, 0.3, 0.08},
+            {MarkKind::Line, {{c[0][0], c[0][1], 0}, {c[3][0], c[3][1], 0}}, 2.4}};
+  }
+  static std::vector<drawing::SceneryMark> scenery() { return {}; }
 };
 
 }  // namespace mpcmpnet

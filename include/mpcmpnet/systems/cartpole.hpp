@@ -10,8 +10,9 @@
 #include "mpcmpnet/core/math.hpp"
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/core/simd.hpp"
-#include "mpcmpnet/systems/benchmark.hpp"
 #include "mpcmpnet/core/trig.hpp"
+#include "mpcmpnet/systems/benchmark.hpp"
+#include "mpcmpnet/systems/drawing.hpp"
 #include "mpcmpnet/world/collision.hpp"
 #include "mpcmpnet/world/rules.hpp"
 
@@ -211,6 +212,55 @@ struct CartPole {
   static constexpr double kDiscriminatorPairInterval = 0.2;
   // A valid state to probe a model with: at the centre of the track, at rest.
   static State rest_state() { return {0, 0, 0, 0}; }
+
+  // ---- Drawing (systems/drawing.hpp) ----
+  // The pole tip's path; cart position and pole angle in the state panel; the track.
+  static constexpr drawing::Style kDrawing{
+      .path_name = "pole-tip path",
+      .state_x = {0, kWorkspaceLo[0], kWorkspaceHi[0], "cart position x"},
+      .state_y = {2, -kPi, kPi, "pole angle θ (rad)"},
+      .state_title = "state space (x, θ)"};
+  static drawing::Point path_point(const State& x) {
+    const Pole p = pole(x);
+    return {p.ex, p.ey, 0};
+  }
+  // The states nearest g whose pole tip is at (u, v): the free end is (x + L sin θ, H − L cos θ).
+  static int states_at_path_point(const State& g, double u, double v, std::array<int, 2>,
+                                  std::array<State, 2>& out) {
+    const double c = (H - v) / L;
+    if (std::fabs(c) > 1) return 0;
+    const double th = std::acos(c);
+    out = {{{u - L * std::sin(th), g[1], th, g[3]}, {u - L * std::sin(-th), g[1], -th, g[3]}}};
+    return 2;
+  }
+  // The cart (drawn, though it does not collide) and the pole.
+  static constexpr double kCartDrawHalfWidth = 1.0, kCartDrawHalfHeight = 0.4;
+  static std::vector<drawing::PoseMark> pose_marks(const State& x) {
+    using drawing::MarkKind;
+    const Pole p = pole(x);
+    return {{MarkKind::Box,
+             {{p.px - kCartDrawHalfWidth, p.py - kCartDrawHalfHeight, 0},
+              {p.px + kCartDrawHalfWidth, p.py + kCartDrawHalfHeight, 0}},
+             1.2,
+             0.35,
+             -1},
+            {MarkKind::Line, {{p.px, p.py, 0}, {p.ex, p.ey, 0}}, 3.0},
+            {MarkKind::Dot, {{p.ex, p.ey, 0}}, 2.4}};
+  }
+  static std::vector<drawing::SceneryMark> scenery() {
+    using drawing::SceneryKind;
+    const double xl = kStateLo[0], xr = kStateHi[0];
+    return {
+        {.kind = SceneryKind::Line, .pts = {{xl, H, 0}, {xr, H, 0}}, .width = 1.5, .cls = "track"},
+        {.kind = SceneryKind::Line,
+         .pts = {{xl, H - 0.6, 0}, {xl, H + 0.6, 0}},
+         .width = 2,
+         .cls = "track"},
+        {.kind = SceneryKind::Line,
+         .pts = {{xr, H - 0.6, 0}, {xr, H + 0.6, 0}},
+         .width = 2,
+         .cls = "track"}};
+  }
 };
 
 }  // namespace mpcmpnet

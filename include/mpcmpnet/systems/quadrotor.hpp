@@ -11,6 +11,7 @@
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/core/simd.hpp"
 #include "mpcmpnet/systems/benchmark.hpp"
+#include "mpcmpnet/systems/drawing.hpp"
 #include "mpcmpnet/world/collision.hpp"
 #include "mpcmpnet/world/rules.hpp"
 
@@ -304,6 +305,30 @@ struct Quadrotor {
     x[6] = 1.0;  // qw
     return x;
   }
+
+  // ---- Drawing (systems/drawing.hpp) ----
+  // The centre's path (two projections and a 3-D view); the height over time in the state
+  // panel; no scenery.
+  static constexpr drawing::Style kDrawing{.state_x = {-1, 0, 1, "time (s)"},
+                                           .state_y = {2, kStateLo[2], kStateHi[2], "height z"},
+                                           .state_title = "height over time"};
+  static drawing::Point path_point(const State& x) { return {x[0], x[1], x[2]}; }
+  static int states_at_path_point(const State& g, double u, double v, std::array<int, 2> dims,
+                                  std::array<State, 2>& out) {
+    out[0] = g;
+    out[0][dims[0]] = u;
+    out[0][dims[1]] = v;
+    return 1;
+  }
+  // The two arms and their tips.
+  static std::vector<drawing::PoseMark> pose_marks(const State& x) {
+    using drawing::MarkKind;
+    const auto t = arm_tips(x);
+    return {{MarkKind::Line, {t[0], t[1]}, 2.2}, {MarkKind::Line, {t[2], t[3]}, 2.2},
+            {MarkKind::Dot, {t[0]}, 1.8},        {MarkKind::Dot, {t[1]}, 1.8},
+            {MarkKind::Dot, {t[2]}, 1.8},        {MarkKind::Dot, {t[3]}, 1.8}};
+  }
+  static std::vector<drawing::SceneryMark> scenery() { return {}; }
 };
 
 }  // namespace mpcmpnet

@@ -13,13 +13,15 @@
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/core/simd.hpp"
 #include "mpcmpnet/systems/benchmark.hpp"
+#include "mpcmpnet/systems/drawing.hpp"
 #include "mpcmpnet/world/rules.hpp"
 #include "mpcmpnet/world/world.hpp"
 
 namespace mpcmpnet {
 
 template <class S>
-concept System = requires(typename S::State x, typename S::Control u, const World& w, Rng& r) {
+concept System = requires(typename S::State x, typename S::Control u, const World& w, Rng& r,
+                          std::array<int, 2> dims, std::array<typename S::State, 2>& two) {
   { S::kName } -> std::convertible_to<const char*>;
   { S::kStateDim } -> std::convertible_to<int>;
   { S::kControlDim } -> std::convertible_to<int>;
@@ -47,6 +49,13 @@ concept System = requires(typename S::State x, typename S::Control u, const Worl
   // Its name in tables and pictures, and its benchmark.
   { S::kLabel } -> std::convertible_to<const char*>;
   { S::kBenchmark } -> std::convertible_to<BenchmarkProtocol>;
+  // How it is drawn (drawing.hpp): the point its path goes through, the states drawn at a
+  // point of a workspace panel (nearest to a given one), the robot at a pose, the scenery.
+  { S::kDrawing } -> std::convertible_to<drawing::Style>;
+  { S::path_point(x) } -> std::same_as<drawing::Point>;
+  { S::states_at_path_point(x, 0.0, 0.0, dims, two) } -> std::same_as<int>;
+  { S::pose_marks(x) } -> std::same_as<std::vector<drawing::PoseMark>>;
+  { S::scenery() } -> std::same_as<std::vector<drawing::SceneryMark>>;
 };
 
 // Valid = inside the state bounds and collision-free.
