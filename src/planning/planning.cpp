@@ -220,7 +220,7 @@ void check_planner_params(const std::string& planner, const Json& params) {
     } else {
       r.read("model", model, kModelDoc);
     }
-    mpnet_settings_from<Acrobot>(planner, r);  // the keys are the same for every system
+    mpnet_settings_from<AnySystem>(planner, r);  // the keys are the same for every system
   } else {
     return;  // an unknown planner is reported by name where it is run
   }

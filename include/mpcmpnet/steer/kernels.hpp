@@ -63,11 +63,11 @@ inline bool steer_loss_below(const typename S::State& x, const typename S::State
     }
     return l < r * r;
   }
-  if constexpr (std::is_same_v<S, Quadrotor>) {
-    // The quadrotor metric is ≥ the position distance: reject without acos/sqrt.
+  if constexpr (kDistanceBoundDims < S >> 0) {
+    // The metric is ≥ the distance of the leading components: reject without the rest.
     if (c.loss == LossKind::Metric) {
       double dp = 0;
-      for (int i = 0; i < 3; ++i) dp += (x[i] - target[i]) * (x[i] - target[i]);
+      for (int i = 0; i < kDistanceBoundDims<S>; ++i) dp += (x[i] - target[i]) * (x[i] - target[i]);
       if (!(dp < r * r)) return false;
     }
   }
@@ -205,7 +205,7 @@ std::int64_t rollout_range_scalar(const World& w, const typename S::State& x0,
 // Lanes whose state may have loss < r: a superset, steer_loss_below decides per lane. Weighted
 // losses: the sum of the terms of the components that are not angles, each computed as the
 // scalar loss computes it; the angle terms are ≥ 0, and adding them never lowers a rounded sum.
-// The quadrotor's metric: its position term, the cheap rejection of steer_loss_below.
+// A metric with a bound (kDistanceBoundDims): its leading terms, steer_loss_below's rejection.
 template <System S>
 simd::mask4 steer_loss_maybe_below_lanes(const simd::f64x4* x, const typename S::State& target,
                                          const CemSettings& c, double r) {
@@ -219,10 +219,10 @@ simd::mask4 steer_loss_maybe_below_lanes(const simd::f64x4* x, const typename S:
     }
     return l2 ? l < r * r : l < r;
   }
-  if constexpr (std::is_same_v<S, Quadrotor>) {
+  if constexpr (kDistanceBoundDims < S >> 0) {
     if (c.loss == LossKind::Metric) {
       simd::f64x4 dp{};
-      for (int i = 0; i < 3; ++i) dp += (x[i] - target[i]) * (x[i] - target[i]);
+      for (int i = 0; i < kDistanceBoundDims<S>; ++i) dp += (x[i] - target[i]) * (x[i] - target[i]);
       return dp < r * r;
     }
   }
@@ -359,10 +359,9 @@ std::int64_t rollout(const World& w, const typename S::State& x0, const typename
 }
 
 // Lock-step variant: all running samples advance one integration step at a time over the SoA
-// state and a compact list of running samples (the layout a vectorised kernel would use). Same
-// results as rollout(); kept for the benchmark, where it is slower on these systems: the
-// per-step work is scalar anyway (libm sin/cos and the box loop must match propagate<S>
-// bit for bit) and interleaving samples defeats branch prediction in the collision loops.
+// state and a compact list of running samples. Same results as rollout(). Where rollouts are
+// long, interleaving samples defeats branch prediction in the collision loops, so only a system
+// that asks for it (kRolloutLockStep) uses it; bench_steer times both.
 template <System S>
 std::int64_t rollout_lockstep(const World& w, const typename S::State& x0,
                               const typename S::State& target, const CemSettings& c,
@@ -423,8 +422,8 @@ std::int64_t rollout_lockstep(const World& w, const typename S::State& x0,
   return simulated;
 }
 
-// The kernel CEM and shooting use. Without a pool, the faster of the two as measured per
-// system (acrobot: short Tree rollouts, lock-step ahead; the others: sample-major). With a pool
+// The kernel CEM and shooting use. Without a pool, the one the system asks for
+// (kRolloutLockStep: lock-step; otherwise sample-major). With a pool
 // (one steer at a time, as in MPC-MPNetPath) always sample-major, its samples split into chunks
 // that the workers take in turn, so the result cannot depend on the pool's size even where the
 // compiler contracts the two kernels' arithmetic differently: every sample runs the same code
@@ -455,7 +454,7 @@ std::int64_t rollout_best(const World& w, const typename S::State& x0,
     }
     return simulated;
   }
-  if constexpr (std::is_same_v<S, Acrobot>)
+  if constexpr (kRolloutLockStep<S>)
     return rollout_lockstep<S>(w, x0, target, c, sc);
   else
     return rollout<S>(w, x0, target, c, sc);

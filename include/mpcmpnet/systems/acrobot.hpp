@@ -198,6 +198,10 @@ struct Acrobot {
     return dx * dx + dy * dy <= bound * bound;
   }
 
+  // The CEM rollouts without a pool run lock-step (system.hpp, kRolloutLockStep): the Tree's
+  // rollouts are short, and the lock-step kernel is the faster one for them (bench_steer).
+  static constexpr bool kRolloutLockStep = true;
+
   // Euclidean distance between the tips (velocities ignored). dx² + dy² (no hypot), as the
   // k-d tree sums it: the index's distance equals this one up to rounding.
   static double distance(const State& a, const State& b) {

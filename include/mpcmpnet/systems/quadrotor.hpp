@@ -207,6 +207,9 @@ struct Quadrotor {
     return std::sqrt(dp) + dq + 0.3 * std::sqrt(dv);
   }
 
+  // distance() is at least the position distance (system.hpp, kDistanceBoundDims).
+  static constexpr int kDistanceBoundDims = 3;
+
   // Lanes whose state may lie within r of g (propagate_lanes' goal test): distance() is at
   // least the position distance.
   static simd::mask4 maybe_within_lanes(const simd::f64x4* x, const State& g, double r) {

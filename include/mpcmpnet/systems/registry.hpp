@@ -24,6 +24,14 @@ struct SystemList {};
 using Systems = SystemList<Acrobot, CartPole, Car, Quadrotor>;
 
 namespace detail {
+template <class First, class... Rest>
+First first_system(SystemList<First, Rest...>);
+}  // namespace detail
+
+// Any one registered system, for what is the same for all of them (e.g. the planners' keys).
+using AnySystem = decltype(detail::first_system(Systems{}));
+
+namespace detail {
 template <class... S>
 constexpr auto system_names(SystemList<S...>) {
   return std::array<const char*, sizeof...(S)>{S::kName...};

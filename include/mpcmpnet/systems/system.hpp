@@ -58,6 +58,26 @@ concept System = requires(typename S::State x, typename S::Control u, const Worl
   { S::scenery() } -> std::same_as<std::vector<drawing::SceneryMark>>;
 };
 
+// Optional: `kDistanceBoundDims = k` says S::distance(a, b) is at least the Euclidean distance
+// of the first k components, so a steer's loss test can reject a state from them alone.
+template <class S>
+inline constexpr int kDistanceBoundDims = [] {
+  if constexpr (requires { S::kDistanceBoundDims; })
+    return static_cast<int>(S::kDistanceBoundDims);
+  else
+    return 0;
+}();
+
+// Optional: `kRolloutLockStep = true` asks the CEM rollouts without a pool to advance all
+// samples one step at a time (steer/kernels.hpp, rollout_lockstep) instead of sample by sample.
+template <class S>
+inline constexpr bool kRolloutLockStep = [] {
+  if constexpr (requires { S::kRolloutLockStep; })
+    return static_cast<bool>(S::kRolloutLockStep);
+  else
+    return false;
+}();
+
 // Valid = inside the state bounds and collision-free.
 template <System S>
 inline bool is_valid(const typename S::State& x, const World& w) {
