@@ -1,12 +1,13 @@
-// Steering benchmarks (issue 4): raw propagation, the SoA rollout kernel inside CEM, single
-// steer latency (Path parameters) and batch throughput (Tree parameters) on 1 and 2 threads.
-// All on the cluttered world generate_world(system, 0); starts are valid random states, targets
-// random states in bounds (the planners' situation: most rollouts end in a collision or run
+// Steering benchmarks, for every registered system: raw propagation, the SoA rollout kernel inside
+// CEM, single steer latency (Path parameters) and batch throughput (Tree parameters) on 1 and 2
+// threads. All on the cluttered world generate_world(system, 0); starts are valid random states,
+// targets random states in bounds (the planners' situation: most rollouts end in a collision or run
 // their full duration).
 //
 //   ./build/bench/mpcmpnet_bench_steer --benchmark_min_time=0.5
 #include <benchmark/benchmark.h>
 
+#include <string>
 #include <vector>
 
 #include "mpcmpnet/core/thread_pool.hpp"
@@ -14,6 +15,7 @@
 #include "mpcmpnet/propagate/propagate.hpp"
 #include "mpcmpnet/steer/batch.hpp"
 #include "mpcmpnet/steer/cem.hpp"
+#include "mpcmpnet/systems/registry.hpp"
 #include "mpcmpnet/world/generate.hpp"
 
 using namespace mpcmpnet;
@@ -148,24 +150,40 @@ void BM_BatchTree(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
 
-#define STEER_BENCH(S)                                                                           \
-  BENCHMARK_TEMPLATE(BM_PropagateScalar, S);                                                     \
-  BENCHMARK_TEMPLATE(BM_Rollout, S, Kernel::Lockstep)->Name("BM_RolloutLockstep<" #S ">");       \
-  BENCHMARK_TEMPLATE(BM_Rollout, S, Kernel::SampleMajor)->Name("BM_RolloutSampleMajor<" #S ">"); \
-  BENCHMARK_TEMPLATE(BM_Rollout, S, Kernel::SampleMajorScalar)                                   \
-      ->Name("BM_RolloutSampleMajorScalar<" #S ">");                                             \
-  BENCHMARK_TEMPLATE(BM_SteerPath, S)                                                            \
-      ->Arg(1)                                                                                   \
-      ->Arg(2)                                                                                   \
-      ->Unit(benchmark::kMicrosecond)                                                            \
-      ->UseRealTime();                                                                           \
-  BENCHMARK_TEMPLATE(BM_BatchTree, S)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Every benchmark above for one system, named BM_<what><system>.
+template <class S>
+void register_system() {
+  const std::string s = std::string("<") + S::kName + ">";
+  benchmark::RegisterBenchmark(("BM_PropagateScalar" + s).c_str(), BM_PropagateScalar<S>);
+  benchmark::RegisterBenchmark(("BM_RolloutLockstep" + s).c_str(), BM_Rollout<S, Kernel::Lockstep>);
+  benchmark::RegisterBenchmark(("BM_RolloutSampleMajor" + s).c_str(),
+                               BM_Rollout<S, Kernel::SampleMajor>);
+  benchmark::RegisterBenchmark(("BM_RolloutSampleMajorScalar" + s).c_str(),
+                               BM_Rollout<S, Kernel::SampleMajorScalar>);
+  benchmark::RegisterBenchmark(("BM_SteerPath" + s).c_str(), BM_SteerPath<S>)
+      ->Arg(1)
+      ->Arg(2)
+      ->Unit(benchmark::kMicrosecond)
+      ->UseRealTime();
+  benchmark::RegisterBenchmark(("BM_BatchTree" + s).c_str(), BM_BatchTree<S>)
+      ->Arg(1)
+      ->Arg(2)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
+}
 
-STEER_BENCH(Acrobot)
-STEER_BENCH(CartPole)
-STEER_BENCH(Car)
-STEER_BENCH(Quadrotor)
+template <class... S>
+void register_all(SystemList<S...>) {
+  (register_system<S>(), ...);
+}
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  register_all(Systems{});
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -117,35 +117,33 @@ bool is_anytime_baseline(const std::string& planner) {
   return planner == "sst" || planner == "ompl-sst";
 }
 
-// The paper's Table I and II, copied verbatim: seen (unseen), GTX 1080 + i7 ×8.
+// The rows of the study's Table I (its cells: each system's kBenchmark.study_times).
 struct PaperRow {
   const char* method;
-  const char* cells[4];  // acrobot, cart-pole, quadrotor, car
+  const char* StudyTimes::*cell;
 };
 constexpr PaperRow kPaperTableI[] = {
-    {"MP-Path",
-     {"5.09±6.87 (9.88±8.70)", "4.74±7.37 (7.93±9.13)", "0.46±2.12 (0.41±1.12)",
-      "8.96±12.33 (19.10±21.25)"}},
-    {"MP-Tree",
-     {"4.19±6.03 (6.13±7.90)", "4.43±6.07 (4.36±5.55)", "2.26±3.26 (1.78±2.45)",
-      "7.51±8.72 (8.40±11.48)"}},
-    {"SST (to ≤1.2× expert)",
-     {"28.32±20.53 (21.37±23.02)", "14.99±14.29 (12.21±10.11)", "143.69±143.43 (251.03±197.83)",
-      "41.69±70.31 (28.16±40.00)"}},
-    {"MP-Path w/o D", {"8.14±10.37", "5.43±8.59", "0.81±4.11", "13.29±13.36"}},
+    {"MP-Path", &StudyTimes::mpnet_path},
+    {"MP-Tree", &StudyTimes::mpnet_tree},
+    {"SST (to ≤1.2× expert)", &StudyTimes::sst},
+    {"MP-Path w/o D", &StudyTimes::mpnet_path_nod},
 };
+// The study's published cell of `row` for `system`, or a dash.
+std::string paper_cell(const PaperRow& row, const std::string& system) {
+  if (!is_known_system(system)) return kDash;
+  const char* c = benchmark_protocol(system).study_times.*row.cell;
+  return c ? c : kDash;
+}
 constexpr const char* kPaperSuccess = "MP-Tree 90–100 %, MP-Path 85–95 %";
 constexpr const char* kPaperHardware = "GTX 1080 + i7×8";
 
 std::string paper_seen_time(const std::string& planner, const std::string& system) {
-  const auto col = std::find(kPaperSystems.begin(), kPaperSystems.end(), system);
-  if (col == kPaperSystems.end()) return kDash;
   const char* method = planner == "mpnet-path"       ? "MP-Path"
                        : planner == "mpnet-path-nod" ? "MP-Path w/o D"
                                                      : "";
   for (const auto& row : kPaperTableI)
     if (std::string(row.method) == method) {
-      const std::string cell = row.cells[col - kPaperSystems.begin()];
+      const std::string cell = paper_cell(row, system);
       return cell.substr(0, cell.find(" ("));
     }
   return kDash;
@@ -515,10 +513,7 @@ std::string table_one_section(const Data& d, const std::vector<Method>& methods,
   std::vector<std::vector<std::string>> paper;
   for (const auto& row : kPaperTableI) {
     std::vector<std::string> r = {std::string(row.method) + " — paper"};
-    for (const auto& sys : d.systems) {
-      const auto col = std::find(kPaperSystems.begin(), kPaperSystems.end(), sys);
-      r.push_back(col == kPaperSystems.end() ? kDash : row.cells[col - kPaperSystems.begin()]);
-    }
+    for (const auto& sys : d.systems) r.push_back(paper_cell(row, sys));
     paper.push_back(r);
   }
   o << md_table(system_header(d, "method"), paper);

@@ -268,7 +268,10 @@ struct Acrobot {
   static constexpr std::int64_t kExpertIterations = 300000;
   // Tables and pictures call it "acrobot"; its benchmark (BenchmarkProtocol).
   static constexpr const char* kLabel = "acrobot";
-  static constexpr BenchmarkProtocol kBenchmark{.study_table_column = 0};
+  static constexpr BenchmarkProtocol kBenchmark{
+      .study_table_column = 0,
+      .study_times = {"5.09±6.87 (9.88±8.70)", "4.19±6.03 (6.13±7.90)", "28.32±20.53 (21.37±23.02)",
+                      "8.14±10.37"}};
 
   // Its networks (docs/NETWORKS.md): the encoder and generator of the default architecture
   // (JSON; the discriminator is every system's, and `train --arch` merges on top) and the

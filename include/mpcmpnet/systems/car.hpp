@@ -193,7 +193,11 @@ struct Car {
   // Tables and pictures call it "car"; its benchmark (BenchmarkProtocol). The study gave MP-Path
   // 100 s here.
   static constexpr const char* kLabel = "car";
-  static constexpr BenchmarkProtocol kBenchmark{.path_limit_s = 100, .study_table_column = 3};
+  static constexpr BenchmarkProtocol kBenchmark{
+      .path_limit_s = 100,
+      .study_table_column = 3,
+      .study_times = {"8.96±12.33 (19.10±21.25)", "7.51±8.72 (8.40±11.48)",
+                      "41.69±70.31 (28.16±40.00)", "13.29±13.36"}};
 
   // Its networks (docs/NETWORKS.md): the encoder and generator of the default architecture
   // (JSON; the discriminator is every system's, and `train --arch` merges on top) and the

@@ -197,7 +197,10 @@ struct CartPole {
   static constexpr std::int64_t kExpertIterations = 300000;
   // Tables and pictures call it "cart-pole"; its benchmark (BenchmarkProtocol).
   static constexpr const char* kLabel = "cart-pole";
-  static constexpr BenchmarkProtocol kBenchmark{.study_table_column = 1};
+  static constexpr BenchmarkProtocol kBenchmark{
+      .study_table_column = 1,
+      .study_times = {"4.74±7.37 (7.93±9.13)", "4.43±6.07 (4.36±5.55)", "14.99±14.29 (12.21±10.11)",
+                      "5.43±8.59"}};
 
   // Its networks (docs/NETWORKS.md): the encoder and generator of the default architecture
   // (JSON; the discriminator is every system's, and `train --arch` merges on top) and the

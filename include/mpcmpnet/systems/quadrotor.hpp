@@ -283,11 +283,14 @@ struct Quadrotor {
   // SST to 1.4 × the expert; the held-out suite runs 5 problems per world, since the search
   // baselines reach 1.2 × within 10 s on few and so run to the limit.
   static constexpr const char* kLabel = "quadrotor";
-  static constexpr BenchmarkProtocol kBenchmark{.sst_limit_s = 500,
-                                                .path_limit_s = 500,
-                                                .reference_factor = 1.4,
-                                                .study_table_column = 2,
-                                                .family_problems_per_world = 5};
+  static constexpr BenchmarkProtocol kBenchmark{
+      .sst_limit_s = 500,
+      .path_limit_s = 500,
+      .reference_factor = 1.4,
+      .study_table_column = 2,
+      .family_problems_per_world = 5,
+      .study_times = {"0.46±2.12 (0.41±1.12)", "2.26±3.26 (1.78±2.45)",
+                      "143.69±143.43 (251.03±197.83)", "0.81±4.11"}};
 
   // Its networks (docs/NETWORKS.md): the encoder and generator of the default architecture
   // (JSON; the discriminator is every system's, and `train --arch` merges on top) and the
