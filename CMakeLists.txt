@@ -67,10 +67,16 @@ function(mpcmpnet_library target export_name)
   add_library(mpcmpnet::${export_name} ALIAS ${target})
 endfunction()
 
-# The quadrotor worlds of the original study, embedded so `worlds generate` needs no data path.
-file(READ ${PROJECT_SOURCE_DIR}/data/worlds/quadrotor_source.json MPCMPNET_QUAD_WORLDS)
-configure_file(${PROJECT_SOURCE_DIR}/cmake/quadrotor_worlds_data.hpp.in
-               ${PROJECT_BINARY_DIR}/generated/quadrotor_worlds_data.hpp @ONLY)
+# The original study's worlds (data/worlds/<system>_source.json), embedded so `worlds generate`
+# needs no data path.
+file(GLOB MPCMPNET_STUDY_WORLD_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/data/worlds/*_source.json)
+set(MPCMPNET_STUDY_WORLDS "")
+foreach(f IN LISTS MPCMPNET_STUDY_WORLD_FILES)
+  file(READ ${f} json)
+  string(APPEND MPCMPNET_STUDY_WORLDS "R\"MPCMPNETJSON(${json})MPCMPNETJSON\",\n")
+endforeach()
+configure_file(${PROJECT_SOURCE_DIR}/cmake/original_study_worlds_data.hpp.in
+               ${PROJECT_BINARY_DIR}/generated/original_study_worlds_data.hpp @ONLY)
 # The per-system presets (planners/presets.hpp), embedded: tuning is data, and the library needs
 # no data path to plan with it.
 file(GLOB MPCMPNET_PRESET_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/models/presets/*.json)

@@ -242,7 +242,7 @@ void run_suite(BenchCli& o, CLI::App* c) {
       if (!replaced) merged.push_back(p);
     }
     info["parts"] = merged;
-    // An earlier skip ("quadrotor: no expert test set", "car mpnet-tree: no trained model …")
+    // An earlier skip ("<system>: no expert test set", "<system> mpnet-tree: no trained model …")
     // is void once this invocation ran that system or part.
     Json skipped_all = Json::array();
     for (const auto& sk : old.value("skipped", Json::array())) {
@@ -341,7 +341,7 @@ void register_bench(CLI::App& app) {
   c->add_flag("--anytime", o.anytime,
               "keep improving until the time limit (default: stop at the first solution)");
   add_number(c, "--reference-factor", o.reference_factor,
-             "record the time to reach <= factor x reference cost (default: 1.2, quadrotor 1.4)", 1,
+             "record the time to reach <= factor x reference cost (default: the system's, 1.2 or 1.4)", 1,
              100);
   c->add_flag("--stop-at-reference", o.stop_at_reference,
               "with --anytime: stop a run once it reaches factor x reference cost");

@@ -122,7 +122,7 @@ void register_data(CLI::App& app) {
       ->required();
   add_number(gen, "--first-problem", o.first_problem,
              "first problem id (default 0 test, 1000 train)", 0, 2e4);
-  gen->add_option("--out", o.out_dir, "dataset folder, e.g. data/acrobot")->required();
+  gen->add_option("--out", o.out_dir, "dataset folder, e.g. data/<system>")->required();
   gen->add_option("--shard", shard, "k/K: this job's share of the problems");
   add_number(gen, "--threads", o.threads, "worker threads (default: all cores)", 1, 1024);
   add_number(gen, "--iterations", o.config.iterations,

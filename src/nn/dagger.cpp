@@ -39,7 +39,7 @@ void aggregate(const ExpertDataset& d, NeuralModels& models, const PairOptions& 
     const std::size_t n = track.dense.size() / S::kStateDim;
     const State goal = state_row<S>(track.dense, n - 1);
     // The label of x, from the path's state nearest to x, searched every 0.02 s of the path
-    // (the acrobot's integration step; the others' steps are 0.002 s).
+    // (every step where the integration step is 0.02 s, every 10th where it is 0.002 s).
     const auto stride = static_cast<std::size_t>(std::max(1L, std::lround(0.02 / S::kDt)));
     const auto ahead = static_cast<std::size_t>(std::lround(po.generator_interval / S::kDt));
     const bool lookahead = o.label == DaggerLabel::kLookahead && ahead > 0;

@@ -19,7 +19,7 @@ struct SystemInfo {
   int nx = 0;
   std::vector<double> scale;
   std::vector<bool> angle;
-  int quat = -1;  // quaternion offset (quadrotor) or −1
+  int quat = -1;  // quaternion offset (S::kQuatOffset) or −1
   std::vector<std::size_t> voxel_shape;
   int channels = 1, height = 32, width = 32;
   std::size_t cells = 0;

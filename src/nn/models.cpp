@@ -126,7 +126,7 @@ Json model_metadata(const SystemInfo& s, const Json& arch) {
   m["normalization"] = {
       {"scale", s.scale},
       {"rule",
-       "network state = state / scale (angles wrapped; quadrotor qw >= 0); outputs "
+       "network state = state / scale (angles wrapped; a quaternion with qw >= 0); outputs "
        "× scale then projected"}};
   m["voxel_layout"] = s.voxel_shape.size() == 3
                           ? "[iz][ix][iy] channels (z slices) from the [ix][iy][iz] grid"

@@ -5,8 +5,8 @@
 // - State space: RealVectorStateSpace of dimension n + 1. Components 0..n-1 are the system state
 //   (bounds S::kStateLo/Hi); component n is the number of integration steps from the root (an
 //   exact integer in a double), which the propagator advances and which gives the time-to-reach
-//   cost. distance() is exactly S::distance on the first n components (the acrobot's tip
-//   distance, the quadrotor's compound metric, wrapped angles), so OMPL's nearest neighbours,
+//   cost. distance() is exactly S::distance on the first n components (whatever the
+//   system's metric: a tip distance, a compound metric, wrapped angles), so OMPL's nearest neighbours,
 //   SST's selection (δ_near) and pruning (δ_drain) radii and the goal all use our metric.
 //   Uniform samples come from S::sample_state through a custom StateSampler.
 // - Propagation: the propagation step size is S::kDt and the StatePropagator performs exactly

@@ -108,7 +108,7 @@ struct Axis {
 };
 
 // A plot area in pixels with its data ranges. `dims` says which workspace coordinates a
-// workspace panel shows (x–y, or x–z for the quadrotor side view).
+// workspace panel shows (x–y, or x–z for the side view of a 3-D workspace).
 struct Panel {
   double ox = 0, oy = 0, pw = 0, ph = 0;
   Axis ax, ay;

@@ -105,7 +105,7 @@ struct SuiteSpec {
   std::vector<std::uint64_t> seeds;
   double time_limit_s = 10;
   bool anytime = false;
-  double reference_factor = 0;         // 0 = the paper's: 1.2 (quadrotor 1.4)
+  double reference_factor = 0;         // 0 = the system's (kBenchmark.reference_factor)
   bool stop_at_reference = false;      // anytime runs stop once the reference is reached
   std::map<std::string, Json> params;  // planner → parameters
 };

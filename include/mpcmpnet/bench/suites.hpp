@@ -31,8 +31,7 @@ struct SuiteRoots {
 };
 
 // "paper": every test problem of the 10 seen and 2 unseen worlds; the original study's time limits
-// (MP-Path 50 s, car 100 s, quadrotor 500 s; MP-Tree 50 s; SST anytime until ≤ 1.2× (quadrotor
-// 1.4×) the expert cost, capped at 100 s, quadrotor 500 s).
+// and SST anytime until ≤ reference_factor × the expert cost, capped (each system's kBenchmark).
 // "quick": the same shape on the first test problem of seen worlds 0–3 and unseen worlds 10–11,
 // with 10 s for the learned planners and a 20 s cap for SST (≤ 15 min on 2 cores).
 // "heldout": every problem of the 20 held-out worlds (ids 100–119, data/heldout), seeds 1–2,

@@ -57,9 +57,8 @@ inline simd::f64x4 pick(simd::mask4 m, simd::f64x4 a, simd::f64x4 b) {
 
 }  // namespace trig_detail
 
-// Always inlined: it runs in the innermost step loops, and once the acrobot's step called it three
-// times GCC's size heuristics made it an out-of-line call there and in the car's rollouts
-// (10 % slower car MP-Tree, measured; docs/PLANNERS.md).
+// Always inlined: it runs in the innermost step loops, where a step that calls it several times
+// would otherwise let GCC's size heuristics make it an out-of-line call (docs/PLANNERS.md).
 template <class T>
 requires std::same_as<T, double> || std::same_as<T, simd::f64x4>
 [[gnu::always_inline]] inline SinCos<T> sincos_poly(T x) {

@@ -9,7 +9,7 @@
 // most `goals_per_state` random ones per state, plus the final goal always).
 // Penalty samples (label = penalty_time): in-collision states sampled in the path's world, and
 // "unreachable" pairs: a random valid state far (S::distance > far_distance) from the goal.
-// Quadrotor: quaternion sign made canonical (qw ≥ 0) everywhere.
+// A quaternion (S::kQuatOffset) has its sign made canonical (qw ≥ 0) everywhere.
 // Split by path: a path is held out for validation iff hash(seed, world, problem) falls below
 // val_fraction — deterministic, independent of the order and of the other paths.
 #include <cstdint>
@@ -49,8 +49,8 @@ ExpertDataset load_expert_dataset(const std::string& dir);
 std::uint64_t fnv1a64_files(const std::vector<std::string>& files);
 
 struct PairOptions {
-  double generator_interval = -1;  // s; < 0: system default (cartpole 0.4, car 1.0, else 0 = raw)
-  double discriminator_interval = -1;  // s; < 0: system default (0.2; quadrotor 0.1)
+  double generator_interval = -1;  // s; < 0: the system's kGeneratorPairInterval (0 = raw)
+  double discriminator_interval = -1;  // s; < 0: the system's kDiscriminatorPairInterval
   int goals_per_state = 8;             // augmented goals per D state (0 = all later waypoints)
   // Augmented goals per G state (0 = none): the same pair (state → next state) with a later
   // waypoint of the path as the goal. Training paths only: validation pairs stay unaugmented,
@@ -98,7 +98,7 @@ void append_path_pairs(const std::string& system, const ExpertPath& p, const Wor
                        const PairOptions& resolved, std::uint64_t rng_seed, PairSet& out);
 
 // What G learns along one expert path: the path at every integration step (re-propagated as
-// for the pairs; quadrotor quaternions canonical) and the dense indices of its generator
+// for the pairs; quaternions canonical) and the dense indices of its generator
 // waypoints (every generator_interval, or the stored nodes), increasing, the last the goal.
 // A G pair is (dense[waypoints[k]], goal) → dense[waypoints[k + 1]].
 struct GeneratorTrack {

@@ -1,6 +1,6 @@
 #pragma once
 // States stored as rows of a flat array (the training pairs' and datasets' layout), and the
-// pairs' one convention: a quadrotor quaternion with qw ≥ 0.
+// pairs' one convention: a quaternion (S::kQuatOffset) with qw ≥ 0.
 #include <cstddef>
 #include <vector>
 

@@ -137,8 +137,7 @@ class NearestNeighbors {
   // A new tree absorbs trailing trees up to this many times its size. 1 is the binary counter
   // (≈ log₂(n/32)/2 trees on average); 4 keeps fewer, larger trees for 1.8× the rebuild work,
   // which pays because queries outnumber insertions (SST: two queries per iteration, at most one
-  // insertion). Car, 70 000 points, 4 BestNear + witness queries per insertion: 0.54 s against
-  // 0.61 s for 1 (6 and 8 were slower again).
+  // insertion); docs/PLANNERS.md has the measurement.
   static constexpr std::size_t kMergeRatio = 4;
 
   // One static tree over points [begin, begin + count).
@@ -213,7 +212,7 @@ class NearestNeighbors {
   // The metric for a candidate whose embedded squared distance is d2.
   double true_distance(const State& x, std::size_t slot, double d2, double bound) const {
     if constexpr (requires { requires S::kEmbedDistanceIsExact; })
-      return std::sqrt(d2);  // the embedding is the metric (e.g. the acrobot's tip position)
+      return std::sqrt(d2);  // the embedding is the metric (e.g. a tip position)
     else if constexpr (requires { S::distance_within(x, x, bound); })
       return S::distance_within(x, states_[slot], bound);  // skips costly terms beyond bound
     else

@@ -2,7 +2,7 @@
 // Per-system tuning as data. A system's preset (models/presets/<system>.json, compiled into the
 // library) lists the planner and CEM settings its measurements changed from the mechanism
 // defaults (mpnet_mechanism_defaults), each with the reason:
-//   {"system": "car", "both": {KEY: {"value": V, "why": "…"}, …}, "tree": {…}, "path": {…}}
+//   {"system": "<name>", "both": {KEY: {"value": V, "why": "…"}, …}, "tree": {…}, "path": {…}}
 // KEY is a `--params` key, read by the same reader; "both" applies to MP-Tree and MP-Path, then
 // the mode's own section. A system without a preset plans with the mechanism defaults.
 #include <string>

@@ -18,9 +18,9 @@ const char* steer_mode_name(SteerMode m);
 
 // Terminal loss of a rollout against the target.
 enum class LossKind {
-  Metric,      // S::distance(x, target) (quadrotor)
-  WeightedL1,  // Σ w_i·|Δ_i|, angles wrapped (acrobot)
-  WeightedL2,  // sqrt(Σ w_i·Δ_i²), angles wrapped (cart-pole, car)
+  Metric,      // S::distance(x, target)
+  WeightedL1,  // Σ w_i·|Δ_i|, angles wrapped
+  WeightedL2,  // sqrt(Σ w_i·Δ_i²), angles wrapped
 };
 const char* loss_kind_name(LossKind k);
 // "metric", "weighted_l1" or "weighted_l2"; anything else fails naming `where`.

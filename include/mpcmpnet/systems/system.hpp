@@ -139,7 +139,7 @@ inline StepCache<S> step_cache(const typename S::State& x) {
 // cache_next)`, which also fills the cache of `next`. The cache is a function of the state
 // alone, so recomputing it gives the same bits. Systems whose dynamics call libm sin/cos cannot
 // offer a lane step (no four-lane libm matches it bit for bit); those that take sin/cos from
-// sincos_poly (core/trig.hpp) can, as the car and the cart-pole do. The CEM rollouts then run
+// sincos_poly (core/trig.hpp) can. The CEM rollouts then run
 // four samples per register against the obstacles within reach.
 template <class S>
 concept HasLaneStepCache = requires(const simd::f64x4* x, simd::f64x4* next, double dt,

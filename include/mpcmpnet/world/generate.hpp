@@ -61,10 +61,10 @@ inline std::string world_family_names() {
 const WorldFamily& world_family(const std::string& name, const std::string& flag = "--family");
 
 // One world by the system's rule; deterministic in (system, id, seed). Ids 0–11 are standard
-// (the quadrotor's from the original study, whatever the seed); a family's ids are drawn by
-// every system's rule, the quadrotor's too.
+// (for a system with kStandardWorldsFromOriginalStudy, the study's, whatever the seed); a
+// family's ids are drawn by every system's rule.
 World generate_world(const std::string& system, int id, std::uint64_t seed = kDefaultWorldSeed);
-// All 12; the quadrotor set comes from the original study (embedded quadrotor_worlds.json).
+// All 12 (the study's set where the system uses it: data/worlds/<system>_source.json, embedded).
 std::vector<World> generate_standard_worlds(const std::string& system,
                                             std::uint64_t seed = kDefaultWorldSeed);
 // The 20 held-out worlds, ids 100–119, split "heldout".

@@ -111,7 +111,7 @@ TORCH_MODULE(Encoder);
 
 // MLP ("mlp": Linear → act [→ dropout]) or residual MLP ("residual": per block
 // a = act(L1 x); h = act(L2 a + skip(x)) [→ dropout], skip = x or a bias-free projection),
-// then a final Linear. quat_offset ≥ 0: output[q..q+3] normalised (quadrotor).
+// then a final Linear. quat_offset ≥ 0: output[q..q+3] normalised (a quaternion, S::kQuatOffset).
 class MlpImpl : public torch::nn::Module {
  public:
   MlpImpl(const Json& cfg, int in, int out, int quat_offset) : quat_offset_(quat_offset) {
