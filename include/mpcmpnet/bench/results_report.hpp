@@ -47,7 +47,7 @@ struct ReportOptions {
 };
 
 struct ReportImage {
-  std::string file_name;  // e.g. "time_acrobot.svg"
+  std::string file_name;  // e.g. "time_<system>.svg"
   std::string svg;
 };
 

@@ -23,10 +23,9 @@ concept HasGoalLanes = requires(const simd::f64x4* x, const typename S::State& g
 // The obstacles that some lane can touch within the next kWindow steps (S::box_reachable from
 // the lanes' current states), recomputed every kWindow steps and whenever a lane jumps: the
 // lane step then tests a handful of boxes instead of the world's. A box left out cannot be
-// touched before the next update, so the step's masks, and every result, are unchanged. A
-// cart-pole edge of 800 steps can reach every obstacle of its world; in 8 steps it reaches one
-// or two. (Cart-pole MP-Tree, 100 validation runs: windows of 4 / 8 / 16 / 32 steps 0.120 /
-// 0.118 / 0.121 / 0.125 s; docs/PLANNERS.md.)
+// touched before the next update, so the step's masks, and every result, are unchanged. A long
+// edge can reach every obstacle of its world; a few steps reach one or two (the window's
+// choice: docs/PLANNERS.md).
 template <System S>
 requires HasLaneStep<S>
 class LaneObstacles {
