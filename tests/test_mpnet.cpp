@@ -91,7 +91,7 @@ struct AfterFirstSolution {
 
   static MpnetSettings settings(SteerMode mode) {
     auto m = short_learned_stages<S>(mode);
-    m.goal_connect_radius = 2 * S::kGoalRadius;
+    m.goal_connect.radius = 2 * S::kGoalRadius;
     return m;
   }
   PlanResult solve(SteerMode mode, const MpnetSettings& s) {
@@ -221,16 +221,16 @@ TYPED_TEST(MpnetTest, StagewiseExplorationSolvesWhenTheGeneratorIsUseless) {
   t.max_iterations = 50000;
   expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts), "mpnet-tree");
   // With the SST*-style radius schedule in stage 3 (the cart-pole Tree's default).
-  ts.explore_shrink_every = 500;
+  ts.explore.shrink_every = 500;
   expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts),
                           "mpnet-tree, shrinking radii");
   // Learned iterations interleaved with stage 3 leave it complete.
-  ts.explore_learned_every = 4;
+  ts.explore.learned_every = 4;
   expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts),
                           "mpnet-tree, learned batches in stage 3");
   // So does a goal bias in stage 3's samples.
-  ts.explore_learned_every = 0;
-  ts.exploration.goal_bias = 0.1;
+  ts.explore.learned_every = 0;
+  ts.explore.sst.goal_bias = 0.1;
   expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts),
                           "mpnet-tree, goal-biased stage 3");
 }
@@ -248,10 +248,10 @@ TYPED_TEST(MpnetTest, StageThreeEdgesKeepToTheirStepRange) {
   t.max_iterations = 50000;
   auto ts = short_learned_stages<S>(SteerMode::Tree);
   ts.stage1_iterations = ts.stage2_iterations = 0;
-  ts.goal_connect_radius = 0;  // its goal-steered edges have durations of their own
-  ts.polish_nodes = 0;
+  ts.goal_connect.radius = 0;  // its goal-steered edges have durations of their own
+  ts.polish.nodes = 0;
   const int steps = S::kSstMaxSteps / 2 + 1;  // one fixed duration, which the plan must show
-  ts.exploration.min_steps = ts.exploration.max_steps = steps;
+  ts.explore.sst.min_steps = ts.explore.sst.max_steps = steps;
   const PlanResult r = solve_mpnet_tree<S>(w, a, b, g, t, 1, ts);
   expect_verified_plan<S>(w, a, b, r, "mpnet-tree, fixed stage-3 steps");
   ASSERT_GE(r.segments.size(), 2u);
@@ -276,11 +276,11 @@ TYPED_TEST(MpnetTest, LearnedIterationsInterleavedWithExplorationSolve) {
   t.max_iterations = 40000;
   auto ps = mpnet_defaults<S>(SteerMode::Path);
   ps.stage1_iterations = ps.stage2_iterations = 0;
-  ps.explore_learned_every = 2;
+  ps.explore.learned_every = 2;
   expect_verified_plan<S>(w, a, b, solve_mpnet_path<S>(w, a, b, g, t, 1, ps), "mpnet-path");
   auto ts = mpnet_defaults<S>(SteerMode::Tree);
   ts.stage1_iterations = ts.stage2_iterations = 0;
-  ts.explore_learned_every = 2;
+  ts.explore.learned_every = 2;
   ts.batch = 16;
   ts.threads = 2;
   t.max_iterations = 4000;
@@ -303,7 +303,7 @@ TEST(MpnetStages, LearnedIterationsInterleaveWithExploration) {
   EXPECT_EQ(stage_of(9, s), Stage::Cem);
   EXPECT_EQ(stage_of(10, s), Stage::Shooting);
   for (int it = 20; it < 200; ++it) EXPECT_EQ(stage_of(it, s), Stage::Explore) << it;
-  s.explore_learned_every = 5;
+  s.explore.learned_every = 5;
   EXPECT_EQ(stage_of(10, s), Stage::Shooting);
   int learned = 0;
   for (int it = 20; it < 70; ++it) learned += stage_of(it, s) == Stage::Cem;
@@ -331,21 +331,21 @@ TYPED_TEST(MpnetTest, StalledExplorationShrinksItsRadiiAndSolves) {
   auto ts = short_learned_stages<S>(SteerMode::Tree);
   ts.delta_near = 1000;
   ts.delta_drain = 1000;
-  ts.explore_shrink_every = 0;
-  ts.explore_shrink_stalled = 0;
+  ts.explore.shrink_every = 0;
+  ts.explore.shrink_stalled = 0;
   const PlanResult stuck = solve_mpnet_tree<S>(w, a, b, g, t, 1, ts);
   EXPECT_FALSE(stuck.solved);
   EXPECT_EQ(stuck.tree_size, 1);
   EXPECT_EQ(stuck.iterations, t.max_iterations);
-  ts.explore_shrink_stalled = 20;
+  ts.explore.shrink_stalled = 20;
   t.max_iterations = 50000;
   expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts),
                           "mpnet-tree, radii shrunk when stalled");
   auto ps = short_learned_stages<S>(SteerMode::Path);
   ps.delta_near = 1000;
   ps.delta_drain = 1000;
-  ps.explore_shrink_every = 0;
-  ps.explore_shrink_stalled = 20;
+  ps.explore.shrink_every = 0;
+  ps.explore.shrink_stalled = 20;
   ps.threads = 1;
   expect_verified_plan<S>(w, a, b, solve_mpnet_path<S>(w, a, b, g, t, 1, ps),
                           "mpnet-path, radii shrunk when stalled");
@@ -470,7 +470,7 @@ TYPED_TEST(MpnetTest, TreeGoalBiasedPairsFromTheNodeNearestTheGoalSolve) {
   ts.threads = 1;
   ts.goal_bias = 1.0;
   ts.goal_bias_nearest = true;
-  ts.goal_connect_radius = 0;  // the goal-biased pairs alone, not goal connection
+  ts.goal_connect.radius = 0;  // the goal-biased pairs alone, not goal connection
   if constexpr (!std::is_same_v<S, Acrobot>) {
     auto cem_only = ts;
     cem_only.stage1_iterations = cem_only.stage2_iterations = t.max_iterations;
@@ -500,7 +500,7 @@ TYPED_TEST(MpnetTest, GoalConnectionSolvesFromNodesNearTheGoal) {
     m.batch = 4;
     m.threads = 1;
     m.goal_bias = 0;
-    m.goal_connect_radius = 1e9;
+    m.goal_connect.radius = 1e9;
     if constexpr (std::is_same_v<S, Acrobot>) {
       m.stage1_iterations = 20;
       m.stage2_iterations = 40;
@@ -521,7 +521,7 @@ TYPED_TEST(MpnetTest, PolishingKeepsTheSearchAndNeverRaisesTheCost) {
     auto m = q.settings(mode);
     auto solve = [&](const MpnetSettings& s) { return q.solve(mode, s); };
     const PlanResult plain = solve(m);
-    m.polish_nodes = 64;
+    m.polish.nodes = 64;
     const PlanResult polished = solve(m);
     const char* name = steer_mode_name(mode);
     q.expect_verified(plain, name);
@@ -532,9 +532,9 @@ TYPED_TEST(MpnetTest, PolishingKeepsTheSearchAndNeverRaisesTheCost) {
     // Without the discriminator (MP-Path: one generator sample, another search) the
     // candidates are the nearest to the goal, with the same guarantees.
     m.use_discriminator = false;
-    m.polish_nodes = 0;
+    m.polish.nodes = 0;
     const PlanResult plain_nod = solve(m);
-    m.polish_nodes = 64;
+    m.polish.nodes = 64;
     const PlanResult nearest = solve(m);
     q.expect_verified(nearest, name);
     EXPECT_EQ(plain_nod.iterations, nearest.iterations) << name;
@@ -549,13 +549,13 @@ TYPED_TEST(MpnetTest, ImprovementGoesOnFromTheFirstSolutionAndNeverRaisesTheCost
   AfterFirstSolution<TypeParam> q;  // its "D" is the distance: every cost exceeds 1e-9 × it
   for (const SteerMode mode : {SteerMode::Tree, SteerMode::Path}) {
     auto m = q.settings(mode);
-    m.polish_nodes = 0;
+    m.polish.nodes = 0;
     auto solve = [&](const MpnetSettings& s) { return q.solve(mode, s); };
     const char* name = steer_mode_name(mode);
     const PlanResult plain = solve(m);
     ASSERT_TRUE(plain.solved) << name;
-    m.improve_ratio = 1e-9;
-    m.improve_iterations = 300;
+    m.improve.ratio = 1e-9;
+    m.improve.iterations = 300;
     const PlanResult improved = solve(m);
     q.expect_verified(improved, name);
     ASSERT_FALSE(improved.cost_history.empty()) << name;
@@ -567,16 +567,16 @@ TYPED_TEST(MpnetTest, ImprovementGoesOnFromTheFirstSolutionAndNeverRaisesTheCost
     EXPECT_GE(improved.first_solution_time_s, improved.cost_history.back().time_s) << name;
     // No solution meets the ratio, so the improvement ran all its iterations.
     // (Plus one when the first solution came from goal connection, before its iteration's count.)
-    EXPECT_GE(improved.iterations, plain.iterations + m.improve_iterations) << name;
-    EXPECT_LE(improved.iterations, plain.iterations + m.improve_iterations + 1) << name;
-    m.improve_ratio = 1e9;
+    EXPECT_GE(improved.iterations, plain.iterations + m.improve.iterations) << name;
+    EXPECT_LE(improved.iterations, plain.iterations + m.improve.iterations + 1) << name;
+    m.improve.ratio = 1e9;
     const PlanResult met = solve(m);
     EXPECT_EQ(met.iterations, plain.iterations) << name;
     EXPECT_EQ(met.cost, plain.cost) << name;
-    m.improve_ratio = 1e-9;
+    m.improve.ratio = 1e-9;
     m.use_discriminator = false;
     const PlanResult nod_improve = solve(m);
-    m.improve_ratio = 0;
+    m.improve.ratio = 0;
     const PlanResult nod = solve(m);
     EXPECT_EQ(nod_improve.iterations, nod.iterations) << name;
     EXPECT_EQ(nod_improve.cost, nod.cost) << name;
@@ -610,7 +610,7 @@ TYPED_TEST(MpnetTest, ResultsDoNotDependOnThreadCount) {
   expect_same(
       "mpnet-tree",
       [&](const MpnetSettings& s) { return solve_mpnet_tree<S>(w, a, b, g, t, 3, s); }, tree);
-  tree.goal_connect_radius = 3 * S::kGoalRadius;
+  tree.goal_connect.radius = 3 * S::kGoalRadius;
   expect_same(
       "mpnet-tree, goal connection",
       [&](const MpnetSettings& s) { return solve_mpnet_tree<S>(w, a, b, g, t, 3, s); }, tree);
@@ -619,7 +619,7 @@ TYPED_TEST(MpnetTest, ResultsDoNotDependOnThreadCount) {
   expect_same(
       "mpnet-path",
       [&](const MpnetSettings& s) { return solve_mpnet_path<S>(w, a, b, g, t, 3, s); }, path);
-  path.goal_connect_radius = 3 * S::kGoalRadius;
+  path.goal_connect.radius = 3 * S::kGoalRadius;
   expect_same(
       "mpnet-path, goal connection",
       [&](const MpnetSettings& s) { return solve_mpnet_path<S>(w, a, b, g, t, 3, s); }, path);

@@ -10,7 +10,7 @@
 
 #include "mpcmpnet/core/checked.hpp"
 #include "mpcmpnet/core/error.hpp"
-#include "mpcmpnet/planners/mpnet.hpp"
+#include "mpcmpnet/planners/mpnet/settings.hpp"
 #include "mpcmpnet/planners/sst.hpp"
 
 namespace mpcmpnet {
@@ -125,42 +125,42 @@ void read_mpnet_params(ParamReader& r, MpnetSettings& m) {
          "N2: random shooting towards G's targets while the iteration < N2");
   r.read("shooting_rollouts", m.shooting_rollouts, 1, 1e5,
          "rollouts per random-shooting steer (stage 2)");
-  r.read("explore_shrink_every", m.explore_shrink_every,
+  r.read("explore_shrink_every", m.explore.shrink_every,
          "stage 3: shrink both radii every this many iterations (0 = never)");
-  r.read("explore_shrink", m.explore_shrink, 1e-9, 1, "factor of a stage-3 radius shrink");
-  r.read("explore_shrink_stalled", m.explore_shrink_stalled,
+  r.read("explore_shrink", m.explore.shrink, 1e-9, 1, "factor of a stage-3 radius shrink");
+  r.read("explore_shrink_stalled", m.explore.shrink_stalled,
          "stage 3: shrink after this many iterations in a row without a new node (0 = never)");
-  r.read("explore_batch", m.explore_batch, 1, 1e5,
+  r.read("explore_batch", m.explore.batch, 1, 1e5,
          "Path: stage-3 iterations per batch (the Tree uses batch)");
-  r.read("explore_learned_every", m.explore_learned_every,
+  r.read("explore_learned_every", m.explore.learned_every,
          "stage 3: every N-th iteration is a stage-1 iteration instead (0 = never)");
-  r.read("goal_check_steps", m.exploration.goal_check_steps,
+  r.read("goal_check_steps", m.explore.sst.goal_check_steps,
          "stage 3: test the goal after every step and end the edge there");
-  r.read("explore_goal_bias", m.exploration.goal_bias, 0, 1,
+  r.read("explore_goal_bias", m.explore.sst.goal_bias, 0, 1,
          "stage 3: probability that a sample is the goal (0 draws no extra random number)");
-  r.read("explore_min_steps", m.exploration.min_steps, 1, 1e6,
+  r.read("explore_min_steps", m.explore.sst.min_steps, 1, 1e6,
          "stage 3: shortest edge in steps (need 1 <= min <= max)");
-  r.read("explore_max_steps", m.exploration.max_steps, 1, 1e6, "stage 3: longest edge in steps");
+  r.read("explore_max_steps", m.explore.sst.max_steps, 1, 1e6, "stage 3: longest edge in steps");
   r.read("steer_goal_check_steps", m.steer_goal_check_steps,
          "stages 1-2: an edge that crosses the goal region is cut at its first state there");
   r.read("threads", m.threads, 0, 1024,
          "steering threads (0 = all cores); results do not depend on it");
-  r.read("goal_steer_samples", m.goal_steer_samples, 1, 1e5,
+  r.read("goal_steer_samples", m.goal_steer.samples, 1, 1e5,
          "CEM samples of a goal-connection steer");
-  r.read("goal_steer_segments", m.goal_steer_segments, 1, 100,
+  r.read("goal_steer_segments", m.goal_steer.segments, 1, 100,
          "segments of a goal-connection steer");
-  r.read("goal_steer_t_max", m.goal_steer_t_max, 1e-9, 1e3, "longest goal-steer segment, s");
-  r.read("goal_connect_radius", m.goal_connect_radius,
+  r.read("goal_steer_t_max", m.goal_steer.t_max, 1e-9, 1e3, "longest goal-steer segment, s");
+  r.read("goal_connect_radius", m.goal_connect.radius,
          "goal-steer the nodes added within this distance of the goal (0 = off)");
-  r.read("goal_connect_batch", m.goal_connect_batch, 1, 1e5,
+  r.read("goal_connect_batch", m.goal_connect.batch, 1, 1e5,
          "goal-connection steers per iteration, newest nodes first");
-  r.read("polish_nodes", m.polish_nodes,
+  r.read("polish_nodes", m.polish.nodes,
          "nodes goal-steered when polishing a first solution (0 = off)");
-  r.read("polish_candidates", m.polish_candidates, 1, 1e6,
+  r.read("polish_candidates", m.polish.candidates, 1, 1e6,
          "the alive nodes nearest the goal that polishing ranks by D");
-  r.read("improve_ratio", m.improve_ratio,
+  r.read("improve_ratio", m.improve.ratio,
          "improve a first solution dearer than this × D(start) (0 = off)");
-  r.read("improve_iterations", m.improve_iterations, "the improvement's iteration budget");
+  r.read("improve_iterations", m.improve.iterations, "the improvement's iteration budget");
   r.read("n_sample", m.cem.n_sample, 1, 1e5, "CEM: control sequences per iteration");
   r.read("n_elite", m.cem.n_elite, 1, 1e5, "CEM: elites per update (at most n_sample)");
   r.read("n_t", m.cem.n_t, 1, 100, "CEM: segments per sequence");
@@ -173,29 +173,29 @@ void read_mpnet_params(ParamReader& r, MpnetSettings& m) {
   r.read("mu_t", m.cem.mu_t, 0, 1e3, "CEM: mean of the initial duration Gaussian, s");
   r.read("sigma_t", m.cem.sigma_t, 0, 1e3,
          "CEM: standard deviation of the initial duration Gaussian, s");
-  if (!(m.explore_shrink > 0 && m.explore_shrink <= 1))
+  if (!(m.explore.shrink > 0 && m.explore.shrink <= 1))
     fail(r.where(),
-         "explore_shrink must be in (0, 1] (got " + std::to_string(m.explore_shrink) + ")");
-  if (m.explore_shrink_every < 0) fail(r.where(), "explore_shrink_every must be at least 0");
-  if (m.explore_shrink_stalled < 0) fail(r.where(), "explore_shrink_stalled must be at least 0");
-  if (!(m.exploration.goal_bias >= 0 && m.exploration.goal_bias <= 1))
+         "explore_shrink must be in (0, 1] (got " + std::to_string(m.explore.shrink) + ")");
+  if (m.explore.shrink_every < 0) fail(r.where(), "explore_shrink_every must be at least 0");
+  if (m.explore.shrink_stalled < 0) fail(r.where(), "explore_shrink_stalled must be at least 0");
+  if (!(m.explore.sst.goal_bias >= 0 && m.explore.sst.goal_bias <= 1))
     fail(r.where(), "explore_goal_bias must be in [0, 1]");
   // Stage 3's step range, unset (−1) ends as SST's; checked here so the error names the keys.
-  if (const SstSettings e = fill_sst_defaults<S>(m.exploration);
+  if (const SstSettings e = fill_sst_defaults<S>(m.explore.sst);
       e.min_steps < 1 || e.max_steps < e.min_steps)
     fail(r.where(), "explore_min_steps and explore_max_steps need 1 <= min <= max (got " +
                         std::to_string(e.min_steps) + ", " + std::to_string(e.max_steps) + ")");
-  if (m.explore_learned_every < 0) fail(r.where(), "explore_learned_every must be at least 0");
-  if (m.explore_batch < 1) fail(r.where(), "explore_batch must be at least 1");
-  if (m.goal_steer_samples < 1) fail(r.where(), "goal_steer_samples must be at least 1");
-  if (m.goal_steer_segments < 1) fail(r.where(), "goal_steer_segments must be at least 1");
-  if (!(m.goal_steer_t_max > 0)) fail(r.where(), "goal_steer_t_max must be positive");
-  if (!(m.goal_connect_radius >= 0)) fail(r.where(), "goal_connect_radius must be at least 0");
-  if (m.goal_connect_batch < 1) fail(r.where(), "goal_connect_batch must be at least 1");
-  if (m.polish_nodes < 0) fail(r.where(), "polish_nodes must be at least 0");
-  if (m.polish_candidates < 1) fail(r.where(), "polish_candidates must be at least 1");
-  if (!(m.improve_ratio >= 0)) fail(r.where(), "improve_ratio must be at least 0");
-  if (m.improve_iterations < 0) fail(r.where(), "improve_iterations must be at least 0");
+  if (m.explore.learned_every < 0) fail(r.where(), "explore_learned_every must be at least 0");
+  if (m.explore.batch < 1) fail(r.where(), "explore_batch must be at least 1");
+  if (m.goal_steer.samples < 1) fail(r.where(), "goal_steer_samples must be at least 1");
+  if (m.goal_steer.segments < 1) fail(r.where(), "goal_steer_segments must be at least 1");
+  if (!(m.goal_steer.t_max > 0)) fail(r.where(), "goal_steer_t_max must be positive");
+  if (!(m.goal_connect.radius >= 0)) fail(r.where(), "goal_connect_radius must be at least 0");
+  if (m.goal_connect.batch < 1) fail(r.where(), "goal_connect_batch must be at least 1");
+  if (m.polish.nodes < 0) fail(r.where(), "polish_nodes must be at least 0");
+  if (m.polish.candidates < 1) fail(r.where(), "polish_candidates must be at least 1");
+  if (!(m.improve.ratio >= 0)) fail(r.where(), "improve_ratio must be at least 0");
+  if (m.improve.iterations < 0) fail(r.where(), "improve_iterations must be at least 0");
   // The CEM table's per-system entries: the control Gaussian, the loss and its weights.
   r.read("mu_u", m.cem.mu_u, "CEM: initial control Gaussian's mean (one per control)");
   r.read("sigma_u", m.cem.sigma_u,
