@@ -15,7 +15,7 @@ while [ $# -gt 0 ]; do
   if [ "$1" = -- ]; then shift; planners=("$@"); break; fi
   models+=("$1"); shift
 done
-B=build/mpcmpnet
+B=${MPCMPNET:-build/mpcmpnet}  # MPCMPNET: another binary, e.g. a copy that rebuilds cannot touch
 V=(--worlds "data/validation/worlds/$system" --dataset "data/validation/$system" --role test
    --world-ids 200-219 --seeds 1,2 --anytime --stop-at-reference --reference-factor 1.2
    --time-limit 10 --jobs 1 --quiet)

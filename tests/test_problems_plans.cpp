@@ -94,10 +94,17 @@ TYPED_TEST(ProblemTest, ProblemsAreValidDistinctAndPrefixStable) {
       EXPECT_LE(std::fabs(s[0]), 24.0);
     } else if constexpr (std::is_same_v<S, Car>) {
       EXPECT_GT(std::hypot(s[0] - g[0], s[1] - g[1]), 27.5);
-    } else {
+    } else if constexpr (std::is_same_v<S, Quadrotor>) {
       EXPECT_GT(std::hypot(s[0] - g[0], s[1] - g[1]), 3.0);
       EXPECT_EQ(s[6], 1.0);
       EXPECT_EQ(g[7], 0.0);
+    } else {
+      static_assert(std::is_same_v<S, DynCar>, "a new system needs its problem rule checked here");
+      EXPECT_GT(std::hypot(s[0] - g[0], s[1] - g[1]), 27.5);
+      for (int i : {3, 4}) {
+        EXPECT_EQ(s[i], 0.0);
+        EXPECT_EQ(g[i], 0.0);
+      }
     }
   }
   EXPECT_NE(generate_problems(w, 1, 8)[0].goal, ps[0].goal);

@@ -36,7 +36,8 @@ typename S::State valid_state(const World& w, Rng& r) {
 template <class S>
 typename S::State reachable_target(const typename S::State& start, const World& w, Rng& r) {
   auto x = start;
-  const double t = r.uniform(0.1, 0.3);
+  // 0.1–0.3 s; the dynamic car's state changes slowly (|v| ≤ 1, v̇ ≤ 0.5), so 0.5–1.5 s there.
+  const double t = r.uniform(0.1, 0.3) * (std::is_same_v<S, DynCar> ? 5.0 : 1.0);
   propagate<S>(x, sample_control<S>(r), static_cast<int>(t / S::kDt), w);
   return x;
 }
@@ -82,10 +83,18 @@ bool same_edge(const SteerEdge<S>& a, const SteerEdge<S>& b) {
 // CEM does no better than shooting (measured: 10 vs 12 of 30 within 0.1; 30 vs 9 with these).
 template <class S>
 double reach_tolerance() {
-  if constexpr (std::is_same_v<S, Acrobot>) return 0.02;
-  if constexpr (std::is_same_v<S, CartPole>) return 0.1;
-  if constexpr (std::is_same_v<S, Car>) return 0.005;
-  return 0.03;  // quadrotor
+  if constexpr (std::is_same_v<S, Acrobot>)
+    return 0.02;
+  else if constexpr (std::is_same_v<S, CartPole>)
+    return 0.1;
+  else if constexpr (std::is_same_v<S, Car>)
+    return 0.005;
+  else if constexpr (std::is_same_v<S, Quadrotor>)
+    return 0.03;
+  else {
+    static_assert(std::is_same_v<S, DynCar>, "a new system needs its reach tolerance here");
+    return 0.03;
+  }
 }
 template <class S>
 CemSettings reach_settings() {

@@ -88,7 +88,7 @@ TEST(WorldFamilies, DrawnByTheRulesFromTheirOwnSeedAndNotStandard) {
   EXPECT_EQ(world_family("heldout").seed, kHeldoutWorldSeed);
   EXPECT_THROW(world_family("standard"), Error);
   const std::map<std::string, double> spacing = {
-      {"acrobot", 24.0}, {"cartpole", 4.8}, {"car", 16.0}, {"quadrotor", 1.5}};
+      {"acrobot", 24.0}, {"cartpole", 4.8}, {"car", 16.0}, {"quadrotor", 1.5}, {"dyncar", 16.0}};
   for (const char* sys : kSystemNames) {
     const auto standard = generate_standard_worlds(sys);
     std::vector<World> seen_in_families;

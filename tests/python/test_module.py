@@ -13,7 +13,7 @@ ROOT = os.environ.get("MPCMPNET_ROOT", os.path.join(os.path.dirname(__file__), "
 
 
 def test_systems_and_their_facts():
-    assert mpcmpnet.systems() == ["acrobot", "cartpole", "car", "quadrotor"]
+    assert mpcmpnet.systems() == ["acrobot", "cartpole", "car", "quadrotor", "dyncar"]
     car = mpcmpnet.system_info("car")
     assert car["state_dim"] == 3 and car["control_dim"] == 2
     assert car["state_lo"].shape == (3,) and np.all(car["state_lo"] < car["state_hi"])

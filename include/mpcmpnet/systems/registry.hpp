@@ -12,6 +12,7 @@
 #include "mpcmpnet/systems/acrobot.hpp"
 #include "mpcmpnet/systems/car.hpp"
 #include "mpcmpnet/systems/cartpole.hpp"
+#include "mpcmpnet/systems/dyncar.hpp"
 #include "mpcmpnet/systems/quadrotor.hpp"
 #include "mpcmpnet/systems/system.hpp"
 
@@ -21,7 +22,7 @@ namespace mpcmpnet {
 // from the position in this list); everything else here is derived from it.
 template <class... S>
 struct SystemList {};
-using Systems = SystemList<Acrobot, CartPole, Car, Quadrotor>;
+using Systems = SystemList<Acrobot, CartPole, Car, Quadrotor, DynCar>;
 
 namespace detail {
 template <class First, class... Rest>
