@@ -23,7 +23,7 @@ case "$family" in
   training) last=1199 role=train ;;
   *) echo "scripts/generate_family.sh: unknown family '$family' (heldout, validation, training)" >&2; exit 2 ;;
 esac
-B=build/mpcmpnet
+B=${MPCMPNET:-build/mpcmpnet}  # MPCMPNET: another binary, e.g. a copy that rebuilds cannot touch
 for s in "${systems[@]}"; do
   [ -f "data/$family/worlds/$s/world_$last.json" ] ||
     $B worlds generate --system "$s" --family "$family" --out "data/$family/worlds/$s"
