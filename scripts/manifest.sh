@@ -29,6 +29,10 @@ cd "$(dirname "$0")/.."
         made="scripts/generate_family.sh validation 1 ${s#validation/}"
         state="the validation family: 20 worlds (ids 200-219, in data/validation/worlds/${s#validation/}), test problems only, for model selection and tuning; resumable; see docs/DATA.md" ;;
     esac
+    if [ "$s" = dyncar ]; then
+      made="mpcmpnet data generate --system dyncar --worlds data/worlds/dyncar --split seen --role train --problems-per-world 30 --out data/dyncar --threads 1, then scripts/generate_data.sh dyncar 300 1"
+      state="in progress: 30 training problems per seen world so far (the provisional model's), test sets and the rest of the 300 per world to come; resumable; see docs/DATA.md"
+    fi
     if [ "$s" = quadrotor ]; then
       made="scripts/generate_data.sh quadrotor 300"
       state="complete: test sets 20 per seen world and 50 per unseen world, 300 training problems per world"
