@@ -310,7 +310,7 @@ void register_bench(CLI::App& app) {
                 "a standard suite instead of --worlds/--planners: paper (the paper's protocol, "
                 "all test problems) or quick (<= 15 min)");
   c->add_option("--systems", o.systems,
-                "with --suite: comma-separated systems (default: all four)");
+                "with --suite: comma-separated systems (default: every registered system)");
   c->add_option("--worlds", o.worlds,
                 "folder(s) of world_XX.json, one per system (repeat or comma-separate)")
       ->delimiter(',');
