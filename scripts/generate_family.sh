@@ -15,7 +15,6 @@ shift
 threads=${1:-2}
 shift || true
 systems=("$@")
-[ ${#systems[@]} -gt 0 ] || systems=(acrobot car cartpole quadrotor)
 role=test
 case "$family" in
   heldout) last=119 ;;
@@ -24,6 +23,7 @@ case "$family" in
   *) echo "scripts/generate_family.sh: unknown family '$family' (heldout, validation, training)" >&2; exit 2 ;;
 esac
 B=${MPCMPNET:-build/mpcmpnet}  # MPCMPNET: another binary, e.g. a copy that rebuilds cannot touch
+[ ${#systems[@]} -gt 0 ] || mapfile -t systems < <($B systems --names)
 for s in "${systems[@]}"; do
   [ -f "data/$family/worlds/$s/world_$last.json" ] ||
     $B worlds generate --system "$s" --family "$family" --out "data/$family/worlds/$s"

@@ -18,6 +18,11 @@ expect() {
 }
 
 W=$root/data/worlds
+# The registered systems, for scripts: every one has its standard worlds shipped.
+expect 0 "dyncar     dynamic car  state  5  control 2" -- "$bin" systems
+"$bin" systems --names >"$tmp/systems"
+[ "$(head -1 "$tmp/systems")" = acrobot ] && [ "$(wc -l <"$tmp/systems")" -ge 5 ] && ok || bad "systems --names: $(tr '\n' ' ' <"$tmp/systems")"
+while read -r s; do [ -f "$W/$s/world_00.json" ] && ok || bad "no shipped worlds for $s"; done <"$tmp/systems"
 # Worlds: deterministic and identical to the shipped ones.
 expect 0 "wrote 12" -- "$bin" worlds generate --system car --out "$tmp/worlds_car"
 for i in 00 05 11; do
