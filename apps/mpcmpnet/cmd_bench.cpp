@@ -340,9 +340,10 @@ void register_bench(CLI::App& app) {
       ->capture_default_str();
   c->add_flag("--anytime", o.anytime,
               "keep improving until the time limit (default: stop at the first solution)");
-  add_number(c, "--reference-factor", o.reference_factor,
-             "record the time to reach <= factor x reference cost (default: the system's, 1.2 or 1.4)", 1,
-             100);
+  add_number(
+      c, "--reference-factor", o.reference_factor,
+      "record the time to reach <= factor x reference cost (default: the system's, 1.2 or 1.4)", 1,
+      100);
   c->add_flag("--stop-at-reference", o.stop_at_reference,
               "with --anytime: stop a run once it reaches factor x reference cost");
   add_number(c, "--jobs", o.jobs,

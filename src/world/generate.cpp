@@ -25,8 +25,8 @@ World original_study_world(const std::string& system, int id) {
   for (const Json& s : sets)
     if (s.value("system", "") == system) set = &s;
   if (!set)
-    fail("worlds generate", "no original-study world set for " + system +
-                                " (data/worlds/" + system + "_source.json)");
+    fail("worlds generate",
+         "no original-study world set for " + system + " (data/worlds/" + system + "_source.json)");
   for (const Json& w : set->at("worlds")) {
     if (w.at("id").get<int>() != id) continue;
     std::vector<Center> cs;
