@@ -224,14 +224,9 @@ struct Car {
     out[0] = {u, v, g[2]};
     return 1;
   }
-  // The body, its front edge (corners 0 and 3) heavier.
+  // The body, its front edge heavier.
   static std::vector<drawing::PoseMark> pose_marks(const State& x) {
-    using drawing::MarkKind;
-    const auto c = corners(x);
-    std::vector<drawing::Point> body;
-    for (const auto& q : c) body.push_back({q[0], q[1], 0});
-    return {{MarkKind::Polygon, std::move(body), 1.2, 0.3, 0.08},
-            {MarkKind::Line, {{c[0][0], c[0][1], 0}, {c[3][0], c[3][1], 0}}, 2.4}};
+    return drawing::vehicle_body(corners(x));
   }
   static std::vector<drawing::SceneryMark> scenery() { return {}; }
 };

@@ -4,6 +4,7 @@
 // drawn through, and which of its components the state-space panel shows. Plain geometry and
 // colours: no picture format here.
 #include <array>
+#include <utility>
 #include <vector>
 
 namespace mpcmpnet::drawing {
@@ -56,6 +57,15 @@ struct StateAxis {
   double lo = 0, hi = 1;
   const char* label = "";
 };
+
+// A planar vehicle's rectangular body from its corners, counter-clockwise from front-left: the
+// body filled, its front edge (corners 0 and 3) heavier.
+inline std::vector<PoseMark> vehicle_body(const std::array<std::array<double, 2>, 4>& c) {
+  std::vector<Point> body;
+  for (const auto& q : c) body.push_back({q[0], q[1], 0});
+  return {{MarkKind::Polygon, std::move(body), 1.2, 0.3, 0.08},
+          {MarkKind::Line, {{c[0][0], c[0][1], 0}, {c[3][0], c[3][1], 0}}, 2.4}};
+}
 
 // How a system is drawn besides its poses and scenery.
 struct Style {

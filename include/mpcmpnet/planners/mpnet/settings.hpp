@@ -141,19 +141,19 @@ namespace mpnet_detail {
 
 enum class Stage { Cem, Shooting, Explore };
 
+// The first iteration of stage 3.
+inline std::int64_t explore_start(const MpnetSettings& s) {
+  return std::max(s.stage1_iterations, s.stage2_iterations);
+}
+
 // The stage of iteration `it` (batches for the Tree).
 inline Stage stage_of(std::int64_t it, const MpnetSettings& s) {
   if (it < s.stage1_iterations) return Stage::Cem;
   if (it < s.stage2_iterations) return Stage::Shooting;
   const std::int64_t every = s.explore.learned_every;
-  const std::int64_t k = it - std::max(s.stage1_iterations, s.stage2_iterations);
+  const std::int64_t k = it - explore_start(s);
   if (every > 0 && k % every == every - 1) return Stage::Cem;
   return Stage::Explore;
-}
-
-// The first iteration of stage 3.
-inline std::int64_t explore_start(const MpnetSettings& s) {
-  return std::max(s.stage1_iterations, s.stage2_iterations);
 }
 
 }  // namespace mpnet_detail
