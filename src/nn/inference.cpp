@@ -113,6 +113,42 @@ void grow(std::vector<float>& v, std::size_t n) {
 
 // Branch-free and eight at a time: the keep/drop decision is random, so a branch per element
 // mispredicts half the time (9× slower).
+int generator_heads(const Json& generator) {
+  if (!generator.contains("heads")) return 1;
+  const Json& h = generator.at("heads");
+  if (!h.is_number_integer() || h.get<int>() < 1 || h.get<int>() > 16)
+    throw std::invalid_argument("generator.heads must be an integer in [1, 16]");
+  return h.get<int>();
+}
+
+int pick_head(const float* logits, int heads, Rng* rng) {
+  int best = 0;
+  for (int k = 1; k < heads; ++k)
+    if (logits[k] > logits[best]) best = k;
+  if (!rng) return best;
+  double w[16], total = 0;
+  for (int k = 0; k < heads; ++k) total += w[k] = std::exp(double(logits[k] - logits[best]));
+  double u = rng->uniform01() * total;
+  for (int k = 0; k < heads; ++k) {
+    u -= w[k];
+    if (u < 0) return k;
+  }
+  return heads - 1;
+}
+
+void select_heads(float* rows, int n, int nx, int heads, Rng* rng) {
+  if (heads == 1) return;
+  const int width = generator_outputs(nx, heads);
+  for (int r = 0; r < n; ++r) {
+    const float* row = rows + static_cast<std::ptrdiff_t>(r) * width;
+    const int k = pick_head(row + heads * nx, heads, rng);
+    // Packed row r never reaches past the start of source row r (r·nx + nx ≤ r·width for
+    // r ≥ 1); row 0 may move within itself.
+    std::memmove(rows + static_cast<std::ptrdiff_t>(r) * nx, row + k * nx,
+                 sizeof(float) * static_cast<std::size_t>(nx));
+  }
+}
+
 void dropout_mask(Rng& rng, std::size_t count, double p, float* out,
                   std::vector<std::uint64_t>& draws) {
   using i32x8 = std::int32_t __attribute__((vector_size(32)));

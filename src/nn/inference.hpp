@@ -26,6 +26,20 @@ void dropout_mask(Rng& rng, std::size_t count, double p, float* out,
 // the libtorch networks do).
 void normalize_quaternions(float* rows, int n, int ld, int offset);
 
+// A multi-hypothesis generator (architecture `generator.heads` K > 1) outputs per row K
+// steps of nx values, then K logits: the heads keep the modes of the expert's next states
+// apart where one mean would land between them. `generator_heads` reads K (1 when absent) and
+// throws std::invalid_argument outside [1, 16]; `generator_outputs` is the row width.
+int generator_heads(const Json& generator);
+inline int generator_outputs(int nx, int heads) {
+  return heads == 1 ? nx : heads * (nx + 1);
+}
+// The head a row takes: drawn from softmax(logits) with one uniform draw of `rng`, or the most
+// probable one (rng null). Both inference paths draw after the row's dropout masks.
+int pick_head(const float* logits, int heads, Rng* rng);
+// Rows of generator_outputs(nx, heads) values → the picked heads' nx values, packed in place.
+void select_heads(float* rows, int n, int nx, int heads, Rng* rng);
+
 // One Linear(in, out) restricted to some of its input columns: y = x · W[:, cols]ᵀ (+ b).
 class DenseLayer {
  public:

@@ -75,6 +75,7 @@ struct NeuralModels::Impl {
   nnimpl::InferenceEncoder enc_g, enc_d;
   nnimpl::InferenceMlp gen, disc;
   bool predict_delta = false;
+  int heads = 1;  // generator hypotheses (inference.hpp, generator_heads)
   std::unique_ptr<nnimpl::TorchPart> torch;
 
   std::vector<float> voxels;  // the world's grid (a libtorch part made later encodes it too)

@@ -148,12 +148,17 @@ void NeuralModels::Impl::build_runtime(const std::string& where) {
                              sys.width, where);
     enc_d = InferenceEncoder(de, weights, "enc_d.", sys.channels, sys.height, sys.width, where);
     predict_delta = arch.at("generator").value("predict_delta", false);
-    gen = build_mlp(arch.at("generator"), weights, "gen.", enc_g.out_dim(), sys.nx, sys.nx, sys.nx,
-                    predict_delta ? -1 : sys.quat, where);
+    heads = generator_heads(arch.at("generator"));
+    // With several heads the quaternion is renormalised after a head is picked.
+    gen = build_mlp(arch.at("generator"), weights, "gen.", enc_g.out_dim(), sys.nx, sys.nx,
+                    generator_outputs(sys.nx, heads), predict_delta || heads > 1 ? -1 : sys.quat,
+                    where);
     disc = build_mlp(arch.at("discriminator"), weights, "disc.", enc_d.out_dim(), sys.nx, sys.nx, 1,
                      -1, where);
   } catch (const Json::exception& e) {
     fail(where, std::string("malformed architecture (") + e.what() + ")");
+  } catch (const std::invalid_argument& e) {
+    fail(where, std::string("invalid architecture: ") + e.what());
   }
   runtime_available = use_runtime = true;
 }
@@ -180,11 +185,16 @@ void generate(NeuralModels::Impl& I, const double* states, int n, const double* 
   if (I.use_runtime) {
     runtime_inputs(I, states, n, goal, I.zg);
     Rng rng(seed ? *seed : 0);
+    const int nx = I.sys.nx;
+    I.ys.resize(static_cast<std::size_t>(n) *
+                static_cast<std::size_t>(generator_outputs(nx, I.heads)));
     I.gen.forward(I.xs.data(), n, I.constant.data(), seed ? &rng : nullptr, I.ys.data(), I.scratch);
-    if (I.predict_delta) {
+    select_heads(I.ys.data(), n, nx, I.heads, seed ? &rng : nullptr);
+    I.ys.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(nx));
+    if (I.predict_delta)
       for (std::size_t k = 0; k < I.ys.size(); ++k) I.ys[k] += I.xs[k];
-      if (I.sys.quat >= 0) normalize_quaternions(I.ys.data(), n, I.sys.nx, I.sys.quat);
-    }
+    if ((I.predict_delta || I.heads > 1) && I.sys.quat >= 0)
+      normalize_quaternions(I.ys.data(), n, nx, I.sys.quat);
   } else {
     runtime_inputs(I, states, n, goal, {});
     I.torch->generate(I.xs.data(), n, I.constant.data(), seed, I.ys);

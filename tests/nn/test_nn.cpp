@@ -225,8 +225,11 @@ TEST(Models, FastInferenceEqualsLibtorch) {
     const char* system;
     Json arch;
   };
-  const Case cases[] = {
-      {"acrobot", {}}, {"cartpole", {}}, {"car", {}}, {"quadrotor", {}}, {"car", identity_skips}};
+  // Several generator heads: the head draw follows the dropout masks on both paths.
+  const Json heads = Json::parse(R"({"generator": {"heads": 3}})");
+  const Case cases[] = {{"acrobot", {}},     {"cartpole", {}},        {"car", {}},
+                        {"quadrotor", {}},   {"car", identity_skips}, {"acrobot", heads},
+                        {"quadrotor", heads}};
   for (const Case& c : cases) {
     SCOPED_TRACE(std::string(c.system) + " " + c.arch.dump());
     NeuralModels m = NeuralModels::create_untrained(c.system, c.arch, 3);
@@ -413,6 +416,68 @@ TEST(Models, TorchScriptModuleMadeInCppPlansLikeTheOriginal) {
               NeuralModels::load((dir / "bad.ts").string(), "acrobot");
             }).find("bad.ts"),
             std::string::npos);
+}
+
+// A generator with several heads: each row takes one head's step (drawn from the logits when
+// sampling, the most probable when not); TorchScript modules pick heads the same way; a bad
+// head count is refused naming it; training reports the winning and the most probable head.
+TEST(Models, GeneratorHeadsPickOneHypothesisPerRow) {
+  Json arch = kSmall;
+  arch["generator"]["heads"] = 4;
+  arch["generator"]["dropout"] = 0.0;
+  NeuralModels m = NeuralModels::create_untrained("acrobot", arch, 5);
+  std::vector<float> vox(m.voxel_cells(), 0.0f);
+  for (std::size_t i = 0; i < vox.size(); i += 7) vox[i] = 0.5f;
+  m.set_world(vox);
+  const int n = 64;
+  std::vector<double> x(4 * n), g = {3, 0.5, 0, 0}, a(4 * n), b(4 * n);
+  Rng rng(3);
+  for (double& v : x) v = rng.uniform(-1, 1);
+  // Dropout is off, so the samples differ from the mean only through the heads drawn; with 64
+  // rows some row takes another head than the most probable.
+  m.predict_next(x.data(), n, g.data(), a.data());
+  m.sample_next(x.data(), n, g.data(), b.data(), 9);
+  int differ = 0;
+  for (int r = 0; r < n; ++r)
+    differ += !std::equal(a.begin() + 4 * r, a.begin() + 4 * r + 4, b.begin() + 4 * r);
+  EXPECT_GT(differ, 0);
+  EXPECT_LT(differ, n);
+  std::vector<double> again(4 * n);
+  m.sample_next(x.data(), n, g.data(), again.data(), 9);
+  EXPECT_EQ(b, again);  // deterministic in the seed
+
+  const fs::path dir = temp_dir("heads_jit");
+  m.export_torchscript((dir / "model.ts").string());
+  NeuralModels j = NeuralModels::load((dir / "model.ts").string(), "acrobot");
+  j.set_world(vox);
+  std::vector<double> c(4 * n);
+  j.predict_next(x.data(), n, g.data(), c.data());
+  for (int i = 0; i < 4 * n; ++i) EXPECT_NEAR(a[i], c[i], 1e-5);
+
+  arch["generator"]["heads"] = 0;
+  EXPECT_NE(expect_error([&] {
+              NeuralModels::create_untrained("acrobot", arch, 5);
+            }).find("generator.heads"),
+            std::string::npos);
+
+  TrainOptions o;
+  o.system = "car";
+  o.data_dir = tiny_dataset(15);
+  o.out_dir = temp_dir("heads_trained").string();
+  o.epochs = 3;
+  o.batch = 64;
+  o.lr = 3e-3;
+  o.threads = 1;
+  o.architecture = kSmall;
+  o.architecture["generator"]["heads"] = 3;
+  o.pairs.val_fraction = 0.2;
+  o.progress = false;
+  const Json metrics = train_models(o).metrics;
+  EXPECT_LT(metrics["best"]["g_val"].get<double>(), metrics["initial"]["g_val"].get<double>());
+  for (const Json& e : metrics["epochs"])  // the winning head is never worse than the top one
+    EXPECT_LE(e["g_val"].get<double>(), e["g_val_top_head"].get<double>() + 1e-9);
+  EXPECT_EQ(NeuralModels::load(o.out_dir, "car").metadata()["architecture"]["generator"]["heads"],
+            3);
 }
 
 TEST(Training, TinyRunLowersLossAndResumes) {

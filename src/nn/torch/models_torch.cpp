@@ -375,14 +375,22 @@ void NeuralModels::export_torchscript(const std::string& file, double dropout_p,
     src += std::string("def ") + name + "(self, z: Tensor, x: Tensor, goal: Tensor) -> Tensor:\n";
     src += "    v = torch.cat([z[:, 0:" + zg + "], x, goal], 1)\n";
     src += net->gen->torchscript("gen_", "v", "y", std::string(name) == "generate" ? p : 0.0);
-    if (net->predict_delta) {
-      src += "    y = y + x\n";
-      if (net->quat >= 0) {
-        const std::string a = std::to_string(net->quat), b = std::to_string(net->quat + 4);
-        src += "    q = y[:, " + a + ":" + b + "]\n";
-        src += "    q = q / torch.clamp_min(torch.norm(q, 2, 1, True), 1e-6)\n";
-        src += "    y = torch.cat([y[:, 0:" + a + "], q, y[:, " + b + ":]], 1)\n";
-      }
+    if (net->heads > 1) {
+      // A head per row: drawn from the logits' softmax, or the most probable one (the mean).
+      const std::string k = std::to_string(net->heads), n = std::to_string(net->nx),
+                        kn = std::to_string(net->heads * net->nx);
+      src += "    l = y[:, " + kn + ":]\n";
+      src += std::string(name) == "generate" ? "    h = torch.multinomial(torch.softmax(l, 1), 1)\n"
+                                             : "    h = torch.argmax(l, 1, True)\n";
+      src += "    y = y[:, 0:" + kn + "].reshape([-1, " + k + ", " + n +
+             "]).gather(1, h.unsqueeze(2).expand([-1, 1, " + n + "])).squeeze(1)\n";
+    }
+    if (net->predict_delta) src += "    y = y + x\n";
+    if (net->quat >= 0 && (net->predict_delta || net->heads > 1)) {
+      const std::string a = std::to_string(net->quat), b = std::to_string(net->quat + 4);
+      src += "    q = y[:, " + a + ":" + b + "]\n";
+      src += "    q = q / torch.clamp_min(torch.norm(q, 2, 1, True), 1e-6)\n";
+      src += "    y = torch.cat([y[:, 0:" + a + "], q, y[:, " + b + ":]], 1)\n";
     }
     src += "    return y\n\n";
   }

@@ -235,21 +235,42 @@ class NetImpl : public torch::nn::Module {
     // state, so learning the step is far easier than learning the absolute state.
     predict_delta = arch.at("generator").value("predict_delta", false);
     quat = quat_offset;
-    gen = register_module("gen", Mlp(arch.at("generator"), enc_g->out_dim + 2 * nx, nx,
-                                     predict_delta ? -1 : quat_offset));
+    this->nx = nx;
+    heads = generator_heads(arch.at("generator"));
+    // Several heads: K steps, then K logits (inference.hpp); the quaternion is renormalised
+    // after a head is picked.
+    gen = register_module(
+        "gen", Mlp(arch.at("generator"), enc_g->out_dim + 2 * nx, generator_outputs(nx, heads),
+                   predict_delta || heads > 1 ? -1 : quat_offset));
     disc = register_module("disc", Mlp(arch.at("discriminator"), enc_d->out_dim + 2 * nx, 1, -1));
   }
+  // G's next states [B, nx]. Several heads: each row's head drawn with `rng` (kMask, after
+  // the dropout masks, as the torch-free path draws it), else the most probable one.
   torch::Tensor generate(const torch::Tensor& z, const torch::Tensor& x, const torch::Tensor& g,
                          DropMode mode = DropMode::kOff, Rng* rng = nullptr) {
     torch::Tensor y = gen->forward(torch::cat({z, x, g}, 1), mode, rng);
-    if (!predict_delta) return y;
-    y = y + x;
-    if (quat >= 0) {
-      torch::Tensor q = y.slice(1, quat, quat + 4);
-      q = q / q.norm(2, 1, true).clamp_min(1e-6);
-      y = torch::cat({y.slice(1, 0, quat), q, y.slice(1, quat + 4)}, 1);
+    if (heads > 1) {
+      const torch::Tensor logits = y.slice(1, heads * nx).contiguous();
+      std::vector<std::int64_t> pick(static_cast<std::size_t>(y.size(0)));
+      const float* l = logits.data_ptr<float>();
+      for (std::size_t r = 0; r < pick.size(); ++r)
+        pick[r] = pick_head(l + r * static_cast<std::size_t>(heads), heads,
+                            mode == DropMode::kMask ? rng : nullptr);
+      const torch::Tensor idx =
+          torch::tensor(pick, torch::kInt64).view({-1, 1, 1}).expand({-1, 1, nx});
+      y = y.slice(1, 0, heads * nx).reshape({-1, heads, nx}).gather(1, idx).squeeze(1);
     }
-    return y;
+    return finish(y, x);
+  }
+  // Every head's next state [B, K, nx] and the logits [B, K] (training, heads > 1).
+  std::pair<torch::Tensor, torch::Tensor> generate_heads(const torch::Tensor& z,
+                                                         const torch::Tensor& x,
+                                                         const torch::Tensor& g, DropMode mode) {
+    torch::Tensor y = gen->forward(torch::cat({z, x, g}, 1), mode, nullptr);
+    const std::int64_t b = y.size(0);
+    torch::Tensor h = y.slice(1, 0, heads * nx).reshape({b * heads, nx});
+    h = finish(h, x.unsqueeze(1).expand({b, heads, nx}).reshape({b * heads, nx}));
+    return {h.reshape({b, heads, nx}), y.slice(1, heads * nx)};
   }
   // Scaled time-to-go (× time_scale = seconds), shape [B].
   torch::Tensor score(const torch::Tensor& z, const torch::Tensor& x, const torch::Tensor& g) {
@@ -258,7 +279,19 @@ class NetImpl : public torch::nn::Module {
   Encoder enc_g{nullptr}, enc_d{nullptr};
   Mlp gen{nullptr}, disc{nullptr};
   bool predict_delta = false;
-  int quat = -1;
+  int quat = -1, nx = 0, heads = 1;
+
+ private:
+  // The step added to x (predict_delta) and the quaternion renormalised where the Mlp did not.
+  torch::Tensor finish(torch::Tensor y, const torch::Tensor& x) const {
+    if (predict_delta) y = y + x;
+    if (quat >= 0 && (predict_delta || heads > 1)) {
+      torch::Tensor q = y.slice(1, quat, quat + 4);
+      q = q / q.norm(2, 1, true).clamp_min(1e-6);
+      y = torch::cat({y.slice(1, 0, quat), q, y.slice(1, quat + 4)}, 1);
+    }
+    return y;
+  }
 };
 TORCH_MODULE(Net);
 

@@ -73,6 +73,27 @@ torch::Tensor g_loss(const torch::Tensor& pred, const torch::Tensor& y,
   return d.pow(2).mean();
 }
 
+// The multi-hypothesis generator's loss (Guzman-Rivera et al., "Multiple choice learning",
+// NeurIPS 2012; relaxed as in Rupprecht et al., ICCV 2017): each pair trains its nearest head
+// (g_loss per head), every head gets `relax` of its own loss so none is left untrained, and
+// the logits learn which head won (cross-entropy × `weight`). `best`: the winners' mean loss.
+torch::Tensor g_loss_heads(const std::pair<torch::Tensor, torch::Tensor>& out,
+                           const torch::Tensor& y, const torch::Tensor& angle_mask, double relax,
+                           double weight, double* best = nullptr, double* top = nullptr) {
+  torch::Tensor d = out.first - y.unsqueeze(1);
+  d = d - 2.0 * torch::round(d * 0.5) * angle_mask;
+  const torch::Tensor l = d.pow(2).mean(2);  // [B, K]
+  const auto [lmin, win] = l.min(1);
+  if (best) *best = lmin.mean().item<double>();
+  if (top) *top = l.gather(1, out.second.argmax(1, true)).mean().item<double>();
+  return lmin.mean() + relax * l.mean() +
+         weight * torch::nn::functional::cross_entropy(out.second, win);
+}
+
+struct HeadLossWeights {
+  double relax = 0.05, weight = 0.01;
+};
+
 torch::Tensor permutation(std::int64_t n, std::uint64_t seed) {
   std::vector<std::int64_t> p(static_cast<std::size_t>(n));
   for (std::int64_t i = 0; i < n; ++i) p[static_cast<std::size_t>(i)] = i;
@@ -82,16 +103,31 @@ torch::Tensor permutation(std::int64_t n, std::uint64_t seed) {
   return torch::tensor(p, torch::kInt64);
 }
 
-double eval_g(Net& net, const torch::Tensor& worlds, const GData& d, const torch::Tensor& am) {
+// G's validation loss (dropout off). Several heads: the winning head's loss (the training
+// objective's), and in *top the most probable head's (what predict_next returns).
+double eval_g(Net& net, const torch::Tensor& worlds, const GData& d, const torch::Tensor& am,
+              double* top = nullptr) {
   torch::NoGradGuard ng;
-  double sum = 0;
+  double sum = 0, sum_top = 0;
   const std::int64_t n = d.size();
   for (std::int64_t a = 0; a < n; a += 4096) {
     const std::int64_t b = std::min(n, a + 4096);
     torch::Tensor z = encode_batch(net->enc_g, worlds, d.w.slice(0, a, b));
-    torch::Tensor p = net->generate(z, d.x.slice(0, a, b), d.g.slice(0, a, b));
-    sum += g_loss(p, d.y.slice(0, a, b), am).item<double>() * static_cast<double>(b - a);
+    const auto w = static_cast<double>(b - a);
+    if (net->heads > 1) {
+      double best = 0, t = 0;
+      g_loss_heads(net->generate_heads(z, d.x.slice(0, a, b), d.g.slice(0, a, b), DropMode::kOff),
+                   d.y.slice(0, a, b), am, 0, 0, &best, &t);
+      sum += best * w;
+      sum_top += t * w;
+    } else {
+      torch::Tensor p = net->generate(z, d.x.slice(0, a, b), d.g.slice(0, a, b));
+      const double v = g_loss(p, d.y.slice(0, a, b), am).item<double>();
+      sum += v * w;
+      sum_top += v * w;
+    }
   }
+  if (top) *top = n ? sum_top / static_cast<double>(n) : 0.0;
   return n ? sum / static_cast<double>(n) : 0.0;
 }
 
@@ -224,6 +260,14 @@ TrainSummary train_models(const TrainOptions& o) {
 
   torch::manual_seed(o.seed);
   Net net = make_net(si, arch);
+  HeadLossWeights head_loss;
+  {
+    const Json& g = arch.at("generator");
+    head_loss.relax = g.value("wta_relax", head_loss.relax);
+    head_loss.weight = g.value("head_loss_weight", head_loss.weight);
+    if (!(head_loss.relax >= 0 && head_loss.relax <= 1) || !(head_loss.weight >= 0))
+      fail("--arch", "generator.wta_relax must be in [0, 1] and head_loss_weight >= 0");
+  }
   Net best = make_net(si, arch);
   copy_parameters(best, net, {""});
   const std::vector<std::string> gparts{"enc_g.", "gen."}, dparts{"enc_d.", "disc."};
@@ -354,7 +398,10 @@ TrainSummary train_models(const TrainOptions& o) {
         {"time_scale_s", time_scale},
         {"dataset_hash", ds.hash_hex()},
         {"command", o.command_line},
-        {"loss_g", "MSE on normalised states, angle differences wrapped"},
+        {"loss_g", net->heads > 1 ? "MSE on normalised states, angle differences wrapped, of the "
+                                    "winning head (g_val), plus wta_relax x every head's and "
+                                    "head_loss_weight x the logits' cross-entropy"
+                                  : "MSE on normalised states, angle differences wrapped"},
         {"loss_d", "smooth-L1 (beta 1) on time-to-go / time_scale_s"}};
   };
 
@@ -376,9 +423,12 @@ TrainSummary train_models(const TrainOptions& o) {
       for (std::int64_t s = 0; s < g_steps; ++s) {
         const torch::Tensor idx = perm.slice(0, s * B, std::min(gtr.size(), (s + 1) * B));
         torch::Tensor z = encode_batch(net->enc_g, worlds, gtr.w.index_select(0, idx));
-        torch::Tensor pred = net->generate(z, gtr.x.index_select(0, idx),
-                                           gtr.g.index_select(0, idx), DropMode::kTorch);
-        torch::Tensor loss = g_loss(pred, gtr.y.index_select(0, idx), angle_mask);
+        const torch::Tensor xb = gtr.x.index_select(0, idx), gb = gtr.g.index_select(0, idx),
+                            yb = gtr.y.index_select(0, idx);
+        torch::Tensor loss =
+            net->heads > 1 ? g_loss_heads(net->generate_heads(z, xb, gb, DropMode::kTorch), yb,
+                                          angle_mask, head_loss.relax, head_loss.weight)
+                           : g_loss(net->generate(z, xb, gb, DropMode::kTorch), yb, angle_mask);
         opt_g.zero_grad();
         loss.backward();
         opt_g.step();
@@ -414,7 +464,8 @@ TrainSummary train_models(const TrainOptions& o) {
       d_done += d_steps;
     }
     net->eval();
-    const double gv = eval_g(net, worlds, gva, angle_mask);
+    double gv_top = 0;
+    const double gv = eval_g(net, worlds, gva, angle_mask, &gv_top);
     const double dv = eval_d(net, worlds, dva, nullptr);
     const double sp = spearman_val(net);
     bool improved = false;
@@ -431,6 +482,7 @@ TrainSummary train_models(const TrainOptions& o) {
     history.push_back({{"epoch", epoch + 1},
                        {"g_train", g_n ? g_sum / static_cast<double>(g_n) : 0.0},
                        {"g_val", gv},
+                       {"g_val_top_head", gv_top},
                        {"d_train", d_n ? d_sum / static_cast<double>(d_n) : 0.0},
                        {"d_val", dv},
                        {"d_val_spearman", sp},
