@@ -135,10 +135,13 @@ TEST(Bench, WritesOneRowPerRunAndResumesWithoutRerunning) {
   EXPECT_EQ(count_lines(dir.str() + "/rows.jsonl"), 12);
   EXPECT_EQ(count_lines(dir.str() + "/rows.csv"), 13);
 
-  // Third pass: nothing to do.
+  // Third pass: nothing to do, and the derived files (their start date and machine) are kept.
+  const std::string log = dir.str() + "/ompl.log";
+  write_file_atomic(log, read_text_file(log) + "kept\n");
   const BenchOutcome o3 = run_bench(test_config(), tasks, fn, opts(dir.str()));
   EXPECT_EQ(calls.load(), 12);
   EXPECT_EQ(o3.resumed, 12);
+  EXPECT_EQ(read_text_file(log).substr(read_text_file(log).size() - 5), "kept\n");
 
   // Row contents survive the round trip.
   const auto rows = read_rows(dir.str());

@@ -889,7 +889,10 @@ BenchOutcome run_bench(const Json& config, const std::vector<BenchTask>& tasks, 
 
   for (auto& s : slots) out.rows.push_back(std::move(*s));
 
-  write_derived_files(opt.out_dir, cfg, out.rows);
+  // A folder resumed with nothing left to run keeps its log (its start date and machine).
+  const fs::path dir(opt.out_dir);
+  if (out.ran > 0 || !fs::exists(dir / "ompl.log") || !fs::exists(dir / "summary.txt"))
+    write_derived_files(opt.out_dir, cfg, out.rows);
   out.seconds = clock.seconds();
   return out;
 }
