@@ -111,8 +111,6 @@ void grow(std::vector<float>& v, std::size_t n) {
 
 }  // namespace
 
-// Branch-free and eight at a time: the keep/drop decision is random, so a branch per element
-// mispredicts half the time (9× slower).
 int generator_heads(const Json& generator) {
   if (!generator.contains("heads")) return 1;
   const Json& h = generator.at("heads");
@@ -149,6 +147,8 @@ void select_heads(float* rows, int n, int nx, int heads, Rng* rng) {
   }
 }
 
+// Branch-free and eight at a time: the keep/drop decision is random, so a branch per element
+// mispredicts half the time (9× slower).
 void dropout_mask(Rng& rng, std::size_t count, double p, float* out,
                   std::vector<std::uint64_t>& draws) {
   using i32x8 = std::int32_t __attribute__((vector_size(32)));

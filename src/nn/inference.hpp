@@ -34,6 +34,11 @@ int generator_heads(const Json& generator);
 inline int generator_outputs(int nx, int heads) {
   return heads == 1 ? nx : heads * (nx + 1);
 }
+// Whether G's quaternion is renormalised after its MLP (after the step is added, or a head is
+// picked) rather than by the MLP's last layer.
+inline bool quaternion_after_mlp(bool predict_delta, int heads) {
+  return predict_delta || heads > 1;
+}
 // The head a row takes: drawn from softmax(logits) with one uniform draw of `rng`, or the most
 // probable one (rng null). Both inference paths draw after the row's dropout masks.
 int pick_head(const float* logits, int heads, Rng* rng);

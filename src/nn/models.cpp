@@ -149,10 +149,9 @@ void NeuralModels::Impl::build_runtime(const std::string& where) {
     enc_d = InferenceEncoder(de, weights, "enc_d.", sys.channels, sys.height, sys.width, where);
     predict_delta = arch.at("generator").value("predict_delta", false);
     heads = generator_heads(arch.at("generator"));
-    // With several heads the quaternion is renormalised after a head is picked.
     gen = build_mlp(arch.at("generator"), weights, "gen.", enc_g.out_dim(), sys.nx, sys.nx,
-                    generator_outputs(sys.nx, heads), predict_delta || heads > 1 ? -1 : sys.quat,
-                    where);
+                    generator_outputs(sys.nx, heads),
+                    quaternion_after_mlp(predict_delta, heads) ? -1 : sys.quat, where);
     disc = build_mlp(arch.at("discriminator"), weights, "disc.", enc_d.out_dim(), sys.nx, sys.nx, 1,
                      -1, where);
   } catch (const Json::exception& e) {
@@ -193,7 +192,7 @@ void generate(NeuralModels::Impl& I, const double* states, int n, const double* 
     I.ys.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(nx));
     if (I.predict_delta)
       for (std::size_t k = 0; k < I.ys.size(); ++k) I.ys[k] += I.xs[k];
-    if ((I.predict_delta || I.heads > 1) && I.sys.quat >= 0)
+    if (quaternion_after_mlp(I.predict_delta, I.heads) && I.sys.quat >= 0)
       normalize_quaternions(I.ys.data(), n, nx, I.sys.quat);
   } else {
     runtime_inputs(I, states, n, goal, {});

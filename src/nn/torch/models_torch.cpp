@@ -386,7 +386,7 @@ void NeuralModels::export_torchscript(const std::string& file, double dropout_p,
              "]).gather(1, h.unsqueeze(2).expand([-1, 1, " + n + "])).squeeze(1)\n";
     }
     if (net->predict_delta) src += "    y = y + x\n";
-    if (net->quat >= 0 && (net->predict_delta || net->heads > 1)) {
+    if (net->quat >= 0 && quaternion_after_mlp(net->predict_delta, net->heads)) {
       const std::string a = std::to_string(net->quat), b = std::to_string(net->quat + 4);
       src += "    q = y[:, " + a + ":" + b + "]\n";
       src += "    q = q / torch.clamp_min(torch.norm(q, 2, 1, True), 1e-6)\n";

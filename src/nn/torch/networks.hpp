@@ -237,11 +237,10 @@ class NetImpl : public torch::nn::Module {
     quat = quat_offset;
     this->nx = nx;
     heads = generator_heads(arch.at("generator"));
-    // Several heads: K steps, then K logits (inference.hpp); the quaternion is renormalised
-    // after a head is picked.
+    // Several heads: K steps, then K logits (inference.hpp).
     gen = register_module(
         "gen", Mlp(arch.at("generator"), enc_g->out_dim + 2 * nx, generator_outputs(nx, heads),
-                   predict_delta || heads > 1 ? -1 : quat_offset));
+                   quaternion_after_mlp(predict_delta, heads) ? -1 : quat_offset));
     disc = register_module("disc", Mlp(arch.at("discriminator"), enc_d->out_dim + 2 * nx, 1, -1));
   }
   // G's next states [B, nx]. Several heads: each row's head drawn with `rng` (kMask, after
@@ -285,7 +284,7 @@ class NetImpl : public torch::nn::Module {
   // The step added to x (predict_delta) and the quaternion renormalised where the Mlp did not.
   torch::Tensor finish(torch::Tensor y, const torch::Tensor& x) const {
     if (predict_delta) y = y + x;
-    if (quat >= 0 && (predict_delta || heads > 1)) {
+    if (quat >= 0 && quaternion_after_mlp(predict_delta, heads)) {
       torch::Tensor q = y.slice(1, quat, quat + 4);
       q = q / q.norm(2, 1, true).clamp_min(1e-6);
       y = torch::cat({y.slice(1, 0, quat), q, y.slice(1, quat + 4)}, 1);

@@ -66,11 +66,16 @@ torch::Tensor encode_batch(Encoder& enc, const torch::Tensor& worlds, const torc
   return z.index_select(0, torch::tensor(local, torch::kInt64));
 }
 
+// pred − y on normalised states, angle differences wrapped (normalised angles have period 2).
+torch::Tensor wrapped_difference(const torch::Tensor& pred, const torch::Tensor& y,
+                                 const torch::Tensor& angle_mask) {
+  const torch::Tensor d = pred - y;
+  return d - 2.0 * torch::round(d * 0.5) * angle_mask;
+}
+
 torch::Tensor g_loss(const torch::Tensor& pred, const torch::Tensor& y,
                      const torch::Tensor& angle_mask) {
-  torch::Tensor d = pred - y;
-  d = d - 2.0 * torch::round(d * 0.5) * angle_mask;  // normalised angles have period 2
-  return d.pow(2).mean();
+  return wrapped_difference(pred, y, angle_mask).pow(2).mean();
 }
 
 // The multi-hypothesis generator's loss (Guzman-Rivera et al., "Multiple choice learning",
@@ -80,14 +85,15 @@ torch::Tensor g_loss(const torch::Tensor& pred, const torch::Tensor& y,
 torch::Tensor g_loss_heads(const std::pair<torch::Tensor, torch::Tensor>& out,
                            const torch::Tensor& y, const torch::Tensor& angle_mask, double relax,
                            double weight, double* best = nullptr, double* top = nullptr) {
-  torch::Tensor d = out.first - y.unsqueeze(1);
-  d = d - 2.0 * torch::round(d * 0.5) * angle_mask;
-  const torch::Tensor l = d.pow(2).mean(2);  // [B, K]
+  const torch::Tensor l =
+      wrapped_difference(out.first, y.unsqueeze(1), angle_mask).pow(2).mean(2);  // [B, K]
   const auto [lmin, win] = l.min(1);
   if (best) *best = lmin.mean().item<double>();
   if (top) *top = l.gather(1, out.second.argmax(1, true)).mean().item<double>();
-  return lmin.mean() + relax * l.mean() +
-         weight * torch::nn::functional::cross_entropy(out.second, win);
+  torch::Tensor loss = lmin.mean();
+  if (relax > 0) loss = loss + relax * l.mean();
+  if (weight > 0) loss = loss + weight * torch::nn::functional::cross_entropy(out.second, win);
+  return loss;
 }
 
 struct HeadLossWeights {
