@@ -272,7 +272,9 @@ TYPED_TEST(MpnetTest, LearnedIterationsInterleavedWithExplorationSolve) {
   const auto [a, b] = reachable_problem<S>(w, 5);
   TowardsGoalSampler<S> g;
   Termination t;
-  t.time_limit_s = 60;
+  // The iteration caps end these runs; the clock only guards against a hang, so that a loaded
+  // machine cannot stop the two Tree runs at different iterations.
+  t.time_limit_s = 600;
   t.max_iterations = 40000;
   auto ps = mpnet_defaults<S>(SteerMode::Path);
   ps.stage1_iterations = ps.stage2_iterations = 0;
@@ -289,6 +291,8 @@ TYPED_TEST(MpnetTest, LearnedIterationsInterleavedWithExplorationSolve) {
   // Deterministic in the seed, whatever the threads.
   ts.threads = 1;
   const PlanResult r2 = solve_mpnet_tree<S>(w, a, b, g, t, 1, ts);
+  ASSERT_LT(r1.time_s, t.time_limit_s);
+  ASSERT_LT(r2.time_s, t.time_limit_s);
   EXPECT_EQ(r1.iterations, r2.iterations);
   EXPECT_EQ(r1.tree_size, r2.tree_size);
   EXPECT_EQ(r1.segments.size(), r2.segments.size());
