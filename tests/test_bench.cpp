@@ -19,28 +19,16 @@
 #include "mpcmpnet/data/pairs.hpp"
 #include "mpcmpnet/problems/problems.hpp"
 #include "mpcmpnet/world/generate.hpp"
+#include "temp_dir.hpp"
 
 namespace mpcmpnet::bench {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() / ("mpcmpnet_bench_test_" + std::to_string(::getpid()) + "_" +
-                                        std::to_string(counter()++));
-    fs::remove_all(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  static int& counter() {
-    static int c = 0;
-    return c;
-  }
-  std::string str() const { return path.string(); }
+// Bench output folders: the bench creates them.
+struct TempDir : mpcmpnet::test_support::TempDir {
+  TempDir() : mpcmpnet::test_support::TempDir("mpcmpnet_bench_test", false) {}
 };
 
 Json test_config(double time_limit = 1.0) {

@@ -19,6 +19,7 @@
 #include "mpcmpnet/systems/registry.hpp"
 #include "mpcmpnet/viz/render.hpp"
 #include "mpcmpnet/world/generate.hpp"
+#include "temp_dir.hpp"
 
 namespace mpcmpnet {
 namespace {
@@ -55,20 +56,7 @@ std::size_t obstacle_shapes_per_box(const std::string& system) {
 }
 
 // A fresh directory under the system's temporary folder, removed at the end of the test.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path = fs::temp_directory_path() /
-           ("mpcmpnet-test-render-" + std::to_string(::getpid()) + "-" + info->name());
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
+using mpcmpnet::test_support::TempDir;
 
 std::string read_bytes(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);

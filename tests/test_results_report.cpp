@@ -11,6 +11,7 @@
 #include "mpcmpnet/bench/heldout_report.hpp"
 #include "mpcmpnet/bench/results_report.hpp"
 #include "mpcmpnet/core/error.hpp"
+#include "temp_dir.hpp"
 
 namespace mpcmpnet::bench {
 namespace {
@@ -22,19 +23,8 @@ std::string fixture_dir() {
   return (fs::path(__FILE__).parent_path() / "data" / "results_fixture").string();
 }
 
-struct ReportTempDir {
-  fs::path path;
-  ReportTempDir() {
-    static int counter = 0;
-    path = fs::temp_directory_path() /
-           ("mpcmpnet_report_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~ReportTempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
+struct ReportTempDir : mpcmpnet::test_support::TempDir {
+  ReportTempDir() : mpcmpnet::test_support::TempDir("mpcmpnet_report_test") {}
 };
 
 void write(const fs::path& p, const std::string& text) {
