@@ -31,7 +31,8 @@ cd "$(dirname "$0")/.."
     esac
     if [ "$s" = dyncar ]; then
       made="mpcmpnet data generate --system dyncar --worlds data/worlds/dyncar --split seen --role train --problems-per-world 30 --out data/dyncar --threads 1, then scripts/generate_data.sh dyncar 300 1"
-      state="in progress: test sets complete (20 per seen world, 50 per unseen world), 67-68 of 300 training problems per seen world (the provisional model learned from the first 30); resumable; see docs/DATA.md"
+      tried=$(python3 -c "import json;print(json.load(open('$d/manifest.json'))['train']['tried'])")
+      state="in progress: test sets complete (20 per seen world, 50 per unseen world), $tried of 3000 training problems tried (300 per seen world); resumable; see docs/DATA.md"
     fi
     if [ "$s" = quadrotor ]; then
       made="scripts/generate_data.sh quadrotor 300"
