@@ -33,6 +33,7 @@ cd "$(dirname "$0")/.."
       made="mpcmpnet data generate --system dyncar --worlds data/worlds/dyncar --split seen --role train --problems-per-world 30 --out data/dyncar --threads 1, then scripts/generate_data.sh dyncar 300 1"
       tried=$(python3 -c "import json;print(json.load(open('$d/manifest.json'))['train']['tried'])")
       state="in progress: test sets complete (20 per seen world, 50 per unseen world), $tried of 3000 training problems tried (300 per seen world); resumable; see docs/DATA.md"
+      [ "$tried" -ge 3000 ] && state="complete: test sets 20 per seen world and 50 per unseen world, 300 training problems per world"
     fi
     if [ "$s" = quadrotor ]; then
       made="scripts/generate_data.sh quadrotor 300"
