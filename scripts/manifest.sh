@@ -13,7 +13,14 @@ cd "$(dirname "$0")/.."
     echo "## $s"
     echo
     made="scripts/generate_data.sh $s 300"
-    state="resumable; see docs/DATA.md"
+    # A standard dataset's state from its manifest: the script's target is 300 training problems
+    # on each of the 10 seen worlds.
+    tried=$(python3 -c "import json;print(json.load(open('$d/manifest.json'))['train']['tried'])")
+    if [ "$tried" -ge 3000 ]; then
+      state="complete: test sets 20 per seen world and 50 per unseen world, 300 training problems per world"
+    else
+      state="in progress: test sets complete (20 per seen world, 50 per unseen world), $tried of 3000 training problems tried (300 per seen world); resumable; see docs/DATA.md"
+    fi
     if [ "$s" = cartpole ]; then
       made="scripts/generate_data.sh cartpole 700 1"
       state="grown to 548 of 700 training problems per world, stopped early; resumable; see docs/DATA.md"
@@ -31,13 +38,6 @@ cd "$(dirname "$0")/.."
     esac
     if [ "$s" = dyncar ]; then
       made="mpcmpnet data generate --system dyncar --worlds data/worlds/dyncar --split seen --role train --problems-per-world 30 --out data/dyncar --threads 1, then scripts/generate_data.sh dyncar 300 1"
-      tried=$(python3 -c "import json;print(json.load(open('$d/manifest.json'))['train']['tried'])")
-      state="in progress: test sets complete (20 per seen world, 50 per unseen world), $tried of 3000 training problems tried (300 per seen world); resumable; see docs/DATA.md"
-      [ "$tried" -ge 3000 ] && state="complete: test sets 20 per seen world and 50 per unseen world, 300 training problems per world"
-    fi
-    if [ "$s" = quadrotor ]; then
-      made="scripts/generate_data.sh quadrotor 300"
-      state="complete: test sets 20 per seen world and 50 per unseen world, 300 training problems per world"
     fi
     echo "- made by: \`$made\` ($state)"
     echo "- records: $(find "$d/records" \( -name '*.jsonl' -o -name '*.json' \) -exec cat {} + | wc -l) in $(find "$d/records" -name '*.jsonl' | wc -l) packed shards (records/<role>/wXX.jsonl), $(find "$d/records" -name '*.json' | wc -l) unpacked files, $(du -sh "$d/records" | cut -f1)"

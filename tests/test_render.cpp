@@ -55,7 +55,6 @@ std::size_t obstacle_shapes_per_box(const std::string& system) {
   return system == "quadrotor" ? 2 + 3 : 1;
 }
 
-// A fresh directory under the system's temporary folder, removed at the end of the test.
 using mpcmpnet::test_support::TempDir;
 
 std::string read_bytes(const fs::path& p) {
