@@ -8,6 +8,7 @@
 #include "mpcmpnet/plan/verify.hpp"
 #include "mpcmpnet/planners/planner.hpp"
 #include "mpcmpnet/propagate/propagate.hpp"
+#include "temp_dir.hpp"
 
 // A start and a goal reached from it by random controls through `w`, at least
 // `min_separation` goal radii apart: solvable by construction.
@@ -47,8 +48,8 @@ void expect_verified_plan(const mpcmpnet::World& w, const typename S::State& a,
   EXPECT_NEAR(v.replay_cost, r.cost, 1e-9);
 }
 
+// A path in this process's scratch directory (removed when the process ends).
 inline std::string test_temp_path(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "mpcmpnet_tests";
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
+  static const mpcmpnet::test_support::TempDir root("mpcmpnet_tests");
+  return (root.path / name).string();
 }

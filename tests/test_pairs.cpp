@@ -12,6 +12,7 @@
 #include "mpcmpnet/propagate/propagate.hpp"
 #include "mpcmpnet/systems/registry.hpp"
 #include "mpcmpnet/world/voxel.hpp"
+#include "temp_dir.hpp"
 
 using namespace mpcmpnet;
 namespace fs = std::filesystem;
@@ -269,8 +270,8 @@ TEST(Pairs, SplitByPathIsDeterministic) {
 }
 
 TEST(Pairs, LoadPackedDatasetAndSplit) {
-  const fs::path dir = fs::temp_directory_path() / "mpcmpnet_tests" / "pairs_dataset";
-  fs::remove_all(dir);
+  const test_support::TempDir scratch("mpcmpnet_pairs_dataset");
+  const fs::path dir = scratch.path;
   fs::create_directories(dir / "worlds");
   const World w = car_world();
   save_world((dir / "worlds" / "world_00.json").string(), w);

@@ -65,8 +65,8 @@ Json rollout_record(const World& w, int problem, Rng& r) {
 TYPED_TEST(CompletenessTest, EveryCapabilityRunsOnTheSystem) {
   using S = TypeParam;
   const std::string sys = S::kName;
-  const fs::path dir = fs::temp_directory_path() / "mpcmpnet_completeness" / sys;
-  fs::remove_all(dir);
+  const test_support::TempDir scratch("mpcmpnet_completeness_" + sys);
+  const fs::path dir = scratch.path;
   fs::create_directories(dir / "worlds");
 
   // Worlds: the standard family and every other one, with the system's voxel grid.

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "../../src/nn/torch/networks.hpp"
+#include "../temp_dir.hpp"
 #include "mpcmpnet/core/npy.hpp"
 #include "mpcmpnet/core/weights.hpp"
 #include "mpcmpnet/data/expert.hpp"
@@ -29,8 +30,11 @@ const Json kSmall = Json::parse(R"({
   "generator": {"type": "mlp", "hidden": [32, 32], "activation": "prelu", "dropout": 0.5, "dropout_layers": [0, 1]},
   "discriminator": {"type": "residual", "hidden": [32, 16], "activation": "leaky_relu"}})");
 
+// Scratch folders live under one directory of this process (ctest runs each test in its own
+// process, in parallel), removed when the process ends.
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "mpcmpnet_nn_tests" / name;
+  static const test_support::TempDir root("mpcmpnet_nn_tests");
+  const fs::path d = root.path / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
