@@ -13,6 +13,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "../temp_dir.hpp"
 #include "mpcmpnet/ompl/mpnet_planner.hpp"
 #include "mpcmpnet/ompl/setup.hpp"
 #include "mpcmpnet/plan/verify.hpp"
@@ -78,7 +79,8 @@ TEST(MpcMpnetOmplPlanner, BenchmarkRunsItNextToOmplsSst) {
   ompl::tools::Benchmark::Request req(10.0, 1024.0, 2);
   req.displayProgress = false;
   b.benchmark(req);
-  const std::string log = ::testing::TempDir() + "mpcmpnet_ompl_benchmark.log";
+  const test_support::TempDir scratch("mpcmpnet_ompl_benchmark");
+  const std::string log = (scratch.path / "benchmark.log").string();
   ASSERT_TRUE(b.saveResultsToFile(log.c_str()));
   std::ifstream in(log);
   std::stringstream text;
