@@ -37,6 +37,25 @@ class TowardsGoalSampler : public LearnedSampler<S> {
   }
 };
 
+// TowardsGoalSampler with a controller C that draws SST's random controls and durations: the
+// controller's rollouts then grow the tree as stage 3 does, through the learned stage's path.
+template <class S>
+class ControllerSampler : public TowardsGoalSampler<S> {
+ public:
+  using State = typename S::State;
+  bool has_controller() const override { return true; }
+  void sample_controls(std::span<const State> x, const State&, std::span<typename S::Control> u,
+                       std::span<int> steps, std::uint64_t seed) override {
+    Rng r(seed);
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      u[i] = sample_control<S>(r);
+      steps[i] = static_cast<int>(r.uniform_int(S::kSstMinSteps, S::kSstMaxSteps));
+    }
+    ++calls;
+  }
+  int calls = 0;
+};
+
 // Uniform random states and no estimate at all: carries no information about the problem.
 template <class S>
 class UselessSampler : public UninformedSampler<S> {
@@ -233,6 +252,55 @@ TYPED_TEST(MpnetTest, StagewiseExplorationSolvesWhenTheGeneratorIsUseless) {
   ts.explore.sst.goal_bias = 0.1;
   expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, g, t, 1, ts),
                           "mpnet-tree, goal-biased stage 3");
+}
+
+// A sampler with a controller: stage 1 rolls out its controls (controller_share of the steers,
+// the rest CEM at G's targets); both planners solve, verified, with the rollouts' edges tagged
+// as learned, whatever the thread count; share 0 plans exactly as a sampler without one.
+TYPED_TEST(MpnetTest, ControllerRolloutsSolveAndShareZeroChangesNothing) {
+  using S = TypeParam;
+  const World w = generate_world(S::kName, 0);
+  const auto [a, b] = reachable_problem<S>(w, 5);
+  Termination t;
+  t.time_limit_s = 60;
+  t.max_iterations = 20000;
+  for (const SteerMode mode : {SteerMode::Tree, SteerMode::Path}) {
+    auto m = mpnet_defaults<S>(mode);
+    m.goal_connect.radius = 2 * S::kGoalRadius;
+    if (mode == SteerMode::Tree) m.batch = 16;
+    t.max_iterations = mode == SteerMode::Tree ? 3000 : 20000;
+    m.stage1_iterations = t.max_iterations;  // every iteration learned
+    for (const double share : {1.0, 0.5}) {
+      ControllerSampler<S> c;
+      m.controller_share = share;
+      m.threads = 1;
+      const PlanResult r1 = solve_mpnet<S>(mode, w, a, b, c, t, m);
+      expect_verified_plan<S>(w, a, b, r1, "controller rollouts");
+      // (Half the steps may solve an easy problem before the first rollout.)
+      if (share == 1.0) EXPECT_GT(c.calls, 0) << S::kName;
+      ASSERT_TRUE(r1.solved) << S::kName << " share " << share;
+      EXPECT_GT(learned_share(r1.first_solution_stage_time), 0.99) << S::kName;
+      m.threads = 2;
+      ControllerSampler<S> c2;
+      const PlanResult r2 = solve_mpnet<S>(mode, w, a, b, c2, t, m);
+      EXPECT_EQ(r1.iterations, r2.iterations) << S::kName;
+      EXPECT_EQ(r1.cost, r2.cost) << S::kName;
+      EXPECT_EQ(r1.tree_size, r2.tree_size) << S::kName;
+    }
+    m.controller_share = 0;
+    m.threads = 1;
+    t.max_iterations = mode == SteerMode::Tree ? 20 : 200;
+    t.stop_at_first_solution = false;
+    ControllerSampler<S> c;
+    TowardsGoalSampler<S> g;
+    const PlanResult with = solve_mpnet<S>(mode, w, a, b, c, t, m);
+    const PlanResult without = solve_mpnet<S>(mode, w, a, b, g, t, m);
+    EXPECT_EQ(c.calls, 0);
+    EXPECT_EQ(with.iterations, without.iterations);
+    EXPECT_EQ(with.tree_size, without.tree_size);
+    EXPECT_EQ(with.cost, without.cost);
+    t.stop_at_first_solution = true;
+  }
 }
 
 // Stage 3 draws its edge durations from its own step range (explore_min_steps /

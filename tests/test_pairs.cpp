@@ -126,6 +126,57 @@ TEST(Pairs, GeneratorTrackMatchesTheGeneratorPairs) {
   }
 }
 
+// The controller's pairs: at each generator waypoint the expert's control there and the time
+// it holds it until its segment's stored node, so that holding it replays the expert there.
+TEST(Pairs, ControllerPairsReplayTheExpertToItsNextNode) {
+  const World w = car_world();
+  ExpertPath p;
+  p.world = 0;
+  p.problem = 1000;
+  Car::State x{0, 0, 0};
+  p.states.assign(x.begin(), x.end());
+  const Car::Control us[2] = {{1.0, 0.0}, {0.8, 0.5}};
+  for (int k = 0; k < 2; ++k) {
+    const double d = k == 0 ? 1.0 : 0.5;
+    const int steps = static_cast<int>(std::lround(d / Car::kDt));
+    ASSERT_EQ(propagate<Car>(x, us[k], steps, w), steps);
+    p.states.insert(p.states.end(), x.begin(), x.end());
+    p.controls.insert(p.controls.end(), us[k].begin(), us[k].end());
+    p.durations.push_back(d);
+    p.cost += d;
+  }
+  PairOptions o = exact_options();
+  o.generator_interval = 0.4;  // waypoints 0, 0.4, 0.8, 1.2 (and the end 1.5)
+  PairSet s;
+  append_path_pairs("car", p, w, o, 1, s);
+  ASSERT_EQ(s.control_dim, 2);
+  ASSERT_EQ(s.controller_size(), 4u);
+  ASSERT_EQ(s.c_target.size(), 4u * 3);
+  const double hold[4] = {1.0, 0.6, 0.2, 0.3};
+  for (std::size_t k = 0; k < 4; ++k) {
+    const int seg = k < 3 ? 0 : 1;
+    EXPECT_EQ(s.c_target[k * 3], us[seg][0]);
+    EXPECT_EQ(s.c_target[k * 3 + 1], us[seg][1]);
+    EXPECT_NEAR(s.c_target[k * 3 + 2], hold[k], 1e-9);
+    EXPECT_EQ(s.c_world[k], 0);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(s.c_state[k * 3 + i], s.g_state[k * 3 + i]);
+      EXPECT_EQ(s.c_goal[k * 3 + i], p.states[6 + i]);
+    }
+    Car::State y{s.c_state[k * 3], s.c_state[k * 3 + 1], s.c_state[k * 3 + 2]};
+    const Car::Control u{s.c_target[k * 3], s.c_target[k * 3 + 1]};
+    const int steps = static_cast<int>(std::lround(s.c_target[k * 3 + 2] / Car::kDt));
+    ASSERT_EQ(propagate<Car>(y, u, steps, w), steps);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(y[i], p.states[(seg + 1) * 3 + i], 1e-9) << k;
+  }
+  // Goal augmentation adds pairs with later waypoints as goals, the targets of their state.
+  o.generator_goals_per_state = 2;
+  PairSet aug;
+  append_path_pairs("car", p, w, o, 1, aug);
+  EXPECT_EQ(aug.controller_size(), aug.generator_size());
+  EXPECT_GT(aug.controller_size(), 4u);
+}
+
 // G's goal augmentation: each state's pair again with later waypoints (not the path's end) as
 // goals, the target unchanged; the D pairs do not move.
 TEST(Pairs, GeneratorGoalAugmentation) {

@@ -50,6 +50,13 @@ void print(const ModelEvaluation& r, const ExpertDataset& d, const CliOptions& o
       "distance %.3f, goal radius %.2f, cost / expert's %.2f)\n",
       o.eval.chain_factor, r.g_alone_reached, r.paths, r.reached, r.paths, r.stuck, r.mean_closest,
       radius, r.cost_ratio);
+  if (r.controller)
+    std::printf(
+        "controller chains from the start: one sample a link reaches the goal region in %d/%d "
+        "(mean closest distance %.3f); D's pick of %d samples in %d/%d (mean closest %.3f, "
+        "cost / expert's %.2f)\n",
+        r.c_reached, r.paths, r.c_mean_closest, r.controller_samples, r.cd_reached, r.paths,
+        r.cd_mean_closest, r.cd_cost_ratio);
   if (r.stuck > 0)
     std::printf(
         "stuck chains: after %.1f links (median); %d with no valid motion, %d where staying put "

@@ -55,6 +55,13 @@ void register_train(CLI::App& app) {
              "cap on discriminator steps per epoch (0 = all)", 0, 1e9);
   c->add_option("--extra-pairs", o.extra_pairs,
                 "folder of extra generator pairs from `mpcmpnet dagger` (repeatable)");
+  c->add_option("--init-from", o.init_from,
+                "model folder whose parameters start the networks, whose architecture --arch "
+                "changes and whose time scale D keeps (e.g. models/<system>)");
+  c->add_option("--train", o.parts,
+                "the networks that train, comma-separated: generator, discriminator, "
+                "controller (default: all the architecture has)")
+      ->delimiter(',');
   c->add_flag("--fresh", o.fresh, "ignore an existing checkpoint in --out and start over");
   c->add_flag("--quiet", quiet, "no progress bar (one line per epoch)");
   c->callback([] {
@@ -81,6 +88,10 @@ void register_train(CLI::App& app) {
                 base["g_val_next_equals_goal"].get<double>());
     std::printf("  D val %.5f (epoch %d)  Spearman %.3f\n", b["d_val"].get<double>(),
                 b["d_epoch"].get<int>(), b["d_val_spearman"].get<double>());
+    if (b.contains("c_val"))
+      std::printf("  C val %.6f (epoch %d)  baseline: the middle of the box %.6f\n",
+                  b["c_val"].get<double>(), b["c_epoch"].get<int>(),
+                  base["c_val_middle"].get<double>());
     if (last.contains("g_steps_per_s"))
       std::printf("  speed: G %.1f steps/s, D %.1f steps/s (batch %d, %d threads)\n",
                   last["g_steps_per_s"].get<double>(), last["d_steps_per_s"].get<double>(), o.batch,

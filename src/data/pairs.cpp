@@ -334,6 +334,30 @@ void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::
       });
   }
 
+  // Controller pairs: the expert's control at each generator waypoint and the time it holds
+  // it from there (to the segment's stored end node); goals augmented from their own stream.
+  {
+    std::size_t seg = 0;
+    auto add_c = [&](std::size_t k, const State& g) {
+      const auto i = static_cast<int>(gi[k]);
+      while (dn.node_index[seg + 1] <= i) ++seg;
+      push_canonical<S>(out.c_state, dense[gi[k]]);
+      push_canonical<S>(out.c_goal, g);
+      for (int j = 0; j < S::kControlDim; ++j)
+        out.c_target.push_back(p.controls[seg * static_cast<std::size_t>(S::kControlDim) +
+                                          static_cast<std::size_t>(j)]);
+      out.c_target.push_back(static_cast<double>(dn.node_index[seg + 1] - i) * S::kDt);
+      out.c_world.push_back(p.world);
+    };
+    Rng crng(derive_seed(rng_seed, {0x43}));
+    for (std::size_t k = 0; k + 1 < gi.size(); ++k) {
+      add_c(k, goal);
+      if (o.generator_goals_per_state > 0 && k + 2 < gi.size())
+        pick_later(crng, k + 1, gi.size() - 1, o.generator_goals_per_state,
+                   [&](std::size_t j) { add_c(k, dense[gi[j]]); });
+    }
+  }
+
   // Discriminator pairs with goal augmentation.
   Rng rng(rng_seed);
   const std::vector<std::size_t> di = keep_every_d(o.discriminator_interval);
@@ -384,6 +408,7 @@ void append_path_pairs(const std::string& system, const ExpertPath& p, const Wor
   visit_system(system, [&](auto s) {
     using S = decltype(s);
     out.state_dim = S::kStateDim;
+    out.control_dim = S::kControlDim;
     path_pairs<S>(p, world, o, rng_seed, out);
   });
 }
@@ -406,6 +431,7 @@ Json TrainingPairs::summary() const {
     std::size_t k[4] = {0, 0, 0, 0};
     for (PairKind x : s.d_kind) ++k[static_cast<int>(x)];
     return Json{{"generator", s.generator_size()},
+                {"controller", s.controller_size()},
                 {"discriminator", s.discriminator_size()},
                 {"d_path", k[0]},
                 {"d_augmented", k[1]},
@@ -428,6 +454,7 @@ TrainingPairs make_training_pairs(const ExpertDataset& d, const PairOptions& opt
   }
   t.options = o;
   t.train.state_dim = t.val.state_dim = d.state_dim;
+  t.train.control_dim = t.val.control_dim = d.control_dim;
   for (const auto& p : d.paths) {
     if (p.test) continue;
     const bool val = is_validation_path(p.world, p.problem, o);
@@ -449,6 +476,10 @@ TrainingPairs make_training_pairs(const ExpertDataset& d, const PairOptions& opt
     app(dst.g_goal, tmp.g_goal);
     app(dst.g_target, tmp.g_target);
     app(dst.g_world, tmp.g_world);
+    app(dst.c_state, tmp.c_state);
+    app(dst.c_goal, tmp.c_goal);
+    app(dst.c_target, tmp.c_target);
+    app(dst.c_world, tmp.c_world);
     app(dst.d_state, tmp.d_state);
     app(dst.d_goal, tmp.d_goal);
     app(dst.d_label, tmp.d_label);

@@ -35,7 +35,8 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const PairOptions& p
   using State = typename S::State;
   Rng rng(o.seed);
   std::vector<double> g_err, stay_err, g_step, g_hit, next_hit, closest, cost_ratio, stuck_link;
-  std::vector<double> d_pred, d_true, d_rel, d_start;
+  std::vector<double> d_pred, d_true, d_rel, d_start, c_closest, cd_closest, cd_cost;
+  r.controller = models.has_controller();
   int g_invalid = 0, last_world = -1;
   r.generator_interval = pair_options.generator_interval;
   auto propose = [&](const State& x, const State& goal) {
@@ -103,6 +104,17 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const PairOptions& p
     }
     const ChainOutcome c = run_chain<S>(w, models, state_row<S>(p.states, 0), goal, cem,
                                         o.goal_bias, max_links, rng, [](const State&, int) {});
+    if (models.has_controller()) {
+      const State start = state_row<S>(p.states, 0);
+      const ChainOutcome c1 = run_controller_chain<S>(w, models, start, goal, 1, max_links, rng);
+      const ChainOutcome cd =
+          run_controller_chain<S>(w, models, start, goal, r.controller_samples, max_links, rng);
+      r.c_reached += c1.reached;
+      r.cd_reached += cd.reached;
+      c_closest.push_back(c1.closest);
+      cd_closest.push_back(cd.closest);
+      if (cd.reached) cd_cost.push_back(cd.cost / p.cost);
+    }
     r.reached += c.reached;
     closest.push_back(c.closest);
     if (c.reached) cost_ratio.push_back(c.cost / p.cost);
@@ -128,6 +140,9 @@ void evaluate(const ExpertDataset& d, NeuralModels& models, const PairOptions& p
   r.mean_closest = mean(closest);
   r.cost_ratio = mean(cost_ratio);
   r.stuck_link = median(stuck_link);
+  r.c_mean_closest = mean(c_closest);
+  r.cd_mean_closest = mean(cd_closest);
+  r.cd_cost_ratio = mean(cd_cost);
 }
 
 }  // namespace

@@ -111,11 +111,11 @@ void grow(std::vector<float>& v, std::size_t n) {
 
 }  // namespace
 
-int generator_heads(const Json& generator) {
+int generator_heads(const Json& generator, const char* part) {
   if (!generator.contains("heads")) return 1;
   const Json& h = generator.at("heads");
   if (!h.is_number_integer() || h.get<int>() < 1 || h.get<int>() > 16)
-    throw std::invalid_argument("generator.heads must be an integer in [1, 16]");
+    throw std::invalid_argument(std::string(part) + ".heads must be an integer in [1, 16]");
   return h.get<int>();
 }
 

@@ -29,8 +29,9 @@ void normalize_quaternions(float* rows, int n, int ld, int offset);
 // A multi-hypothesis generator (architecture `generator.heads` K > 1) outputs per row K
 // steps of nx values, then K logits: the heads keep the modes of the expert's next states
 // apart where one mean would land between them. `generator_heads` reads K (1 when absent) and
-// throws std::invalid_argument outside [1, 16]; `generator_outputs` is the row width.
-int generator_heads(const Json& generator);
+// throws std::invalid_argument outside [1, 16]; `generator_outputs` is the row width. The
+// controller's heads (rows of control_dim + 1 values) are laid out the same way.
+int generator_heads(const Json& generator, const char* part = "generator");
 inline int generator_outputs(int nx, int heads) {
   return heads == 1 ? nx : heads * (nx + 1);
 }

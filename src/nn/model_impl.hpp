@@ -23,8 +23,19 @@ struct SystemInfo {
   std::vector<std::size_t> voxel_shape;
   int channels = 1, height = 32, width = 32;
   std::size_t cells = 0;
+  // The controller's outputs: controls within [u_lo, u_hi] and a hold time up to
+  // max_steps · dt (S's longest SST edge).
+  int nu = 0;
+  std::vector<double> u_lo, u_hi;
+  double dt = 0;
+  int max_steps = 1;
 };
 SystemInfo system_info(const std::string& system);
+// The controller's rows: (control, hold time in s) ↔ network values in [−1, 1] (the control box
+// and [0, max_steps · dt] mapped linearly); back, values are clamped to [−1, 1] and the hold
+// time rounds to whole steps in [1, max_steps].
+void normalize_controls(const SystemInfo& s, const double* in, int n, float* out);
+void denormalize_controls(const SystemInfo& s, const float* in, int n, double* u, int* steps);
 // Voxels (world/voxel.hpp layout) → [C, H, W]: 2-D [ix][iy] → [1][ix][iy]; 3-D [ix][iy][iz] →
 // [iz][ix][iy] (the z slices are the channels).
 std::vector<float> voxels_to_chw(const SystemInfo& s, const std::vector<float>& voxels);
@@ -74,12 +85,17 @@ struct NeuralModels::Impl {
   bool runtime_available = false, use_runtime = false;
   nnimpl::InferenceEncoder enc_g, enc_d;
   nnimpl::InferenceMlp gen, disc;
+  // The controller C (architecture part "controller"; absent in models without one).
+  bool has_controller = false;
+  nnimpl::InferenceEncoder enc_c;
+  nnimpl::InferenceMlp ctrl;
+  int controller_heads = 1;
   bool predict_delta = false;
   int heads = 1;  // generator hypotheses (inference.hpp, generator_heads)
   std::unique_ptr<nnimpl::TorchPart> torch;
 
   std::vector<float> voxels;  // the world's grid (a libtorch part made later encodes it too)
-  std::vector<float> zg, zd, xs, constant, ys;
+  std::vector<float> zg, zd, zc, xs, constant, ys;
   nnimpl::InferenceMlp::Scratch scratch;
 
   // Builds the torch-free networks from arch + weights; throws Error naming `where`.

@@ -2,6 +2,7 @@
 // inference. libtorch's side (training, TorchScript, weights.pt) is src/nn/torch/.
 #include "mpcmpnet/nn/models.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -31,16 +32,32 @@ Json default_architecture(const std::string& system) {
 }
 
 Json resolve_architecture(const std::string& system, const Json& overrides) {
-  Json a = default_architecture(system);
+  return merge_architecture(default_architecture(system), overrides);
+}
+
+Json merge_architecture(Json a, const Json& overrides) {
   if (!overrides.is_null()) {
     if (!overrides.is_object()) fail("architecture", "must be a JSON object");
     for (auto it = overrides.begin(); it != overrides.end(); ++it)
       if (it.key() != "encoder" && it.key() != "generator" && it.key() != "discriminator" &&
-          it.key() != "discriminator_encoder")
-        fail("architecture",
-             "unknown part '" + it.key() +
-                 "' (expected encoder, generator, discriminator, discriminator_encoder)");
-    a.merge_patch(overrides);
+          it.key() != "discriminator_encoder" && it.key() != "controller")
+        fail("architecture", "unknown part '" + it.key() +
+                                 "' (expected encoder, generator, discriminator, "
+                                 "discriminator_encoder, controller)");
+    Json rest = overrides;
+    rest.erase("controller");
+    a.merge_patch(rest);
+    // A new controller starts from the (overridden) generator's MLP: one head, no step
+    // prediction.
+    if (overrides.contains("controller")) {
+      if (!a.contains("controller")) {
+        Json c = a.at("generator");
+        c.erase("predict_delta");
+        c.erase("heads");
+        a["controller"] = std::move(c);
+      }
+      a["controller"].merge_patch(overrides.at("controller"));
+    }
   }
   return a;
 }
@@ -71,6 +88,11 @@ SystemInfo system_info(const std::string& system) {
     s.channels = s.voxel_shape.size() == 3 ? static_cast<int>(s.voxel_shape[2]) : 1;
     s.height = static_cast<int>(s.voxel_shape[0]);
     s.width = static_cast<int>(s.voxel_shape[1]);
+    s.nu = S::kControlDim;
+    s.u_lo.assign(S::kControlLo.begin(), S::kControlLo.end());
+    s.u_hi.assign(S::kControlHi.begin(), S::kControlHi.end());
+    s.dt = S::kDt;
+    s.max_steps = S::kSstMaxSteps;
     return s;
   });
 }
@@ -114,6 +136,37 @@ void denormalize_rows(const SystemInfo& s, const float* in, int n, double* out) 
   });
 }
 
+void normalize_controls(const SystemInfo& s, const double* in, int n, float* out) {
+  const int w = s.nu + 1;
+  const double t_max = s.max_steps * s.dt;
+  for (int r = 0; r < n; ++r) {
+    const double* x = in + static_cast<std::size_t>(r) * w;
+    float* o = out + static_cast<std::size_t>(r) * w;
+    for (int i = 0; i < s.nu; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const double half = 0.5 * (s.u_hi[k] - s.u_lo[k]), mid = 0.5 * (s.u_hi[k] + s.u_lo[k]);
+      o[i] = static_cast<float>(half > 0 ? (x[i] - mid) / half : 0.0);
+    }
+    o[s.nu] = static_cast<float>(2.0 * x[s.nu] / t_max - 1.0);
+  }
+}
+
+void denormalize_controls(const SystemInfo& s, const float* in, int n, double* u, int* steps) {
+  const int w = s.nu + 1;
+  for (int r = 0; r < n; ++r) {
+    const float* x = in + static_cast<std::size_t>(r) * w;
+    for (int i = 0; i < s.nu; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const double v = std::clamp(static_cast<double>(x[i]), -1.0, 1.0);
+      const double half = 0.5 * (s.u_hi[k] - s.u_lo[k]), mid = 0.5 * (s.u_hi[k] + s.u_lo[k]);
+      u[static_cast<std::size_t>(r) * static_cast<std::size_t>(s.nu) + k] = mid + half * v;
+    }
+    const double t = std::clamp(static_cast<double>(x[s.nu]), -1.0, 1.0);
+    const long k = std::lround(0.5 * (t + 1.0) * s.max_steps);
+    steps[r] = static_cast<int>(std::clamp<long>(k, 1, s.max_steps));
+  }
+}
+
 Json model_metadata(const SystemInfo& s, const Json& arch) {
   Json m;
   m["format"] = kModelFormat;
@@ -154,6 +207,14 @@ void NeuralModels::Impl::build_runtime(const std::string& where) {
                     quaternion_after_mlp(predict_delta, heads) ? -1 : sys.quat, where);
     disc = build_mlp(arch.at("discriminator"), weights, "disc.", enc_d.out_dim(), sys.nx, sys.nx, 1,
                      -1, where);
+    has_controller = arch.contains("controller");
+    if (has_controller) {
+      enc_c = InferenceEncoder(arch.at("encoder"), weights, "enc_c.", sys.channels, sys.height,
+                               sys.width, where);
+      controller_heads = generator_heads(arch.at("controller"), "controller");
+      ctrl = build_mlp(arch.at("controller"), weights, "ctrl.", enc_c.out_dim(), sys.nx, sys.nx,
+                       generator_outputs(sys.nu + 1, controller_heads), -1, where);
+    }
   } catch (const Json::exception& e) {
     fail(where, std::string("malformed architecture (") + e.what() + ")");
   } catch (const std::invalid_argument& e) {
@@ -199,6 +260,25 @@ void generate(NeuralModels::Impl& I, const double* states, int n, const double* 
     I.torch->generate(I.xs.data(), n, I.constant.data(), seed, I.ys);
   }
   denormalize_rows(I.sys, I.ys.data(), n, out);
+}
+
+// C on the torch-free networks (libtorch's part has no controller: a model with one plans with
+// fast inference).
+void controls(NeuralModels::Impl& I, const double* states, int n, const double* goal, double* u,
+              int* steps, const std::uint64_t* seed) {
+  if (!I.has_world) fail(I.source, "set_world() must be called before sampling or scoring");
+  if (!I.has_controller) fail(I.source, "the model has no controller");
+  if (!I.use_runtime)
+    fail(I.source, "the controller runs on the torch-free networks only (fast inference on)");
+  if (n <= 0) return;
+  runtime_inputs(I, states, n, goal, I.zc);
+  Rng rng(seed ? *seed : 0);
+  const int w = I.sys.nu + 1;
+  I.ys.resize(static_cast<std::size_t>(n) *
+              static_cast<std::size_t>(generator_outputs(w, I.controller_heads)));
+  I.ctrl.forward(I.xs.data(), n, I.constant.data(), seed ? &rng : nullptr, I.ys.data(), I.scratch);
+  select_heads(I.ys.data(), n, w, I.controller_heads, seed ? &rng : nullptr);
+  denormalize_controls(I.sys, I.ys.data(), n, u, steps);
 }
 
 // Runs the model once on an empty world and a zero state: catches shape mismatches of
@@ -345,6 +425,7 @@ void NeuralModels::set_world(const std::vector<float>& voxels) {
   if (I.runtime_available) {
     I.zg = I.enc_g.encode(chw);
     I.zd = I.enc_d.encode(chw);
+    if (I.has_controller) I.zc = I.enc_c.encode(chw);
   }
   if (I.torch) I.torch->set_world(voxels);
   I.voxels = voxels;
@@ -358,6 +439,23 @@ void NeuralModels::sample_next(const double* states, int n, const double* goal, 
 
 void NeuralModels::predict_next(const double* states, int n, const double* goal, double* out) {
   generate(*impl_, states, n, goal, out, nullptr);
+}
+
+bool NeuralModels::has_controller() const {
+  return impl_->has_controller;
+}
+int NeuralModels::control_dim() const {
+  return impl_->sys.nu;
+}
+
+void NeuralModels::sample_controls(const double* states, int n, const double* goal, double* u,
+                                   int* steps, std::uint64_t seed) {
+  controls(*impl_, states, n, goal, u, steps, &seed);
+}
+
+void NeuralModels::predict_controls(const double* states, int n, const double* goal, double* u,
+                                    int* steps) {
+  controls(*impl_, states, n, goal, u, steps, nullptr);
 }
 
 void NeuralModels::score(const double* states, int n, const double* goal, double* out) {

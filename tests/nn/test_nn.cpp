@@ -484,6 +484,157 @@ TEST(Models, GeneratorHeadsPickOneHypothesisPerRow) {
             3);
 }
 
+// A controller (architecture part "controller"): trained beside G and D, resumed, saved and
+// loaded with its weights; its samples are deterministic in the seed and within the bounds; a
+// model without one says so; libtorch's path and a bare TorchScript export refuse it clearly.
+TEST(Models, ControllerTrainsResumesAndRoundTrips) {
+  TrainOptions o;
+  o.system = "car";
+  o.data_dir = tiny_dataset(15, "controller_dataset");
+  o.out_dir = temp_dir("controller_trained").string();
+  o.epochs = 3;
+  o.batch = 64;
+  o.lr = 3e-3;
+  o.threads = 1;
+  o.architecture = kSmall;
+  o.architecture["controller"] = {{"heads", 2}};
+  o.pairs.val_fraction = 0.2;
+  o.progress = false;
+  const Json metrics = train_models(o).metrics;
+  EXPECT_LT(metrics["best"]["c_val"].get<double>(), metrics["initial"]["c_val"].get<double>());
+  EXPECT_GT(metrics["baselines"]["c_val_middle"].get<double>(), 0.0);
+  EXPECT_EQ(metrics["epochs"].size(), 3u);
+  EXPECT_TRUE(metrics["epochs"][0].contains("c_val"));
+  o.epochs = 4;  // the controller's optimiser resumes from the checkpoint too
+  const TrainSummary r = train_models(o);
+  EXPECT_TRUE(r.resumed);
+  EXPECT_EQ(r.epochs_done, 4);
+
+  NeuralModels m = NeuralModels::load(o.out_dir, "car");
+  ASSERT_TRUE(m.has_controller());
+  EXPECT_EQ(m.metadata()["architecture"]["controller"]["heads"], 2);
+  // The controller's MLP starts from the generator's, without its step prediction.
+  EXPECT_EQ(m.metadata()["architecture"]["controller"]["hidden"], kSmall["generator"]["hidden"]);
+  EXPECT_FALSE(m.metadata()["architecture"]["controller"].contains("predict_delta"));
+  m.set_world(car_world());
+  const int n = 32;
+  std::vector<double> x(3 * n), g = {10, 10, 0};
+  Rng rng(2);
+  for (int i = 0; i < n; ++i) {
+    x[3 * i] = rng.uniform(-20, 20);
+    x[3 * i + 1] = rng.uniform(-20, 20);
+    x[3 * i + 2] = rng.uniform(-3, 3);
+  }
+  std::vector<double> u(2 * n), u2(2 * n), um(2 * n);
+  std::vector<int> k(n), k2(n), km(n);
+  m.sample_controls(x.data(), n, g.data(), u.data(), k.data(), 4);
+  m.sample_controls(x.data(), n, g.data(), u2.data(), k2.data(), 4);
+  EXPECT_EQ(u, u2);
+  EXPECT_EQ(k, k2);
+  for (int i = 0; i < n; ++i) {
+    EXPECT_GE(u[2 * i], Car::kControlLo[0]);
+    EXPECT_LE(u[2 * i], Car::kControlHi[0]);
+    EXPECT_GE(u[2 * i + 1], Car::kControlLo[1]);
+    EXPECT_LE(u[2 * i + 1], Car::kControlHi[1]);
+    EXPECT_GE(k[i], 1);
+    EXPECT_LE(k[i], Car::kSstMaxSteps);
+  }
+  m.predict_controls(x.data(), n, g.data(), um.data(), km.data());
+
+  // Saved and loaded: the same controller.
+  const fs::path copy = temp_dir("controller_copy");
+  m.save(copy.string());
+  NeuralModels c = NeuralModels::load(copy.string(), "car");
+  c.set_world(car_world());
+  std::vector<double> uc(2 * n);
+  std::vector<int> kc(n);
+  c.predict_controls(x.data(), n, g.data(), uc.data(), kc.data());
+  EXPECT_EQ(uc, um);
+  EXPECT_EQ(kc, km);
+
+  // A TorchScript module carries the controller only with the native model.
+  const fs::path ts = temp_dir("controller_ts");
+  EXPECT_NE(
+      expect_error([&] { m.export_torchscript((ts / "bare.ts").string()); }).find("controller"),
+      std::string::npos);
+  m.export_torchscript((ts / "carried.ts").string(), -1, true);
+  NeuralModels j = NeuralModels::load((ts / "carried.ts").string(), "car");
+  ASSERT_TRUE(j.has_controller());
+  j.set_world(car_world());
+  j.predict_controls(x.data(), n, g.data(), uc.data(), kc.data());
+  EXPECT_EQ(uc, um);
+  EXPECT_EQ(kc, km);
+
+  m.set_fast_inference(false);
+  EXPECT_NE(expect_error([&] {
+              m.predict_controls(x.data(), n, g.data(), uc.data(), kc.data());
+            }).find("fast inference"),
+            std::string::npos);
+  NeuralModels plain = NeuralModels::create_untrained("car", kSmall, 1);
+  plain.set_world(car_world());
+  EXPECT_FALSE(plain.has_controller());
+  EXPECT_NE(expect_error([&] {
+              plain.predict_controls(x.data(), n, g.data(), uc.data(), kc.data());
+            }).find("no controller"),
+            std::string::npos);
+  Json bad = kSmall;
+  bad["controller"] = {{"heads", 40}};
+  EXPECT_NE(
+      expect_error([&] { NeuralModels::create_untrained("car", bad, 1); }).find("controller.heads"),
+      std::string::npos);
+}
+
+// --init-from with --train controller: a controller added to a trained model trains alone;
+// G's and D's parameters and D's time scale stay the model's.
+TEST(Training, InitFromTrainsOnlyTheNamedNetworks) {
+  TrainOptions o;
+  o.system = "car";
+  o.data_dir = tiny_dataset(10, "init_dataset");
+  o.out_dir = temp_dir("init_base").string();
+  o.epochs = 1;
+  o.batch = 64;
+  o.threads = 1;
+  o.architecture = kSmall;
+  o.pairs.val_fraction = 0.2;
+  o.progress = false;
+  train_models(o);
+  TrainOptions c = o;
+  c.init_from = o.out_dir;
+  c.out_dir = temp_dir("init_controller").string();
+  c.architecture = {{"controller", {{"hidden", {16}}}}};
+  c.parts = {"controller"};
+  c.epochs = 2;
+  const Json m = train_models(c).metrics;
+  EXPECT_LT(m["best"]["c_val"].get<double>(), m["initial"]["c_val"].get<double>());
+  const Weights a = read_weights((fs::path(o.out_dir) / kWeightsFile).string());
+  const Weights b = read_weights((fs::path(c.out_dir) / kWeightsFile).string());
+  int same = 0;
+  for (const auto& [name, t] : a) {
+    ASSERT_TRUE(b.count(name)) << name;
+    EXPECT_EQ(b.at(name).data, t.data) << name;
+    ++same;
+  }
+  EXPECT_GT(same, 0);
+  EXPECT_TRUE(b.count("ctrl.out.weight"));
+  NeuralModels base = NeuralModels::load(o.out_dir, "car"),
+               with = NeuralModels::load(c.out_dir, "car");
+  EXPECT_EQ(with.metadata()["time_scale"], base.metadata()["time_scale"]);
+  EXPECT_EQ(with.metadata()["architecture"]["generator"],
+            base.metadata()["architecture"]["generator"]);
+  EXPECT_EQ(with.metadata()["init_from"]["dir"], o.out_dir);
+  EXPECT_TRUE(with.has_controller());
+
+  TrainOptions bad = o;
+  bad.out_dir = temp_dir("init_bad").string();
+  bad.parts = {"controller"};
+  EXPECT_NE(expect_error([&] { train_models(bad); }).find("--train"), std::string::npos);
+  bad.parts = {"critic"};
+  EXPECT_NE(expect_error([&] { train_models(bad); }).find("critic"), std::string::npos);
+  bad.parts.clear();
+  bad.init_from = temp_dir("init_missing").string();
+  EXPECT_NE(expect_error([&] { train_models(bad); }).find("--init-from"), std::string::npos);
+}
+
 TEST(Training, TinyRunLowersLossAndResumes) {
   const std::string data = tiny_dataset(15);
   const fs::path out = temp_dir("trained");

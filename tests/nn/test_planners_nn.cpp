@@ -80,3 +80,53 @@ TEST(LearnedPlanner, ShippedAcrobotModelSolvesAStandardProblem) {
       solve_mpnet_path<Acrobot>(w, a, b, sampler, t, 1, mpnet_defaults<Acrobot>(SteerMode::Path)),
       "mpnet-path");
 }
+
+// An untrained controller on every system: its controls lie within the bounds and its hold
+// times within SST's longest edge, deterministically in the seed; the planners' learned stages
+// roll them out and stage-wise exploration still solves.
+TYPED_TEST(LearnedPlannerTest, UntrainedControllerRollsOutWithinBoundsAndSolves) {
+  using S = TypeParam;
+  set_torch_threads(1);
+  const Json small = {{"generator", {{"hidden", {32, 16}}, {"dropout_layers", {0}}}},
+                      {"discriminator", {{"hidden", {32, 16}}}},
+                      {"controller", {{"hidden", {32, 16}}, {"heads", 2}}}};
+  NeuralModels m = NeuralModels::create_untrained(S::kName, small, 3);
+  ASSERT_TRUE(m.has_controller());
+  ASSERT_EQ(m.control_dim(), S::kControlDim);
+  const World w = generate_world(S::kName, 0);
+  m.set_world(w);
+  NeuralSampler<S> sampler(m);
+  ASSERT_TRUE(sampler.has_controller());
+  const auto [a, b] = reachable_problem<S>(w, 11);
+  std::vector<typename S::State> from(16, a);
+  std::vector<typename S::Control> u(16), u2(16);
+  std::vector<int> steps(16), steps2(16);
+  sampler.sample_controls(from, b, u, steps, 7);
+  sampler.sample_controls(from, b, u2, steps2, 7);
+  EXPECT_EQ(u, u2);
+  EXPECT_EQ(steps, steps2);
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    for (int k = 0; k < S::kControlDim; ++k) {
+      EXPECT_GE(u[i][k], S::kControlLo[k]);
+      EXPECT_LE(u[i][k], S::kControlHi[k]);
+    }
+    EXPECT_GE(steps[i], 1);
+    EXPECT_LE(steps[i], S::kSstMaxSteps);
+  }
+  Termination t;
+  t.time_limit_s = 120;
+  t.max_iterations = 300000;
+  auto ps = mpnet_defaults<S>(SteerMode::Path);
+  ps.stage1_iterations = 20;
+  ps.stage2_iterations = 40;
+  expect_verified_plan<S>(w, a, b, solve_mpnet_path<S>(w, a, b, sampler, t, 1, ps),
+                          "mpnet-path, controller");
+  auto ts = mpnet_defaults<S>(SteerMode::Tree);
+  ts.batch = 8;
+  ts.threads = 1;
+  ts.stage1_iterations = 3;
+  ts.stage2_iterations = 6;
+  t.max_iterations = 50000;
+  expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, sampler, t, 1, ts),
+                          "mpnet-tree, controller");
+}

@@ -49,7 +49,7 @@ ExpertDataset load_expert_dataset(const std::string& dir);
 std::uint64_t fnv1a64_files(const std::vector<std::string>& files);
 
 struct PairOptions {
-  double generator_interval = -1;  // s; < 0: the system's kGeneratorPairInterval (0 = raw)
+  double generator_interval = -1;      // s; < 0: the system's kGeneratorPairInterval (0 = raw)
   double discriminator_interval = -1;  // s; < 0: the system's kDiscriminatorPairInterval
   int goals_per_state = 8;             // augmented goals per D state (0 = all later waypoints)
   // Augmented goals per G state (0 = none): the same pair (state → next state) with a later
@@ -73,13 +73,19 @@ enum class PairKind : std::uint8_t { kPath = 0, kAugmented = 1, kCollision = 2, 
 
 // Real (un-normalised) states, row-major.
 struct PairSet {
-  int state_dim = 0;
+  int state_dim = 0, control_dim = 0;
   std::vector<double> g_state, g_goal, g_target;  // generator
   std::vector<int> g_world;
+  // The controller C: at each generator waypoint, the expert's control there and how long the
+  // expert holds it from there (seconds; c_target rows are control_dim + 1 values), so that
+  // holding it replays the expert to its next stored node. Goals augmented as for G.
+  std::vector<double> c_state, c_goal, c_target;
+  std::vector<int> c_world;
   std::vector<double> d_state, d_goal, d_label;  // discriminator
   std::vector<int> d_world;
   std::vector<PairKind> d_kind;
   std::size_t generator_size() const { return g_world.size(); }
+  std::size_t controller_size() const { return c_world.size(); }
   std::size_t discriminator_size() const { return d_world.size(); }
 };
 

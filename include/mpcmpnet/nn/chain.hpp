@@ -4,9 +4,11 @@
 // from where the steer ended. It ends in the goal region, at a failed steer, or after max_links
 // steers. `evaluate` measures such chains; `dagger` labels the states they reach.
 #include <algorithm>
+#include <vector>
 
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/nn/models.hpp"
+#include "mpcmpnet/propagate/propagate.hpp"
 #include "mpcmpnet/steer/cem.hpp"
 
 namespace mpcmpnet {
@@ -57,6 +59,61 @@ ChainOutcome run_chain(const World& w, NeuralModels& models, typename S::State x
       break;
     }
     if (link + 1 < max_links) visit(x, link + 1);
+  }
+  return out;
+}
+
+// A greedy chain of the controller's rollouts: per link `samples` controls for x, each held for
+// its steps from x, and (samples > 1) the valid end D scores nearest the goal in time; the
+// chain goes on from there. It ends in the goal region, when no sample has a valid first step,
+// or after max_links links. Rollouts end at their first state in the goal region, as the
+// planners' do.
+template <System S>
+ChainOutcome run_controller_chain(const World& w, NeuralModels& models, typename S::State x,
+                                  const typename S::State& goal, int samples, int max_links,
+                                  Rng& rng) {
+  using State = typename S::State;
+  ChainOutcome out;
+  out.closest = S::distance(x, goal);
+  const auto n = static_cast<std::size_t>(std::max(1, samples));
+  std::vector<State> from(n), ends;
+  std::vector<typename S::Control> u(n);
+  std::vector<int> steps(n);
+  std::vector<double> h;
+  std::vector<double> cost;
+  for (int link = 0; link < max_links; ++link) {
+    std::fill(from.begin(), from.end(), x);
+    models.sample_controls(from.data()->data(), static_cast<int>(n), goal.data(), u.data()->data(),
+                           steps.data(), rng.next());
+    ends.clear();
+    cost.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      State y = x;
+      bool reached = false;
+      const int k = propagate_until<S>(
+          y, u[i], steps[i], w, [&](const State& s) { return in_goal_region<S>(s, goal); },
+          reached);
+      if (k > 0) ends.push_back(y), cost.push_back(k * S::kDt);
+    }
+    ++out.links;
+    if (ends.empty()) {
+      out.stuck = true;
+      out.status = SteerStatus::NoValidMotion;
+      break;
+    }
+    std::size_t pick = 0;
+    if (ends.size() > 1) {
+      h.resize(ends.size());
+      models.score(ends.data()->data(), static_cast<int>(ends.size()), goal.data(), h.data());
+      pick = static_cast<std::size_t>(std::min_element(h.begin(), h.end()) - h.begin());
+    }
+    x = ends[pick];
+    out.cost += cost[pick];
+    out.closest = std::min(out.closest, S::distance(x, goal));
+    if (in_goal_region<S>(x, goal)) {
+      out.reached = true;
+      break;
+    }
   }
   return out;
 }

@@ -8,7 +8,8 @@
 //   3. discriminator: D's time-to-go from the path's states (every discriminator interval)
 //      against the expert's remaining time: rank correlation and relative error;
 //   4. chains from the start without a tree (nn/chain.hpp): G alone (no dynamics, what G
-//      learned) and G + CEM (what stage 1 does along one branch).
+//      learned) and G + CEM (what stage 1 does along one branch); with a controller, chains of
+//      its rollouts too.
 #include <cstdint>
 #include <string>
 
@@ -41,6 +42,12 @@ struct ModelEvaluation {
   // Chains from the start.
   int g_alone_reached = 0, reached = 0, stuck = 0, stuck_no_motion = 0, stuck_no_progress = 0;
   double mean_closest = 0, cost_ratio = 0, stuck_link = 0;
+  // A model with a controller: chains of its rollouts from the start (nn/chain.hpp), one
+  // sample per link (what C learned), and D's pick of `controller_samples` per link (MP-Path's
+  // learned stage along one branch).
+  bool controller = false;
+  int c_reached = 0, cd_reached = 0, controller_samples = 5;
+  double c_mean_closest = 0, cd_mean_closest = 0, cd_cost_ratio = 0;
   double seconds = 0;
 };
 

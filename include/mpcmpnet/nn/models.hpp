@@ -25,6 +25,9 @@ inline constexpr const char* kWeightsFile = "weights.safetensors";  // core/weig
 // (JSON merge-patch: {"generator":{"hidden":[64,32]}} replaces just that list).
 Json default_architecture(const std::string& system);
 Json resolve_architecture(const std::string& system, const Json& overrides);
+// `overrides` on top of a resolved architecture `base` (a part "controller" starts from the
+// generator's MLP with one head and no step prediction); errors name "architecture".
+Json merge_architecture(Json base, const Json& overrides);
 
 // Not thread-safe: a model holds its world encoding and inference scratch; use one per thread.
 class NeuralModels {
@@ -66,6 +69,15 @@ class NeuralModels {
                    std::uint64_t seed);
   // G with dropout off (its mean prediction).
   void predict_next(const double* states, int n, const double* goal, double* out);
+  // The controller C (a model whose architecture has a "controller" part; docs/NETWORKS.md):
+  // for n states and one goal, n controls (n × control_dim, within the bounds) and how many
+  // integration steps to hold each (1 … the system's longest SST edge). Sampled with dropout
+  // and a head drawn per row (deterministic given `seed`), or its most probable head's mean.
+  bool has_controller() const;
+  int control_dim() const;
+  void sample_controls(const double* states, int n, const double* goal, double* u, int* steps,
+                       std::uint64_t seed);
+  void predict_controls(const double* states, int n, const double* goal, double* u, int* steps);
   // D: predicted time-to-go (s) of each state to the goal.
   void score(const double* states, int n, const double* goal, double* out_time_to_go);
 

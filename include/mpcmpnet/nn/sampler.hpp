@@ -20,6 +20,13 @@ class NeuralSampler final : public LearnedSampler<S> {
   void score(std::span<const State> x, const State& goal, std::span<double> out) override {
     models_.score(x.data()->data(), static_cast<int>(x.size()), goal.data(), out.data());
   }
+  bool has_controller() const override { return models_.has_controller(); }
+  void sample_controls(std::span<const State> x, const State& goal,
+                       std::span<typename S::Control> u, std::span<int> steps,
+                       std::uint64_t seed) override {
+    models_.sample_controls(x.data()->data(), static_cast<int>(x.size()), goal.data(),
+                            u.data()->data(), steps.data(), seed);
+  }
 
  private:
   NeuralModels& models_;

@@ -1,8 +1,9 @@
 #pragma once
 // `mpcmpnet train`: encoder + G end to end (MSE on normalised states, angle differences
-// wrapped) and a second encoder + D (smooth-L1 on scaled time-to-go, goal augmentation and
-// penalty samples), split by path, validation every epoch, best weights kept, resumable
-// (checkpoint each epoch, atomically), fixed seeds. Torch-free header.
+// wrapped), a second encoder + D (smooth-L1 on scaled time-to-go, goal augmentation and
+// penalty samples) and, with an architecture part "controller", a third encoder + C (MSE on
+// the expert's normalised control and hold time); split by path, validation every epoch, best
+// weights kept, resumable (checkpoint each epoch, atomically), fixed seeds. Torch-free header.
 #include <cstdint>
 #include <string>
 
@@ -28,6 +29,14 @@ struct TrainOptions {
   bool progress = true;
   bool fresh = false;        // ignore an existing checkpoint
   std::string command_line;  // recorded in metrics.json / model.json
+  // A model folder whose parameters start the networks (those of the same name and shape; the
+  // rest start from the seed), whose architecture is the base --arch applies to, and whose
+  // time_scale D keeps: a controller added to a shipped model trains alone with
+  // parts = {"controller"} and leaves G and D as they were.
+  std::string init_from;
+  // The networks that train: any of "generator", "discriminator", "controller" (empty: all the
+  // architecture has). The others keep their starting parameters.
+  std::vector<std::string> parts;
 };
 
 struct TrainSummary {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "mpcmpnet/core/thread_pool.hpp"
+#include "mpcmpnet/planners/mpnet/controller.hpp"
 #include "mpcmpnet/planners/mpnet/explore.hpp"
 #include "mpcmpnet/planners/mpnet/goal_steps.hpp"
 #include "mpcmpnet/planners/mpnet/search.hpp"
@@ -49,6 +50,12 @@ PlanResult solve_mpnet_path(const World& world, const typename S::State& start,
   std::vector<State> batch_x(s.generator_samples), batch_out(s.generator_samples);
   std::vector<double> scores(s.generator_samples);
   BatchSteer<S> steer(*pool);  // goal connection and polishing
+  const bool controller = sampler.has_controller() && s.controller_share > 0;
+  ControllerRollouts<S> rollouts;
+  std::vector<SteerEdge<S>> rolled;
+  std::vector<State> ends;
+  std::vector<int> valid;
+  std::vector<double> end_scores;
   int current = 0, advances = 0;
   bool stop = false;
   std::int64_t it = 0;
@@ -66,7 +73,42 @@ PlanResult solve_mpnet_path(const World& world, const typename S::State& start,
       continue;
     }
     State target;
-    if (search.rng.uniform01() < s.goal_bias) {
+    const bool to_goal = search.rng.uniform01() < s.goal_bias;
+    if (!to_goal && stage == Stage::Cem && controller &&
+        (s.controller_share >= 1 || search.rng.uniform01() < s.controller_share)) {
+      // generator_samples rollouts of C from the current node; D picks the one whose end it
+      // scores nearest the goal in time (without D: the first valid one).
+      const int parent = search.tree.best_near(search.tree.node(current).x);
+      std::fill(batch_x.begin(), batch_x.end(), search.tree.node(parent).x);
+      rollouts.run(sampler, world, batch_x, goal, search.rng.next(), *pool, rolled);
+      ends.clear();
+      valid.clear();
+      for (int k = 0; k < static_cast<int>(rolled.size()); ++k)
+        if (rolled[static_cast<std::size_t>(k)].valid) {
+          valid.push_back(k);
+          ends.push_back(rolled[static_cast<std::size_t>(k)].end_state);
+        }
+      if (valid.empty()) {
+        jump();
+        continue;
+      }
+      int pick = valid[0];
+      if (valid.size() > 1 && s.generator_samples > 1) {
+        end_scores.resize(valid.size());
+        sampler.score(ends, goal, end_scores);
+        pick = valid[static_cast<std::size_t>(
+            std::min_element(end_scores.begin(), end_scores.end()) - end_scores.begin())];
+      }
+      const int id = search.offer(parent, rolled[static_cast<std::size_t>(pick)], it, stop);
+      if (id < 0) {
+        jump();
+        continue;
+      }
+      current = id;
+      if (++advances >= s.restart_after) jump();
+      continue;
+    }
+    if (to_goal) {
       target = goal;
     } else {
       std::fill(batch_x.begin(), batch_x.end(), search.tree.node(current).x);
@@ -123,6 +165,15 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
   std::vector<int> parents(np);
   std::vector<State> from(np), targets(np);
   std::vector<SteerEdge<S>> edges;
+  const bool controller = sampler.has_controller() && s.controller_share > 0;
+  ControllerRollouts<S> rollouts;
+  // With a controller: which steer each pair takes, and the pairs of each kind.
+  enum class Pair : char { Rollout, Generator, Goal };
+  std::vector<Pair> kind(np);
+  std::vector<int> roll_ids, cem_ids, gen_ids;
+  std::vector<State> roll_from, cem_from, cem_targets, gen_from, gen_targets;
+  std::vector<SteerEdge<S>> roll_edges, cem_edges;
+  std::vector<const SteerEdge<S>*> edge_of(np);
   bool stop = false;
   std::int64_t it = 0;
   for (; !stop && !search.out_of_budget(it); ++it) {
@@ -140,6 +191,53 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
     for (int i = 0; i < np; ++i) {
       parents[i] = i < greedy ? nearest_goal : search.tree.best_near(S::sample_state(search.rng));
       from[i] = search.tree.node(parents[i]).x;
+    }
+    if (stage == Stage::Cem && controller) {
+      // Each pair: the goal (goal_bias), else C's rollout (controller_share), else CEM at G's
+      // target; one sampler call per kind, the steers batched as without a controller.
+      roll_ids.clear(), cem_ids.clear(), gen_ids.clear();
+      roll_from.clear(), cem_from.clear(), gen_from.clear();
+      for (int i = 0; i < np; ++i) {
+        if (search.rng.uniform01() < s.goal_bias) {
+          kind[i] = Pair::Goal;
+          if (s.goal_bias_nearest) {
+            parents[i] = nearest_goal;
+            from[i] = search.tree.node(nearest_goal).x;
+          }
+        } else if (s.controller_share >= 1 || search.rng.uniform01() < s.controller_share) {
+          kind[i] = Pair::Rollout;
+        } else {
+          kind[i] = Pair::Generator;
+        }
+      }
+      for (int i = 0; i < np; ++i)
+        if (kind[i] == Pair::Rollout) {
+          roll_ids.push_back(i);
+          roll_from.push_back(from[i]);
+        } else if (kind[i] == Pair::Generator) {
+          gen_ids.push_back(i);
+          gen_from.push_back(from[i]);
+        }
+      if (!roll_ids.empty())
+        rollouts.run(sampler, world, roll_from, goal, search.rng.next(), *pool, roll_edges);
+      gen_targets.resize(gen_from.size());
+      if (!gen_ids.empty()) sampler.sample(gen_from, goal, gen_targets, search.rng.next());
+      cem_targets.clear();
+      for (int i = 0, g = 0; i < np; ++i) {
+        if (kind[i] == Pair::Rollout) continue;
+        cem_ids.push_back(i);
+        cem_from.push_back(from[i]);
+        cem_targets.push_back(kind[i] == Pair::Goal ? goal : gen_targets[g++]);
+      }
+      if (!cem_ids.empty())
+        steer.cem(world, cem_from, cem_targets, s.cem, search.rng.next(), cem_edges);
+      for (std::size_t k = 0; k < roll_ids.size(); ++k) edge_of[roll_ids[k]] = &roll_edges[k];
+      for (std::size_t k = 0; k < cem_ids.size(); ++k) edge_of[cem_ids[k]] = &cem_edges[k];
+      for (int p : parents) search.tree.pin(p);
+      for (int i = 0; i < np && !stop; ++i)
+        search.offer_through_goal(parents[i], *edge_of[i], it, stop);
+      for (int p : parents) search.tree.unpin(p);
+      continue;
     }
     sampler.sample(from, goal, targets, search.rng.next());
     for (int i = 0; i < np; ++i)

@@ -125,6 +125,8 @@ void read_mpnet_params(ParamReader& r, MpnetSettings& m) {
          "N2: random shooting towards G's targets while the iteration < N2");
   r.read("shooting_rollouts", m.shooting_rollouts, 1, 1e5,
          "rollouts per random-shooting steer (stage 2)");
+  r.read("controller_share", m.controller_share, 0, 1,
+         "stage 1, a model with a controller: share of steers that roll out its control");
   r.read("explore_shrink_every", m.explore.shrink_every,
          "stage 3: shrink both radii every this many iterations (0 = never)");
   r.read("explore_shrink", m.explore.shrink, 1e-9, 1, "factor of a stage-3 radius shrink");

@@ -35,7 +35,7 @@ torch::Tensor voxels_to_tensor(const SystemInfo& s, const std::vector<float>& v)
 
 Net make_net(const SystemInfo& s, const Json& arch) {
   try {
-    return Net(arch, s.nx, s.channels, s.height, s.width, s.quat);
+    return Net(arch, s.nx, s.channels, s.height, s.width, s.quat, s.nu);
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {
@@ -359,6 +359,10 @@ void NeuralModels::export_torchscript(const std::string& file, double dropout_p,
   if (is_torchscript()) fail(file, "the model is already a TorchScript module");
   if (carry_native && dropout_p >= 0)
     fail(file, "a module that carries the native model keeps the model's own dropout");
+  if (I.has_controller && !carry_native)
+    fail(file,
+         "a TorchScript module has no controller method: export this model with the native "
+         "model carried (`mpcmpnet export --format torchscript`, docs/NETWORKS.md)");
   const std::unique_ptr<TorchPart> made = I.torch ? nullptr : make_net_part(I);
   const Net& net = static_cast<const NetPart&>(I.torch ? *I.torch : *made).net;
   torch::jit::Module m("__torch__.mpcmpnet.Model");

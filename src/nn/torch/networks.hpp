@@ -225,7 +225,7 @@ TORCH_MODULE(Mlp);
 // The four networks of one model. Shapes: voxels [B, C, H, W]; states normalised [B, nx].
 class NetImpl : public torch::nn::Module {
  public:
-  NetImpl(const Json& arch, int nx, int channels, int height, int width, int quat_offset) {
+  NetImpl(const Json& arch, int nx, int channels, int height, int width, int quat_offset, int nu) {
     enc_g = register_module("enc_g", Encoder(arch.at("encoder"), channels, height, width));
     const Json& de = arch.contains("discriminator_encoder") ? arch.at("discriminator_encoder")
                                                             : arch.at("encoder");
@@ -242,23 +242,37 @@ class NetImpl : public torch::nn::Module {
         "gen", Mlp(arch.at("generator"), enc_g->out_dim + 2 * nx, generator_outputs(nx, heads),
                    quaternion_after_mlp(predict_delta, heads) ? -1 : quat_offset));
     disc = register_module("disc", Mlp(arch.at("discriminator"), enc_d->out_dim + 2 * nx, 1, -1));
+    // The controller C: its own encoder (the encoder's architecture) and an MLP whose rows are
+    // normalised (control, hold time), with heads as G's.
+    if (arch.contains("controller")) {
+      nc = nu + 1;
+      controller_heads = generator_heads(arch.at("controller"), "controller");
+      enc_c = register_module("enc_c", Encoder(arch.at("encoder"), channels, height, width));
+      ctrl = register_module("ctrl", Mlp(arch.at("controller"), enc_c->out_dim + 2 * nx,
+                                         generator_outputs(nc, controller_heads), -1));
+    }
+  }
+  bool has_controller() const { return nc > 0; }
+  // C's normalised (control, hold time) rows [B, nu + 1], a head per row as generate() picks.
+  torch::Tensor controls(const torch::Tensor& z, const torch::Tensor& x, const torch::Tensor& g,
+                         DropMode mode = DropMode::kOff, Rng* rng = nullptr) {
+    torch::Tensor y = ctrl->forward(torch::cat({z, x, g}, 1), mode, rng);
+    return controller_heads > 1 ? pick_rows(y, controller_heads, nc, mode, rng) : y;
+  }
+  // Every head's rows [B, K, nu + 1] and the logits [B, K] (training, heads > 1).
+  std::pair<torch::Tensor, torch::Tensor> control_heads(const torch::Tensor& z,
+                                                        const torch::Tensor& x,
+                                                        const torch::Tensor& g, DropMode mode) {
+    torch::Tensor y = ctrl->forward(torch::cat({z, x, g}, 1), mode, nullptr);
+    const std::int64_t k = controller_heads;
+    return {y.slice(1, 0, k * nc).reshape({y.size(0), k, nc}), y.slice(1, k * nc)};
   }
   // G's next states [B, nx]. Several heads: each row's head drawn with `rng` (kMask, after
   // the dropout masks, as the torch-free path draws it), else the most probable one.
   torch::Tensor generate(const torch::Tensor& z, const torch::Tensor& x, const torch::Tensor& g,
                          DropMode mode = DropMode::kOff, Rng* rng = nullptr) {
     torch::Tensor y = gen->forward(torch::cat({z, x, g}, 1), mode, rng);
-    if (heads > 1) {
-      const torch::Tensor logits = y.slice(1, heads * nx).contiguous();
-      std::vector<std::int64_t> pick(static_cast<std::size_t>(y.size(0)));
-      const float* l = logits.data_ptr<float>();
-      for (std::size_t r = 0; r < pick.size(); ++r)
-        pick[r] = pick_head(l + r * static_cast<std::size_t>(heads), heads,
-                            mode == DropMode::kMask ? rng : nullptr);
-      const torch::Tensor idx =
-          torch::tensor(pick, torch::kInt64).view({-1, 1, 1}).expand({-1, 1, nx});
-      y = y.slice(1, 0, heads * nx).reshape({-1, heads, nx}).gather(1, idx).squeeze(1);
-    }
+    if (heads > 1) y = pick_rows(y, heads, nx, mode, rng);
     return finish(y, x);
   }
   // Every head's next state [B, K, nx] and the logits [B, K] (training, heads > 1).
@@ -275,12 +289,27 @@ class NetImpl : public torch::nn::Module {
   torch::Tensor score(const torch::Tensor& z, const torch::Tensor& x, const torch::Tensor& g) {
     return disc->forward(torch::cat({z, x, g}, 1)).squeeze(1);
   }
-  Encoder enc_g{nullptr}, enc_d{nullptr};
-  Mlp gen{nullptr}, disc{nullptr};
+  Encoder enc_g{nullptr}, enc_d{nullptr}, enc_c{nullptr};
+  Mlp gen{nullptr}, disc{nullptr}, ctrl{nullptr};
   bool predict_delta = false;
   int quat = -1, nx = 0, heads = 1;
+  int nc = 0, controller_heads = 1;  // C's row width (0: no controller) and heads
 
  private:
+  // Rows of K heads of `width` values then K logits → each row's head (drawn with `rng` under
+  // kMask, after the dropout masks, as the torch-free path draws it; else the most probable).
+  static torch::Tensor pick_rows(const torch::Tensor& y, int k, int width, DropMode mode,
+                                 Rng* rng) {
+    const torch::Tensor logits = y.slice(1, k * width).contiguous();
+    std::vector<std::int64_t> pick(static_cast<std::size_t>(y.size(0)));
+    const float* l = logits.data_ptr<float>();
+    for (std::size_t r = 0; r < pick.size(); ++r)
+      pick[r] = pick_head(l + r * static_cast<std::size_t>(k), k,
+                          mode == DropMode::kMask ? rng : nullptr);
+    const torch::Tensor idx =
+        torch::tensor(pick, torch::kInt64).view({-1, 1, 1}).expand({-1, 1, width});
+    return y.slice(1, 0, k * width).reshape({-1, k, width}).gather(1, idx).squeeze(1);
+  }
   // The step added to x (predict_delta) and the quaternion renormalised where the Mlp did not.
   torch::Tensor finish(torch::Tensor y, const torch::Tensor& x) const {
     if (predict_delta) y = y + x;

@@ -28,6 +28,10 @@ struct GData {
   torch::Tensor x, g, y, w;  // normalised states [N, nx]; world index [N] (int64)
   std::int64_t size() const { return w.defined() ? w.size(0) : 0; }
 };
+struct CData {
+  torch::Tensor x, g, y, w;  // normalised states; normalised (control, hold time) [N, nu + 1]
+  std::int64_t size() const { return w.defined() ? w.size(0) : 0; }
+};
 struct DData {
   torch::Tensor x, g, label, w;  // label: scaled time-to-go [N]
   std::vector<PairKind> kind;
@@ -39,6 +43,12 @@ torch::Tensor rows_tensor(const SystemInfo& s, const std::vector<double>& v) {
   const int n = static_cast<int>(v.size() / static_cast<std::size_t>(s.nx));
   torch::Tensor t = torch::empty({n, s.nx}, torch::kFloat32);
   normalize_rows(s, v.data(), n, t.data_ptr<float>());
+  return t;
+}
+torch::Tensor control_tensor(const SystemInfo& s, const std::vector<double>& v) {
+  const int n = static_cast<int>(v.size() / static_cast<std::size_t>(s.nu + 1));
+  torch::Tensor t = torch::empty({n, s.nu + 1}, torch::kFloat32);
+  normalize_controls(s, v.data(), n, t.data_ptr<float>());
   return t;
 }
 torch::Tensor world_tensor(const std::vector<int>& ids, const std::map<int, std::int64_t>& index) {
@@ -137,6 +147,26 @@ double eval_g(Net& net, const torch::Tensor& worlds, const GData& d, const torch
   return n ? sum / static_cast<double>(n) : 0.0;
 }
 
+// C's validation loss (dropout off): MSE on the normalised rows; several heads, the winning
+// head's (as eval_g).
+double eval_c(Net& net, const torch::Tensor& worlds, const CData& d, const torch::Tensor& zero) {
+  torch::NoGradGuard ng;
+  double sum = 0;
+  const std::int64_t n = d.size();
+  for (std::int64_t a = 0; a < n; a += 4096) {
+    const std::int64_t b = std::min(n, a + 4096);
+    torch::Tensor z = encode_batch(net->enc_c, worlds, d.w.slice(0, a, b));
+    const torch::Tensor x = d.x.slice(0, a, b), g = d.g.slice(0, a, b), y = d.y.slice(0, a, b);
+    double v = 0;
+    if (net->controller_heads > 1)
+      g_loss_heads(net->control_heads(z, x, g, DropMode::kOff), y, zero, 0, 0, &v);
+    else
+      v = g_loss(net->controls(z, x, g), y, zero).item<double>();
+    sum += v * static_cast<double>(b - a);
+  }
+  return n ? sum / static_cast<double>(n) : 0.0;
+}
+
 double eval_d(Net& net, const torch::Tensor& worlds, const DData& d, std::vector<double>* pred) {
   torch::NoGradGuard ng;
   double sum = 0;
@@ -188,7 +218,39 @@ TrainSummary train_models(const TrainOptions& o) {
   if (ds.system != o.system)
     fail(o.data_dir, "dataset is for '" + ds.system + "', --system is '" + o.system + "'");
   const SystemInfo si = system_info(o.system);
-  const Json arch = resolve_architecture(o.system, o.architecture);
+  // --init-from: its model.json's architecture is the base of --arch, its time_scale D's.
+  Json init_meta;
+  if (!o.init_from.empty()) {
+    const std::string mj = (fs::path(o.init_from) / "model.json").string();
+    if (!fs::exists(mj)) fail("--init-from", o.init_from + " has no model.json");
+    init_meta = read_json_file(mj);
+    if (init_meta.value("system", std::string()) != o.system)
+      fail("--init-from", o.init_from + " is a model for '" +
+                              init_meta.value("system", std::string("?")) + "', --system is '" +
+                              o.system + "'");
+    if (!init_meta.contains("architecture") || !init_meta.at("architecture").is_object())
+      fail("--init-from", mj + " has no architecture");
+  }
+  const Json arch = o.init_from.empty()
+                        ? resolve_architecture(o.system, o.architecture)
+                        : merge_architecture(init_meta.at("architecture"), o.architecture);
+  bool train_g = true, train_d = true, train_c = arch.contains("controller");
+  if (!o.parts.empty()) {
+    train_g = train_d = train_c = false;
+    for (const std::string& p : o.parts) {
+      if (p == "generator")
+        train_g = true;
+      else if (p == "discriminator")
+        train_d = true;
+      else if (p == "controller" && arch.contains("controller"))
+        train_c = true;
+      else if (p == "controller")
+        fail("--train", "the architecture has no controller (add --arch '{\"controller\":{}}')");
+      else
+        fail("--train",
+             "unknown network '" + p + "' (expected generator, discriminator, controller)");
+    }
+  }
   TrainingPairs pairs = make_training_pairs(ds, o.pairs);
   Json extra = Json::array();  // the extra pairs' folders, hashes and counts
   for (std::size_t k = 0; k < extra_sets.size(); ++k) {
@@ -227,7 +289,9 @@ TrainSummary train_models(const TrainOptions& o) {
   int cost_n = 0;
   for (const auto& p : ds.paths)
     if (!p.test) cost_sum += p.cost, ++cost_n;
-  const double time_scale = cost_n ? std::max(1e-3, cost_sum / cost_n) : 1.0;
+  const double time_scale = !init_meta.is_null() ? init_meta.value("time_scale", 1.0)
+                            : cost_n             ? std::max(1e-3, cost_sum / cost_n)
+                                                 : 1.0;
 
   // Worlds [W, C, H, W] and the pairs as normalised tensors.
   std::map<int, std::int64_t> windex;
@@ -253,6 +317,10 @@ TrainSummary train_models(const TrainOptions& o) {
     d.label = torch::tensor(l, torch::kFloat32);
     return d;
   };
+  auto cdata = [&](const PairSet& s) {
+    return CData{rows_tensor(si, s.c_state), rows_tensor(si, s.c_goal),
+                 control_tensor(si, s.c_target), world_tensor(s.c_world, windex)};
+  };
   const GData gtr = gdata(pairs.train), gva = gdata(pairs.val);
   const DData dtr = ddata(pairs.train), dva = ddata(pairs.val);
   std::vector<float> am(static_cast<std::size_t>(si.nx));
@@ -266,6 +334,26 @@ TrainSummary train_models(const TrainOptions& o) {
 
   torch::manual_seed(o.seed);
   Net net = make_net(si, arch);
+  if (!o.init_from.empty()) {
+    const std::string wf =
+        (fs::path(o.init_from) / init_meta.value("weights", std::string(kWeightsFile))).string();
+    if (!wf.ends_with(".safetensors"))
+      fail("--init-from", o.init_from + " holds libtorch weights: export it as a folder first");
+    const Weights w = read_weights(wf);
+    torch::NoGradGuard ng;
+    int copied = 0;
+    for (auto& p : net->named_parameters(true)) {
+      const auto it = w.find(p.key());
+      if (it == w.end()) continue;
+      std::vector<std::int64_t> shape(it->second.shape.begin(), it->second.shape.end());
+      if (p.value().sizes() != torch::IntArrayRef(shape))
+        fail(wf, "parameter " + p.key() + " has another shape than this architecture's");
+      p.value().copy_(
+          torch::from_blob(const_cast<float*>(it->second.data.data()), shape, torch::kFloat32));
+      ++copied;
+    }
+    if (copied == 0) fail(wf, "no parameter fits this architecture");
+  }
   HeadLossWeights head_loss;
   {
     const Json& g = arch.at("generator");
@@ -276,9 +364,30 @@ TrainSummary train_models(const TrainOptions& o) {
   }
   Net best = make_net(si, arch);
   copy_parameters(best, net, {""});
-  const std::vector<std::string> gparts{"enc_g.", "gen."}, dparts{"enc_d.", "disc."};
+  const std::vector<std::string> gparts{"enc_g.", "gen."}, dparts{"enc_d.", "disc."},
+      cparts{"enc_c.", "ctrl."};
   torch::optim::Adam opt_g(params_with_prefix(net, gparts), torch::optim::AdamOptions(o.lr));
   torch::optim::Adam opt_d(params_with_prefix(net, dparts), torch::optim::AdamOptions(o.lr));
+  // The controller (architecture part "controller"): its pairs, loss weights and optimiser.
+  const bool with_c = net->has_controller() && train_c;
+  CData ctr, cva;
+  HeadLossWeights c_head_loss;
+  const torch::Tensor c_zero = torch::zeros({si.nu + 1}, torch::kFloat32);
+  std::unique_ptr<torch::optim::Adam> opt_c;
+  double c_base = 0;  // validation loss of predicting the middle of the box and hold range
+  if (with_c) {
+    ctr = cdata(pairs.train);
+    cva = cdata(pairs.val);
+    if (ctr.size() == 0 || cva.size() == 0) fail(o.data_dir, "no controller pairs");
+    const Json& c = arch.at("controller");
+    c_head_loss.relax = c.value("wta_relax", c_head_loss.relax);
+    c_head_loss.weight = c.value("head_loss_weight", c_head_loss.weight);
+    if (!(c_head_loss.relax >= 0 && c_head_loss.relax <= 1) || !(c_head_loss.weight >= 0))
+      fail("--arch", "controller.wta_relax must be in [0, 1] and head_loss_weight >= 0");
+    opt_c = std::make_unique<torch::optim::Adam>(params_with_prefix(net, cparts),
+                                                 torch::optim::AdamOptions(o.lr));
+    c_base = cva.y.pow(2).mean().item<double>();
+  }
 
   Json fingerprint = {{"system", o.system},
                       {"dataset_hash", ds.hash_hex()},
@@ -289,6 +398,10 @@ TrainSummary train_models(const TrainOptions& o) {
                       {"lr_step_epochs", o.lr_step_epochs},
                       {"seed", o.seed},
                       {"max_d_steps_per_epoch", o.max_d_steps_per_epoch}};
+  if (!o.init_from.empty()) {
+    fingerprint["init_from"] = o.init_from;
+    fingerprint["parts"] = o.parts;
+  }
   if (!extra.empty()) fingerprint["extra_pairs"] = extra;
   fs::create_directories(o.out_dir);
   const std::string ckpt = (fs::path(o.out_dir) / "checkpoint.pt").string();
@@ -296,6 +409,8 @@ TrainSummary train_models(const TrainOptions& o) {
   Json history = Json::array(), initial;
   double best_g = std::numeric_limits<double>::infinity(), best_d = best_g;
   int best_g_epoch = 0, best_d_epoch = 0, start_epoch = 0;
+  double best_c = std::numeric_limits<double>::infinity();
+  int best_c_epoch = 0;
   double best_d_spearman = 0;
   TrainSummary summary;
 
@@ -317,6 +432,11 @@ TrainSummary train_models(const TrainOptions& o) {
       opt_g.load(ag);
       a.read("opt_d", ad);
       opt_d.load(ad);
+      if (opt_c) {
+        torch::serialize::InputArchive ac;
+        a.read("opt_c", ac);
+        opt_c->load(ac);
+      }
     } catch (const c10::Error& e) {
       fail(ckpt, std::string("unreadable checkpoint (") + e.what_without_backtrace() +
                      "); use --fresh to start over");
@@ -329,6 +449,10 @@ TrainSummary train_models(const TrainOptions& o) {
     best_g_epoch = st.at("best_g_epoch").get<int>();
     best_d_epoch = st.at("best_d_epoch").get<int>();
     best_d_spearman = st.value("best_d_spearman", 0.0);
+    if (st.contains("best_c") && st.at("best_c").is_number()) {
+      best_c = st.at("best_c").get<double>();
+      best_c_epoch = st.value("best_c_epoch", 0);
+    }
     if (fs::exists(weights))
       load_net_checked(best, weights);
     else
@@ -350,16 +474,18 @@ TrainSummary train_models(const TrainOptions& o) {
     initial = {{"g_val", eval_g(net, worlds, gva, angle_mask)},
                {"d_val", eval_d(net, worlds, dva, nullptr)},
                {"d_val_spearman", spearman_val(net)}};
+    if (with_c) initial["c_val"] = eval_c(net, worlds, cva, c_zero);
   }
 
   const std::int64_t B = o.batch;
-  const std::int64_t g_steps = (gtr.size() + B - 1) / B;
-  std::int64_t d_steps = (dtr.size() + B - 1) / B;
+  const std::int64_t g_steps = train_g ? (gtr.size() + B - 1) / B : 0;
+  std::int64_t d_steps = train_d ? (dtr.size() + B - 1) / B : 0;
   if (o.max_d_steps_per_epoch > 0)
     d_steps = std::min<std::int64_t>(d_steps, o.max_d_steps_per_epoch);
+  const std::int64_t c_steps = with_c ? (ctr.size() + B - 1) / B : 0;
   const int todo = std::max(0, o.epochs - start_epoch);
-  Progress progress("train " + o.system, static_cast<std::size_t>(todo * (g_steps + d_steps)),
-                    o.progress);
+  Progress progress("train " + o.system,
+                    static_cast<std::size_t>(todo * (g_steps + d_steps + c_steps)), o.progress);
   double g_time = 0, d_time = 0;
   std::int64_t g_done = 0, d_done = 0;
 
@@ -379,6 +505,12 @@ TrainSummary train_models(const TrainOptions& o) {
         {"best_d_epoch", best_d_epoch},       {"best_d_val", best_d},
         {"d_val_spearman", best_d_spearman},  {"g_val_next_equals_current", base_current},
         {"g_val_next_equals_goal", base_goal}};
+    if (with_c) {
+      meta["metrics"]["best_c_epoch"] = best_c_epoch;
+      meta["metrics"]["best_c_val"] = best_c;
+      meta["metrics"]["c_val_middle"] = c_base;
+    }
+    if (!o.init_from.empty()) meta["init_from"] = {{"dir", o.init_from}, {"trained", o.parts}};
     meta["training"] = {{"command", o.command_line},
                         {"epochs", static_cast<int>(history.size())},
                         {"batch", o.batch},
@@ -388,7 +520,7 @@ TrainSummary train_models(const TrainOptions& o) {
     write_file_atomic((fs::path(o.out_dir) / "model.json").string(), meta.dump(1) + "\n");
   };
   auto metrics_json = [&]() {
-    return Json{
+    Json j = Json{
         {"system", o.system},
         {"epochs", history},
         {"initial", initial},
@@ -409,6 +541,18 @@ TrainSummary train_models(const TrainOptions& o) {
                                     "head_loss_weight x the logits' cross-entropy"
                                   : "MSE on normalised states, angle differences wrapped"},
         {"loss_d", "smooth-L1 (beta 1) on time-to-go / time_scale_s"}};
+    if (with_c) {
+      j["best"]["c_epoch"] = best_c_epoch;
+      j["best"]["c_val"] = best_c;
+      j["baselines"]["c_val_middle"] = c_base;
+      j["loss_c"] =
+          "MSE on (control, hold time) mapped to [-1, 1]" +
+          std::string(net->controller_heads > 1 ? ", of the winning head, plus wta_relax x every "
+                                                  "head's and head_loss_weight x the logits' "
+                                                  "cross-entropy"
+                                                : "");
+    }
+    return j;
   };
 
   for (int epoch = start_epoch; epoch < o.epochs; ++epoch) {
@@ -469,6 +613,30 @@ TrainSummary train_models(const TrainOptions& o) {
       d_time += t.seconds();
       d_done += d_steps;
     }
+    double c_sum = 0;
+    std::int64_t c_n = 0;
+    if (with_c) {
+      const torch::Tensor perm =
+          permutation(ctr.size(), derive_seed(o.seed, {static_cast<std::uint64_t>(epoch), 3}));
+      for (std::int64_t s = 0; s < c_steps; ++s) {
+        const torch::Tensor idx = perm.slice(0, s * B, std::min(ctr.size(), (s + 1) * B));
+        torch::Tensor z = encode_batch(net->enc_c, worlds, ctr.w.index_select(0, idx));
+        const torch::Tensor xb = ctr.x.index_select(0, idx), gb = ctr.g.index_select(0, idx),
+                            yb = ctr.y.index_select(0, idx);
+        torch::Tensor loss = net->controller_heads > 1
+                                 ? g_loss_heads(net->control_heads(z, xb, gb, DropMode::kTorch), yb,
+                                                c_zero, c_head_loss.relax, c_head_loss.weight)
+                                 : g_loss(net->controls(z, xb, gb, DropMode::kTorch), yb, c_zero);
+        opt_c->zero_grad();
+        loss.backward();
+        opt_c->step();
+        c_sum += loss.item<double>() * static_cast<double>(idx.size(0));
+        c_n += idx.size(0);
+        std::snprintf(note, sizeof note, "epoch %d/%d  C %.5f", epoch + 1, o.epochs,
+                      c_sum / static_cast<double>(c_n));
+        progress.advance(1, note);
+      }
+    }
     net->eval();
     double gv_top = 0;
     const double gv = eval_g(net, worlds, gva, angle_mask, &gv_top);
@@ -485,6 +653,12 @@ TrainSummary train_models(const TrainOptions& o) {
       copy_parameters(best, net, dparts);
       improved = true;
     }
+    const double cv = with_c ? eval_c(net, worlds, cva, c_zero) : 0.0;
+    if (with_c && cv < best_c) {
+      best_c = cv, best_c_epoch = epoch + 1;
+      copy_parameters(best, net, cparts);
+      improved = true;
+    }
     history.push_back({{"epoch", epoch + 1},
                        {"g_train", g_n ? g_sum / static_cast<double>(g_n) : 0.0},
                        {"g_val", gv},
@@ -496,6 +670,10 @@ TrainSummary train_models(const TrainOptions& o) {
                        {"seconds", ep_clock.seconds()},
                        {"g_steps_per_s", g_time > 0 ? static_cast<double>(g_done) / g_time : 0.0},
                        {"d_steps_per_s", d_time > 0 ? static_cast<double>(d_done) / d_time : 0.0}});
+    if (with_c) {
+      history.back()["c_train"] = c_n ? c_sum / static_cast<double>(c_n) : 0.0;
+      history.back()["c_val"] = cv;
+    }
     if (improved || !fs::exists(weights)) save_net_atomic(best, weights);
     // Checkpoint (atomic): current networks, optimisers and the whole training state.
     {
@@ -507,14 +685,20 @@ TrainSummary train_models(const TrainOptions& o) {
                        {"best_d", best_d},
                        {"best_g_epoch", best_g_epoch},
                        {"best_d_epoch", best_d_epoch},
-                       {"best_d_spearman", best_d_spearman}};
-      torch::serialize::OutputArchive a, an, ag, ad;
+                       {"best_d_spearman", best_d_spearman},
+                       {"best_c", with_c ? Json(best_c) : Json()},
+                       {"best_c_epoch", best_c_epoch}};
+      torch::serialize::OutputArchive a, an, ag, ad, ac;
       net->save(an);
       opt_g.save(ag);
       opt_d.save(ad);
       a.write("net", an);
       a.write("opt_g", ag);
       a.write("opt_d", ad);
+      if (opt_c) {
+        opt_c->save(ac);
+        a.write("opt_c", ac);
+      }
       a.write("state", c10::IValue(st.dump()));
       const std::string tmp = ckpt + ".tmp." + std::to_string(::getpid());
       a.save_to(tmp);
@@ -526,7 +710,8 @@ TrainSummary train_models(const TrainOptions& o) {
                    (fmt("epoch %.0f: G train %.5f val %.5f", epoch + 1,
                         history.back()["g_train"].get<double>(), gv) +
                     fmt("  D train %.4f val %.4f  spearman %.3f",
-                        history.back()["d_train"].get<double>(), dv, sp))
+                        history.back()["d_train"].get<double>(), dv, sp) +
+                    (with_c ? fmt("  C val %.5f", cv) : std::string()))
                        .c_str());
     }
     ++summary.epochs_run;

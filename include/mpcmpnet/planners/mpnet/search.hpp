@@ -7,6 +7,7 @@
 #include <limits>
 #include <memory>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 #include "mpcmpnet/core/thread_pool.hpp"
@@ -32,6 +33,17 @@ class LearnedSampler {
   // out[i] = D(x[i], goal): predicted time-to-go in seconds.
   virtual void score(std::span<const State> x, const State& goal, std::span<double> out) = 0;
   virtual bool has_discriminator() const { return true; }
+  // The controller C (optional): u[i], steps[i] = a control within the bounds and how many
+  // integration steps to hold it (≥ 1), drawn for x[i] towards the goal; deterministic in
+  // `seed`. The learned stage rolls these out instead of steering at G's targets
+  // (MpnetSettings::controller_share).
+  virtual bool has_controller() const { return false; }
+  virtual void sample_controls(std::span<const State> x, const State& goal,
+                               std::span<typename S::Control> u, std::span<int> steps,
+                               std::uint64_t seed) {
+    (void)x, (void)goal, (void)u, (void)steps, (void)seed;
+    throw std::logic_error("sample_controls: this sampler has no controller");
+  }
 };
 
 namespace mpnet_detail {

@@ -92,6 +92,10 @@ struct MpnetSettings {
   std::int64_t stage1_iterations = 0;  // CEM towards G targets while it ≤ N1
   std::int64_t stage2_iterations = 0;  // random shooting towards G targets while it ≤ N2
   int shooting_rollouts = 32;          // rollouts per random-shooting steer
+  // Stage 1 with a sampler that has a controller (planners/mpnet/controller.hpp): the share of
+  // its steers (Tree: pairs; Path: steps) that roll out the controller's controls instead of
+  // steering CEM at G's targets. Without a controller it is not used (and draws nothing).
+  double controller_share = 1;
   ExploreSettings explore;             // stage 3
   // Stages 1 and 2: an edge that passes through the goal region is first offered ended at its
   // first state there (as stage 3's goal_check_steps). CEM minimises the distance to its target
