@@ -53,7 +53,13 @@ class ControllerSampler : public TowardsGoalSampler<S> {
     }
     ++calls;
   }
-  int calls = 0;
+  void sample_controls_towards(std::span<const State> x, std::span<const State>,
+                               std::span<typename S::Control> u, std::span<int> steps,
+                               std::uint64_t seed) override {
+    sample_controls(x, x[0], u, steps, seed);
+    ++towards;
+  }
+  int calls = 0, towards = 0;
 };
 
 // Uniform random states and no estimate at all: carries no information about the problem.
@@ -287,6 +293,14 @@ TYPED_TEST(MpnetTest, ControllerRolloutsSolveAndShareZeroChangesNothing) {
       EXPECT_EQ(r1.cost, r2.cost) << S::kName;
       EXPECT_EQ(r1.tree_size, r2.tree_size) << S::kName;
     }
+    // C towards G's targets instead of the goal.
+    m.controller_share = 1;
+    m.controller_to_generator = true;
+    ControllerSampler<S> ct;
+    expect_verified_plan<S>(w, a, b, solve_mpnet<S>(mode, w, a, b, ct, t, m),
+                            "controller rollouts towards G's targets");
+    EXPECT_GT(ct.towards, 0) << S::kName;
+    m.controller_to_generator = false;
     m.controller_share = 0;
     m.threads = 1;
     t.max_iterations = mode == SteerMode::Tree ? 20 : 200;

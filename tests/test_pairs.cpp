@@ -169,6 +169,26 @@ TEST(Pairs, ControllerPairsReplayTheExpertToItsNextNode) {
     ASSERT_EQ(propagate<Car>(y, u, steps, w), steps);
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(y[i], p.states[(seg + 1) * 3 + i], 1e-9) << k;
   }
+  // Hindsight: every pair's goal is where holding its control for its time leads (the expert's
+  // own to its next node, and random ones).
+  PairOptions h = o;
+  h.controller_hindsight = true;
+  h.controller_random_per_state = 3;
+  PairSet hs;
+  append_path_pairs("car", p, w, h, 1, hs);
+  EXPECT_GT(hs.controller_size(), 4u);
+  EXPECT_EQ(hs.g_target, s.g_target);  // G's pairs do not change
+  for (std::size_t k = 0; k < hs.controller_size(); ++k) {
+    Car::State y{hs.c_state[k * 3], hs.c_state[k * 3 + 1], hs.c_state[k * 3 + 2]};
+    const Car::Control u{hs.c_target[k * 3], hs.c_target[k * 3 + 1]};
+    const int steps = static_cast<int>(std::lround(hs.c_target[k * 3 + 2] / Car::kDt));
+    ASSERT_GE(steps, 1);
+    ASSERT_EQ(propagate<Car>(y, u, steps, w), steps);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(y[i], hs.c_goal[k * 3 + i], 1e-9) << k;
+  }
+  EXPECT_TRUE(
+      PairOptions::from_json(Json{{"controller_hindsight", true}}, "t").controller_hindsight);
+  EXPECT_THROW(PairOptions::from_json(Json{{"controller_hindsight", 1}}, "t"), Error);
   // Goal augmentation adds pairs with later waypoints as goals, the targets of their state.
   o.generator_goals_per_state = 2;
   PairSet aug;

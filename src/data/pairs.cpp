@@ -157,6 +157,8 @@ Json PairOptions::to_json() const {
               {"discriminator_interval", discriminator_interval},
               {"goals_per_state", goals_per_state},
               {"generator_goals_per_state", generator_goals_per_state},
+              {"controller_hindsight", controller_hindsight},
+              {"controller_random_per_state", controller_random_per_state},
               {"collision_samples_per_path", collision_samples_per_path},
               {"unreachable_samples_per_path", unreachable_samples_per_path},
               {"penalty_time", penalty_time},
@@ -179,6 +181,10 @@ PairOptions PairOptions::from_json(const Json& j, const std::string& where) {
       o.goals_per_state = json_field<int>(*it, what, 0, 1e4);
     else if (k == "generator_goals_per_state")
       o.generator_goals_per_state = json_field<int>(*it, what, 0, 1e4);
+    else if (k == "controller_hindsight")
+      o.controller_hindsight = json_field<bool>(*it, what, 0, 1);
+    else if (k == "controller_random_per_state")
+      o.controller_random_per_state = json_field<int>(*it, what, 0, 1e4);
     else if (k == "collision_samples_per_path")
       o.collision_samples_per_path = json_field<int>(*it, what, 0, 1e4);
     else if (k == "unreachable_samples_per_path")
@@ -338,9 +344,14 @@ void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::
   // it from there (to the segment's stored end node); goals augmented from their own stream.
   {
     std::size_t seg = 0;
+    // The expert's segment that waypoint k lies in (k increasing).
+    auto seg_of = [&](std::size_t k) {
+      while (dn.node_index[seg + 1] <= static_cast<int>(gi[k])) ++seg;
+      return seg;
+    };
     auto add_c = [&](std::size_t k, const State& g) {
       const auto i = static_cast<int>(gi[k]);
-      while (dn.node_index[seg + 1] <= i) ++seg;
+      seg_of(k);
       push_canonical<S>(out.c_state, dense[gi[k]]);
       push_canonical<S>(out.c_goal, g);
       for (int j = 0; j < S::kControlDim; ++j)
@@ -351,6 +362,23 @@ void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::
     };
     Rng crng(derive_seed(rng_seed, {0x43}));
     for (std::size_t k = 0; k + 1 < gi.size(); ++k) {
+      if (o.controller_hindsight) {
+        add_c(k, dense[static_cast<std::size_t>(dn.node_index[seg_of(k) + 1])]);
+        for (int r = 0; r < o.controller_random_per_state; ++r) {
+          // A random control held for a random SST duration; its valid prefix is the label.
+          State x = dense[gi[k]];
+          const typename S::Control u = sample_control<S>(crng);
+          const int steps = static_cast<int>(crng.uniform_int(S::kSstMinSteps, S::kSstMaxSteps));
+          const int n = propagate<S>(x, u, steps, w);
+          if (n < 1) continue;
+          push_canonical<S>(out.c_state, dense[gi[k]]);
+          push_canonical<S>(out.c_goal, x);
+          out.c_target.insert(out.c_target.end(), u.begin(), u.end());
+          out.c_target.push_back(n * S::kDt);
+          out.c_world.push_back(p.world);
+        }
+        continue;
+      }
       add_c(k, goal);
       if (o.generator_goals_per_state > 0 && k + 2 < gi.size())
         pick_later(crng, k + 1, gi.size() - 1, o.generator_goals_per_state,

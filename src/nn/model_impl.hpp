@@ -88,7 +88,7 @@ struct NeuralModels::Impl {
   // The controller C (architecture part "controller"; absent in models without one).
   bool has_controller = false;
   nnimpl::InferenceEncoder enc_c;
-  nnimpl::InferenceMlp ctrl;
+  nnimpl::InferenceMlp ctrl, ctrl_rows;  // ctrl_rows: a goal per row (input [x | goal])
   int controller_heads = 1;
   bool predict_delta = false;
   int heads = 1;  // generator hypotheses (inference.hpp, generator_heads)

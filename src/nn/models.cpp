@@ -214,6 +214,8 @@ void NeuralModels::Impl::build_runtime(const std::string& where) {
       controller_heads = generator_heads(arch.at("controller"), "controller");
       ctrl = build_mlp(arch.at("controller"), weights, "ctrl.", enc_c.out_dim(), sys.nx, sys.nx,
                        generator_outputs(sys.nu + 1, controller_heads), -1, where);
+      ctrl_rows = build_mlp(arch.at("controller"), weights, "ctrl.", enc_c.out_dim(), 2 * sys.nx, 0,
+                            generator_outputs(sys.nu + 1, controller_heads), -1, where);
     }
   } catch (const Json::exception& e) {
     fail(where, std::string("malformed architecture (") + e.what() + ")");
@@ -264,19 +266,33 @@ void generate(NeuralModels::Impl& I, const double* states, int n, const double* 
 
 // C on the torch-free networks (libtorch's part has no controller: a model with one plans with
 // fast inference).
-void controls(NeuralModels::Impl& I, const double* states, int n, const double* goal, double* u,
-              int* steps, const std::uint64_t* seed) {
+// `goals`: one goal for every row (goal_per_row false) or one per row.
+void controls(NeuralModels::Impl& I, const double* states, int n, const double* goals,
+              bool goal_per_row, double* u, int* steps, const std::uint64_t* seed) {
   if (!I.has_world) fail(I.source, "set_world() must be called before sampling or scoring");
   if (!I.has_controller) fail(I.source, "the model has no controller");
   if (!I.use_runtime)
     fail(I.source, "the controller runs on the torch-free networks only (fast inference on)");
   if (n <= 0) return;
-  runtime_inputs(I, states, n, goal, I.zc);
+  const auto nx = static_cast<std::size_t>(I.sys.nx);
+  if (goal_per_row) {
+    // Rows [norm(x) | norm(goal)]; the constant part is the world encoding alone.
+    I.xs.resize(static_cast<std::size_t>(n) * 2 * nx);
+    for (int r = 0; r < n; ++r) {
+      float* dst = I.xs.data() + static_cast<std::size_t>(r) * 2 * nx;
+      normalize_rows(I.sys, states + static_cast<std::size_t>(r) * nx, 1, dst);
+      normalize_rows(I.sys, goals + static_cast<std::size_t>(r) * nx, 1, dst + nx);
+    }
+    I.constant.assign(I.zc.begin(), I.zc.end());
+  } else {
+    runtime_inputs(I, states, n, goals, I.zc);
+  }
   Rng rng(seed ? *seed : 0);
   const int w = I.sys.nu + 1;
   I.ys.resize(static_cast<std::size_t>(n) *
               static_cast<std::size_t>(generator_outputs(w, I.controller_heads)));
-  I.ctrl.forward(I.xs.data(), n, I.constant.data(), seed ? &rng : nullptr, I.ys.data(), I.scratch);
+  (goal_per_row ? I.ctrl_rows : I.ctrl)
+      .forward(I.xs.data(), n, I.constant.data(), seed ? &rng : nullptr, I.ys.data(), I.scratch);
   select_heads(I.ys.data(), n, w, I.controller_heads, seed ? &rng : nullptr);
   denormalize_controls(I.sys, I.ys.data(), n, u, steps);
 }
@@ -450,12 +466,17 @@ int NeuralModels::control_dim() const {
 
 void NeuralModels::sample_controls(const double* states, int n, const double* goal, double* u,
                                    int* steps, std::uint64_t seed) {
-  controls(*impl_, states, n, goal, u, steps, &seed);
+  controls(*impl_, states, n, goal, false, u, steps, &seed);
+}
+
+void NeuralModels::sample_controls_towards(const double* states, const double* goals, int n,
+                                           double* u, int* steps, std::uint64_t seed) {
+  controls(*impl_, states, n, goals, true, u, steps, &seed);
 }
 
 void NeuralModels::predict_controls(const double* states, int n, const double* goal, double* u,
                                     int* steps) {
-  controls(*impl_, states, n, goal, u, steps, nullptr);
+  controls(*impl_, states, n, goal, false, u, steps, nullptr);
 }
 
 void NeuralModels::score(const double* states, int n, const double* goal, double* out) {

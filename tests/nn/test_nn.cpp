@@ -540,6 +540,15 @@ TEST(Models, ControllerTrainsResumesAndRoundTrips) {
     EXPECT_LE(k[i], Car::kSstMaxSteps);
   }
   m.predict_controls(x.data(), n, g.data(), um.data(), km.data());
+  // A goal per row, all the same goal: the same controls (to float rounding of the first layer).
+  {
+    std::vector<double> goals(3 * n), ut(2 * n);
+    std::vector<int> kt(n);
+    for (int i = 0; i < n; ++i) std::copy(g.begin(), g.end(), goals.begin() + 3 * i);
+    m.sample_controls_towards(x.data(), goals.data(), n, ut.data(), kt.data(), 4);
+    for (int i = 0; i < 2 * n; ++i) EXPECT_NEAR(ut[i], u[i], 1e-4);
+    for (int i = 0; i < n; ++i) EXPECT_LE(std::abs(kt[i] - k[i]), 1);
+  }
 
   // Saved and loaded: the same controller.
   const fs::path copy = temp_dir("controller_copy");

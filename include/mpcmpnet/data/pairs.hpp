@@ -56,6 +56,12 @@ struct PairOptions {
   // waypoint of the path as the goal. Training paths only: validation pairs stay unaugmented,
   // so G's validation loss is comparable across settings.
   int generator_goals_per_state = 0;
+  // The controller's goals: false, the path's goal (and augmented later waypoints): C learns
+  // the expert's policy. true (hindsight): the state its control reaches, the stored node at
+  // the end of the expert's segment, plus `controller_random_per_state` random controls and
+  // durations from each waypoint labelled with where they end: C learns a steer.
+  bool controller_hindsight = false;
+  int controller_random_per_state = 0;
   int collision_samples_per_path = 2;
   int unreachable_samples_per_path = 1;
   double penalty_time = -1;  // s; < 0: 2 × the largest training path cost

@@ -78,6 +78,9 @@ class NeuralModels {
   void sample_controls(const double* states, int n, const double* goal, double* u, int* steps,
                        std::uint64_t seed);
   void predict_controls(const double* states, int n, const double* goal, double* u, int* steps);
+  // The same with a goal per state (goals: n × state_dim), e.g. G's targets: C as a steer.
+  void sample_controls_towards(const double* states, const double* goals, int n, double* u,
+                               int* steps, std::uint64_t seed);
   // D: predicted time-to-go (s) of each state to the goal.
   void score(const double* states, int n, const double* goal, double* out_time_to_go);
 

@@ -27,6 +27,13 @@ class NeuralSampler final : public LearnedSampler<S> {
     models_.sample_controls(x.data()->data(), static_cast<int>(x.size()), goal.data(),
                             u.data()->data(), steps.data(), seed);
   }
+  void sample_controls_towards(std::span<const State> x, std::span<const State> goals,
+                               std::span<typename S::Control> u, std::span<int> steps,
+                               std::uint64_t seed) override {
+    models_.sample_controls_towards(x.data()->data(), goals.data()->data(),
+                                    static_cast<int>(x.size()), u.data()->data(), steps.data(),
+                                    seed);
+  }
 
  private:
   NeuralModels& models_;

@@ -80,7 +80,11 @@ PlanResult solve_mpnet_path(const World& world, const typename S::State& start,
       // scores nearest the goal in time (without D: the first valid one).
       const int parent = search.tree.best_near(search.tree.node(current).x);
       std::fill(batch_x.begin(), batch_x.end(), search.tree.node(parent).x);
-      rollouts.run(sampler, world, batch_x, goal, search.rng.next(), *pool, rolled);
+      if (s.controller_to_generator) sampler.sample(batch_x, goal, batch_out, search.rng.next());
+      rollouts.run(
+          sampler, world, batch_x, goal,
+          s.controller_to_generator ? std::span<const State>(batch_out) : std::span<const State>(),
+          search.rng.next(), *pool, rolled);
       ends.clear();
       valid.clear();
       for (int k = 0; k < static_cast<int>(rolled.size()); ++k)
@@ -171,7 +175,7 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
   enum class Pair : char { Rollout, Generator, Goal };
   std::vector<Pair> kind(np);
   std::vector<int> roll_ids, cem_ids, gen_ids;
-  std::vector<State> roll_from, cem_from, cem_targets, gen_from, gen_targets;
+  std::vector<State> roll_from, roll_targets, cem_from, cem_targets, gen_from, gen_targets;
   std::vector<SteerEdge<S>> roll_edges, cem_edges;
   std::vector<const SteerEdge<S>*> edge_of(np);
   bool stop = false;
@@ -218,8 +222,15 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
           gen_ids.push_back(i);
           gen_from.push_back(from[i]);
         }
-      if (!roll_ids.empty())
-        rollouts.run(sampler, world, roll_from, goal, search.rng.next(), *pool, roll_edges);
+      if (!roll_ids.empty()) {
+        roll_targets.resize(roll_from.size());
+        if (s.controller_to_generator)
+          sampler.sample(roll_from, goal, roll_targets, search.rng.next());
+        rollouts.run(sampler, world, roll_from, goal,
+                     s.controller_to_generator ? std::span<const State>(roll_targets)
+                                               : std::span<const State>(),
+                     search.rng.next(), *pool, roll_edges);
+      }
       gen_targets.resize(gen_from.size());
       if (!gen_ids.empty()) sampler.sample(gen_from, goal, gen_targets, search.rng.next());
       cem_targets.clear();

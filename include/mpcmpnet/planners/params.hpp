@@ -127,6 +127,8 @@ void read_mpnet_params(ParamReader& r, MpnetSettings& m) {
          "rollouts per random-shooting steer (stage 2)");
   r.read("controller_share", m.controller_share, 0, 1,
          "stage 1, a model with a controller: share of steers that roll out its control");
+  r.read("controller_to_generator", m.controller_to_generator,
+         "stage 1: the controller steers towards G's target instead of the goal");
   r.read("explore_shrink_every", m.explore.shrink_every,
          "stage 3: shrink both radii every this many iterations (0 = never)");
   r.read("explore_shrink", m.explore.shrink, 1e-9, 1, "factor of a stage-3 radius shrink");

@@ -555,6 +555,8 @@ TrainSummary train_models(const TrainOptions& o) {
     return j;
   };
 
+  double val_g = 0, val_g_top = 0, val_d = 0, val_sp = 0;
+  bool evaluated = false;
   for (int epoch = start_epoch; epoch < o.epochs; ++epoch) {
     Stopwatch ep_clock;
     torch::manual_seed(derive_seed(o.seed, {static_cast<std::uint64_t>(epoch), 11}));
@@ -638,10 +640,12 @@ TrainSummary train_models(const TrainOptions& o) {
       }
     }
     net->eval();
-    double gv_top = 0;
-    const double gv = eval_g(net, worlds, gva, angle_mask, &gv_top);
-    const double dv = eval_d(net, worlds, dva, nullptr);
-    const double sp = spearman_val(net);
+    // A network that does not train keeps its first validation figures.
+    if (train_g || !evaluated) val_g = eval_g(net, worlds, gva, angle_mask, &val_g_top);
+    if (train_d || !evaluated)
+      val_d = eval_d(net, worlds, dva, nullptr), val_sp = spearman_val(net);
+    evaluated = true;
+    const double gv = val_g, gv_top = val_g_top, dv = val_d, sp = val_sp;
     bool improved = false;
     if (gv < best_g) {
       best_g = gv, best_g_epoch = epoch + 1;

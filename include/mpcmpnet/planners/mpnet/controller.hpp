@@ -50,14 +50,18 @@ class ControllerRollouts {
   using State = typename S::State;
   using Control = typename S::Control;
 
+  // `towards`: C's goal for each start (empty: the query's goal for all).
   void run(LearnedSampler<S>& sampler, const World& world, std::span<const State> from,
-           const State& goal, std::uint64_t seed, ThreadPool& pool,
+           const State& goal, std::span<const State> towards, std::uint64_t seed, ThreadPool& pool,
            std::vector<SteerEdge<S>>& edges) {
     const std::size_t n = from.size();
     u_.resize(n);
     steps_.resize(n);
     edges.resize(n);
-    sampler.sample_controls(from, goal, u_, steps_, seed);
+    if (towards.empty())
+      sampler.sample_controls(from, goal, u_, steps_, seed);
+    else
+      sampler.sample_controls_towards(from, towards, u_, steps_, seed);
     pool.parallel_for(n, [&](std::size_t i, int) {
       controller_edge<S>(world, from[i], u_[i], std::max(1, steps_[i]), goal, edges[i]);
     });

@@ -44,6 +44,13 @@ class LearnedSampler {
     (void)x, (void)goal, (void)u, (void)steps, (void)seed;
     throw std::logic_error("sample_controls: this sampler has no controller");
   }
+  // The same with a goal per state (MpnetSettings::controller_to_generator: G's targets).
+  virtual void sample_controls_towards(std::span<const State> x, std::span<const State> goals,
+                                       std::span<typename S::Control> u, std::span<int> steps,
+                                       std::uint64_t seed) {
+    (void)x, (void)goals, (void)u, (void)steps, (void)seed;
+    throw std::logic_error("sample_controls_towards: this sampler has no controller");
+  }
 };
 
 namespace mpnet_detail {

@@ -96,7 +96,10 @@ struct MpnetSettings {
   // its steers (Tree: pairs; Path: steps) that roll out the controller's controls instead of
   // steering CEM at G's targets. Without a controller it is not used (and draws nothing).
   double controller_share = 1;
-  ExploreSettings explore;             // stage 3
+  // The controller's goal: G's target for the parent (C as a steer towards it; one G call per
+  // batch as for CEM) instead of the query's goal.
+  bool controller_to_generator = false;
+  ExploreSettings explore;  // stage 3
   // Stages 1 and 2: an edge that passes through the goal region is first offered ended at its
   // first state there (as stage 3's goal_check_steps). CEM minimises the distance to its target
   // at the edge's end only, and a target near the goal can lie beyond the goal region. Off by
