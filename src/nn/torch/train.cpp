@@ -5,6 +5,8 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <tuple>
+#include <utility>
 
 #include "mpcmpnet/core/checked.hpp"
 #include "mpcmpnet/core/error.hpp"
@@ -565,80 +567,60 @@ TrainSummary train_models(const TrainOptions& o) {
       for (auto& group : opt->param_groups())
         static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     net->train();
-    double g_sum = 0, d_sum = 0;
-    std::int64_t g_n = 0, d_n = 0;
     char note[160];
-    {
-      Stopwatch t;
+    // One pass of `steps` batches over a fresh permutation of `rows` pairs (stream `k`);
+    // loss(idx) is the batch's loss. Returns the mean loss per pair.
+    auto pass = [&](std::int64_t rows, std::int64_t steps, std::uint64_t k,
+                    torch::optim::Optimizer& opt, const char* name, const auto& loss_of) {
       const torch::Tensor perm =
-          permutation(gtr.size(), derive_seed(o.seed, {static_cast<std::uint64_t>(epoch), 1}));
-      for (std::int64_t s = 0; s < g_steps; ++s) {
-        const torch::Tensor idx = perm.slice(0, s * B, std::min(gtr.size(), (s + 1) * B));
-        torch::Tensor z = encode_batch(net->enc_g, worlds, gtr.w.index_select(0, idx));
-        const torch::Tensor xb = gtr.x.index_select(0, idx), gb = gtr.g.index_select(0, idx),
-                            yb = gtr.y.index_select(0, idx);
-        torch::Tensor loss =
-            net->heads > 1 ? g_loss_heads(net->generate_heads(z, xb, gb, DropMode::kTorch), yb,
-                                          angle_mask, head_loss.relax, head_loss.weight)
-                           : g_loss(net->generate(z, xb, gb, DropMode::kTorch), yb, angle_mask);
-        opt_g.zero_grad();
+          permutation(rows, derive_seed(o.seed, {static_cast<std::uint64_t>(epoch), k}));
+      double sum = 0;
+      std::int64_t n = 0;
+      for (std::int64_t s = 0; s < steps; ++s) {
+        const torch::Tensor idx = perm.slice(0, s * B, std::min(rows, (s + 1) * B));
+        torch::Tensor loss = loss_of(idx);
+        opt.zero_grad();
         loss.backward();
-        opt_g.step();
-        g_sum += loss.item<double>() * static_cast<double>(idx.size(0));
-        g_n += idx.size(0);
-        std::snprintf(note, sizeof note, "epoch %d/%d  G %.5f", epoch + 1, o.epochs,
-                      g_sum / static_cast<double>(g_n));
+        opt.step();
+        sum += loss.item<double>() * static_cast<double>(idx.size(0));
+        n += idx.size(0);
+        std::snprintf(note, sizeof note, "epoch %d/%d  %s %.5f", epoch + 1, o.epochs, name,
+                      sum / static_cast<double>(n));
         progress.advance(1, note);
       }
-      g_time += t.seconds();
-      g_done += g_steps;
-    }
-    {
-      Stopwatch t;
-      const torch::Tensor perm =
-          permutation(dtr.size(), derive_seed(o.seed, {static_cast<std::uint64_t>(epoch), 2}));
-      for (std::int64_t s = 0; s < d_steps; ++s) {
-        const torch::Tensor idx = perm.slice(0, s * B, std::min(dtr.size(), (s + 1) * B));
-        torch::Tensor z = encode_batch(net->enc_d, worlds, dtr.w.index_select(0, idx));
-        torch::Tensor pred = net->score(z, dtr.x.index_select(0, idx), dtr.g.index_select(0, idx));
-        torch::Tensor loss = torch::smooth_l1_loss(pred, dtr.label.index_select(0, idx));
-        opt_d.zero_grad();
-        loss.backward();
-        opt_d.step();
-        d_sum += loss.item<double>() * static_cast<double>(idx.size(0));
-        d_n += idx.size(0);
-        std::snprintf(note, sizeof note, "epoch %d/%d  G %.5f  D %.4f", epoch + 1, o.epochs,
-                      g_sum / static_cast<double>(std::max<std::int64_t>(g_n, 1)),
-                      d_sum / static_cast<double>(d_n));
-        progress.advance(1, note);
-      }
-      d_time += t.seconds();
-      d_done += d_steps;
-    }
+      return std::pair<double, std::int64_t>(sum, n);
+    };
+    Stopwatch tg;
+    const auto [g_sum, g_n] = pass(gtr.size(), g_steps, 1, opt_g, "G", [&](const torch::Tensor& i) {
+      torch::Tensor z = encode_batch(net->enc_g, worlds, gtr.w.index_select(0, i));
+      const torch::Tensor xb = gtr.x.index_select(0, i), gb = gtr.g.index_select(0, i),
+                          yb = gtr.y.index_select(0, i);
+      return net->heads > 1 ? g_loss_heads(net->generate_heads(z, xb, gb, DropMode::kTorch), yb,
+                                           angle_mask, head_loss.relax, head_loss.weight)
+                            : g_loss(net->generate(z, xb, gb, DropMode::kTorch), yb, angle_mask);
+    });
+    g_time += tg.seconds();
+    g_done += g_steps;
+    Stopwatch td;
+    const auto [d_sum, d_n] = pass(dtr.size(), d_steps, 2, opt_d, "D", [&](const torch::Tensor& i) {
+      torch::Tensor z = encode_batch(net->enc_d, worlds, dtr.w.index_select(0, i));
+      torch::Tensor pred = net->score(z, dtr.x.index_select(0, i), dtr.g.index_select(0, i));
+      return torch::smooth_l1_loss(pred, dtr.label.index_select(0, i));
+    });
+    d_time += td.seconds();
+    d_done += d_steps;
     double c_sum = 0;
     std::int64_t c_n = 0;
-    if (with_c) {
-      const torch::Tensor perm =
-          permutation(ctr.size(), derive_seed(o.seed, {static_cast<std::uint64_t>(epoch), 3}));
-      for (std::int64_t s = 0; s < c_steps; ++s) {
-        const torch::Tensor idx = perm.slice(0, s * B, std::min(ctr.size(), (s + 1) * B));
-        torch::Tensor z = encode_batch(net->enc_c, worlds, ctr.w.index_select(0, idx));
-        const torch::Tensor xb = ctr.x.index_select(0, idx), gb = ctr.g.index_select(0, idx),
-                            yb = ctr.y.index_select(0, idx);
-        torch::Tensor loss = net->controller_heads > 1
-                                 ? g_loss_heads(net->control_heads(z, xb, gb, DropMode::kTorch), yb,
-                                                c_zero, c_head_loss.relax, c_head_loss.weight)
-                                 : g_loss(net->controls(z, xb, gb, DropMode::kTorch), yb, c_zero);
-        opt_c->zero_grad();
-        loss.backward();
-        opt_c->step();
-        c_sum += loss.item<double>() * static_cast<double>(idx.size(0));
-        c_n += idx.size(0);
-        std::snprintf(note, sizeof note, "epoch %d/%d  C %.5f", epoch + 1, o.epochs,
-                      c_sum / static_cast<double>(c_n));
-        progress.advance(1, note);
-      }
-    }
+    if (with_c)
+      std::tie(c_sum, c_n) = pass(ctr.size(), c_steps, 3, *opt_c, "C", [&](const torch::Tensor& i) {
+        torch::Tensor z = encode_batch(net->enc_c, worlds, ctr.w.index_select(0, i));
+        const torch::Tensor xb = ctr.x.index_select(0, i), gb = ctr.g.index_select(0, i),
+                            yb = ctr.y.index_select(0, i);
+        return net->controller_heads > 1
+                   ? g_loss_heads(net->control_heads(z, xb, gb, DropMode::kTorch), yb, c_zero,
+                                  c_head_loss.relax, c_head_loss.weight)
+                   : g_loss(net->controls(z, xb, gb, DropMode::kTorch), yb, c_zero);
+      });
     net->eval();
     // A network that does not train keeps its first validation figures.
     if (train_g || !evaluated) val_g = eval_g(net, worlds, gva, angle_mask, &val_g_top);
