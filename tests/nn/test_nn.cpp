@@ -110,6 +110,20 @@ std::string tiny_dataset(int n, const std::string& name = "dataset") {
   return dir.string();
 }
 
+// Training of the small networks on a tiny car dataset into a fresh scratch folder `out`.
+TrainOptions small_car_training(const std::string& data, const std::string& out) {
+  TrainOptions o;
+  o.system = "car";
+  o.data_dir = data;
+  o.out_dir = temp_dir(out).string();
+  o.batch = 64;
+  o.threads = 1;
+  o.architecture = kSmall;
+  o.pairs.val_fraction = 0.2;
+  o.progress = false;
+  return o;
+}
+
 }  // namespace
 
 TEST(Networks, DefaultArchitecturesBuildWithSpecShapes) {
@@ -488,18 +502,10 @@ TEST(Models, GeneratorHeadsPickOneHypothesisPerRow) {
 // loaded with its weights; its samples are deterministic in the seed and within the bounds; a
 // model without one says so; libtorch's path and a bare TorchScript export refuse it clearly.
 TEST(Models, ControllerTrainsResumesAndRoundTrips) {
-  TrainOptions o;
-  o.system = "car";
-  o.data_dir = tiny_dataset(15, "controller_dataset");
-  o.out_dir = temp_dir("controller_trained").string();
+  TrainOptions o = small_car_training(tiny_dataset(15, "controller_dataset"), "controller_trained");
   o.epochs = 3;
-  o.batch = 64;
   o.lr = 3e-3;
-  o.threads = 1;
-  o.architecture = kSmall;
   o.architecture["controller"] = {{"heads", 2}};
-  o.pairs.val_fraction = 0.2;
-  o.progress = false;
   const Json metrics = train_models(o).metrics;
   EXPECT_LT(metrics["best"]["c_val"].get<double>(), metrics["initial"]["c_val"].get<double>());
   EXPECT_GT(metrics["baselines"]["c_val_middle"].get<double>(), 0.0);
@@ -596,16 +602,8 @@ TEST(Models, ControllerTrainsResumesAndRoundTrips) {
 // --init-from with --train controller: a controller added to a trained model trains alone;
 // G's and D's parameters and D's time scale stay the model's.
 TEST(Training, InitFromTrainsOnlyTheNamedNetworks) {
-  TrainOptions o;
-  o.system = "car";
-  o.data_dir = tiny_dataset(10, "init_dataset");
-  o.out_dir = temp_dir("init_base").string();
+  TrainOptions o = small_car_training(tiny_dataset(10, "init_dataset"), "init_base");
   o.epochs = 1;
-  o.batch = 64;
-  o.threads = 1;
-  o.architecture = kSmall;
-  o.pairs.val_fraction = 0.2;
-  o.progress = false;
   train_models(o);
   TrainOptions c = o;
   c.init_from = o.out_dir;

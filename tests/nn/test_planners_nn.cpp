@@ -15,6 +15,37 @@
 
 using namespace mpcmpnet;
 
+namespace {
+
+// MP-Path, then MP-Tree (one thread, batches of 8), with learned stages so short that stage 3
+// must solve (an untrained network is useless by construction), each plan verified; returns the
+// Tree's result.
+template <class S>
+PlanResult solve_both_with_short_stages(const World& w, const typename S::State& a,
+                                        const typename S::State& b, LearnedSampler<S>& sampler,
+                                        const std::string& what, bool return_tree = false) {
+  Termination t;
+  t.time_limit_s = 120;
+  t.max_iterations = 300000;
+  auto ps = mpnet_defaults<S>(SteerMode::Path);
+  ps.stage1_iterations = 20;
+  ps.stage2_iterations = 40;
+  expect_verified_plan<S>(w, a, b, solve_mpnet_path<S>(w, a, b, sampler, t, 1, ps),
+                          ("mpnet-path" + what).c_str());
+  auto ts = mpnet_defaults<S>(SteerMode::Tree);
+  ts.batch = 8;
+  ts.threads = 1;
+  ts.stage1_iterations = 3;
+  ts.stage2_iterations = 6;
+  t.max_iterations = 50000;
+  t.return_tree = return_tree;
+  PlanResult r = solve_mpnet_tree<S>(w, a, b, sampler, t, 1, ts);
+  expect_verified_plan<S>(w, a, b, r, ("mpnet-tree" + what).c_str());
+  return r;
+}
+
+}  // namespace
+
 template <class S>
 class LearnedPlannerTest : public ::testing::Test {};
 TYPED_TEST_SUITE(LearnedPlannerTest, AllSystems, SystemNames);
@@ -30,22 +61,8 @@ TYPED_TEST(LearnedPlannerTest, UntrainedModelStillSolvesThroughStagewiseExplorat
   m.set_world(w);
   NeuralSampler<S> sampler(m);
   const auto [a, b] = reachable_problem<S>(w, 11);
-  Termination t;
-  t.time_limit_s = 120;
-  t.max_iterations = 300000;
-  auto ps = mpnet_defaults<S>(SteerMode::Path);
-  ps.stage1_iterations = 20;
-  ps.stage2_iterations = 40;
-  expect_verified_plan<S>(w, a, b, solve_mpnet_path<S>(w, a, b, sampler, t, 1, ps), "mpnet-path");
-  auto ts = mpnet_defaults<S>(SteerMode::Tree);
-  ts.batch = 8;
-  ts.threads = 1;
-  ts.stage1_iterations = 3;
-  ts.stage2_iterations = 6;
-  t.max_iterations = 50000;
-  t.return_tree = true;  // and its tree: every live node, parents first, edges ending at nodes
-  const PlanResult r = solve_mpnet_tree<S>(w, a, b, sampler, t, 1, ts);
-  expect_verified_plan<S>(w, a, b, r, "mpnet-tree");
+  // And the Tree's search tree: every live node, parents first, edges ending at nodes.
+  const PlanResult r = solve_both_with_short_stages<S>(w, a, b, sampler, "", true);
   ASSERT_TRUE(r.tree.has_value());
   ASSERT_EQ(static_cast<std::int64_t>(r.tree->nodes.size()), r.tree_size);
   EXPECT_EQ(r.tree->nodes[0].state, std::vector<double>(a.begin(), a.end()));
@@ -113,20 +130,5 @@ TYPED_TEST(LearnedPlannerTest, UntrainedControllerRollsOutWithinBoundsAndSolves)
     EXPECT_GE(steps[i], 1);
     EXPECT_LE(steps[i], S::kSstMaxSteps);
   }
-  Termination t;
-  t.time_limit_s = 120;
-  t.max_iterations = 300000;
-  auto ps = mpnet_defaults<S>(SteerMode::Path);
-  ps.stage1_iterations = 20;
-  ps.stage2_iterations = 40;
-  expect_verified_plan<S>(w, a, b, solve_mpnet_path<S>(w, a, b, sampler, t, 1, ps),
-                          "mpnet-path, controller");
-  auto ts = mpnet_defaults<S>(SteerMode::Tree);
-  ts.batch = 8;
-  ts.threads = 1;
-  ts.stage1_iterations = 3;
-  ts.stage2_iterations = 6;
-  t.max_iterations = 50000;
-  expect_verified_plan<S>(w, a, b, solve_mpnet_tree<S>(w, a, b, sampler, t, 1, ts),
-                          "mpnet-tree, controller");
+  solve_both_with_short_stages<S>(w, a, b, sampler, ", controller");
 }
