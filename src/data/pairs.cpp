@@ -349,16 +349,22 @@ void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::
       while (dn.node_index[seg + 1] <= static_cast<int>(gi[k])) ++seg;
       return seg;
     };
-    auto add_c = [&](std::size_t k, const State& g) {
-      const auto i = static_cast<int>(gi[k]);
-      seg_of(k);
-      push_canonical<S>(out.c_state, dense[gi[k]]);
+    auto push_c = [&](const State& x, const State& g, const typename S::Control& u, double hold) {
+      push_canonical<S>(out.c_state, x);
       push_canonical<S>(out.c_goal, g);
-      for (int j = 0; j < S::kControlDim; ++j)
-        out.c_target.push_back(p.controls[seg * static_cast<std::size_t>(S::kControlDim) +
-                                          static_cast<std::size_t>(j)]);
-      out.c_target.push_back(static_cast<double>(dn.node_index[seg + 1] - i) * S::kDt);
+      out.c_target.insert(out.c_target.end(), u.begin(), u.end());
+      out.c_target.push_back(hold);
       out.c_world.push_back(p.world);
+    };
+    // Waypoint k's pair towards g: the expert's control there, held to its segment's end node.
+    auto add_c = [&](std::size_t k, const State& g) {
+      const std::size_t sg = seg_of(k);
+      typename S::Control u;
+      for (int j = 0; j < S::kControlDim; ++j)
+        u[static_cast<std::size_t>(j)] =
+            p.controls[sg * static_cast<std::size_t>(S::kControlDim) + static_cast<std::size_t>(j)];
+      push_c(dense[gi[k]], g, u,
+             static_cast<double>(dn.node_index[sg + 1] - static_cast<int>(gi[k])) * S::kDt);
     };
     Rng crng(derive_seed(rng_seed, {0x43}));
     for (std::size_t k = 0; k + 1 < gi.size(); ++k) {
@@ -370,12 +376,7 @@ void path_pairs(const ExpertPath& p, const World& w, const PairOptions& o, std::
           const typename S::Control u = sample_control<S>(crng);
           const int steps = static_cast<int>(crng.uniform_int(S::kSstMinSteps, S::kSstMaxSteps));
           const int n = propagate<S>(x, u, steps, w);
-          if (n < 1) continue;
-          push_canonical<S>(out.c_state, dense[gi[k]]);
-          push_canonical<S>(out.c_goal, x);
-          out.c_target.insert(out.c_target.end(), u.begin(), u.end());
-          out.c_target.push_back(n * S::kDt);
-          out.c_world.push_back(p.world);
+          if (n >= 1) push_c(dense[gi[k]], x, u, n * S::kDt);
         }
         continue;
       }

@@ -8,7 +8,7 @@
 
 #include "mpcmpnet/core/rng.hpp"
 #include "mpcmpnet/nn/models.hpp"
-#include "mpcmpnet/propagate/propagate.hpp"
+#include "mpcmpnet/planners/mpnet/controller.hpp"
 #include "mpcmpnet/steer/cem.hpp"
 
 namespace mpcmpnet {
@@ -79,8 +79,8 @@ ChainOutcome run_controller_chain(const World& w, NeuralModels& models, typename
   std::vector<State> from(n), ends;
   std::vector<typename S::Control> u(n);
   std::vector<int> steps(n);
-  std::vector<double> h;
-  std::vector<double> cost;
+  std::vector<double> h, cost;
+  SteerEdge<S> e;
   for (int link = 0; link < max_links; ++link) {
     std::fill(from.begin(), from.end(), x);
     models.sample_controls(from.data()->data(), static_cast<int>(n), goal.data(), u.data()->data(),
@@ -88,12 +88,8 @@ ChainOutcome run_controller_chain(const World& w, NeuralModels& models, typename
     ends.clear();
     cost.clear();
     for (std::size_t i = 0; i < n; ++i) {
-      State y = x;
-      bool reached = false;
-      const int k = propagate_until<S>(
-          y, u[i], steps[i], w, [&](const State& s) { return in_goal_region<S>(s, goal); },
-          reached);
-      if (k > 0) ends.push_back(y), cost.push_back(k * S::kDt);
+      mpnet_detail::controller_edge<S>(w, x, u[i], steps[i], goal, e);  // the planners' rollout
+      if (e.valid) ends.push_back(e.end_state), cost.push_back(e.duration());
     }
     ++out.links;
     if (ends.empty()) {

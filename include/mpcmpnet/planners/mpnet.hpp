@@ -174,7 +174,7 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
   // With a controller: which steer each pair takes, and the pairs of each kind.
   enum class Pair : char { Rollout, Generator, Goal };
   std::vector<Pair> kind(np);
-  std::vector<int> roll_ids, cem_ids, gen_ids;
+  std::vector<int> roll_ids, cem_ids;
   std::vector<State> roll_from, roll_targets, cem_from, cem_targets, gen_from, gen_targets;
   std::vector<SteerEdge<S>> roll_edges, cem_edges;
   std::vector<const SteerEdge<S>*> edge_of(np);
@@ -199,7 +199,7 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
     if (stage == Stage::Cem && controller) {
       // Each pair: the goal (goal_bias), else C's rollout (controller_share), else CEM at G's
       // target; one sampler call per kind, the steers batched as without a controller.
-      roll_ids.clear(), cem_ids.clear(), gen_ids.clear();
+      roll_ids.clear(), cem_ids.clear();
       roll_from.clear(), cem_from.clear(), gen_from.clear();
       for (int i = 0; i < np; ++i) {
         if (search.rng.uniform01() < s.goal_bias) {
@@ -210,18 +210,13 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
           }
         } else if (s.controller_share >= 1 || search.rng.uniform01() < s.controller_share) {
           kind[i] = Pair::Rollout;
-        } else {
-          kind[i] = Pair::Generator;
-        }
-      }
-      for (int i = 0; i < np; ++i)
-        if (kind[i] == Pair::Rollout) {
           roll_ids.push_back(i);
           roll_from.push_back(from[i]);
-        } else if (kind[i] == Pair::Generator) {
-          gen_ids.push_back(i);
+        } else {
+          kind[i] = Pair::Generator;
           gen_from.push_back(from[i]);
         }
+      }
       if (!roll_ids.empty()) {
         roll_targets.resize(roll_from.size());
         if (s.controller_to_generator)
@@ -232,7 +227,7 @@ PlanResult solve_mpnet_tree(const World& world, const typename S::State& start,
                      search.rng.next(), *pool, roll_edges);
       }
       gen_targets.resize(gen_from.size());
-      if (!gen_ids.empty()) sampler.sample(gen_from, goal, gen_targets, search.rng.next());
+      if (!gen_from.empty()) sampler.sample(gen_from, goal, gen_targets, search.rng.next());
       cem_targets.clear();
       for (int i = 0, g = 0; i < np; ++i) {
         if (kind[i] == Pair::Rollout) continue;
